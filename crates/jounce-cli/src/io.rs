@@ -1,0 +1,195 @@
+//! Reading models (file or preset), rendering errors for people, writing outputs atomically.
+
+use std::fmt;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use jounce::model::presets;
+use jounce::Model;
+
+/// An error for the terminal: already rendered text.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0.trim_end())
+    }
+}
+
+impl CliError {
+    pub fn new(msg: impl Into<String>) -> Self {
+        CliError(msg.into())
+    }
+}
+
+/// A model together with where it came from.
+pub struct LoadedModel {
+    pub model: Model,
+    /// Path of the file, if it came from one (never overwritten).
+    pub path: Option<PathBuf>,
+}
+
+/// Resolve MODEL: an existing file path, else a preset name.
+pub fn load_model(arg: &str) -> Result<LoadedModel, CliError> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        let src = fs::read_to_string(path)
+            .map_err(|e| CliError::new(format!("{arg}: error: cannot read the model file: {e}")))?;
+        let mut model = Model::from_toml(&src).map_err(|e| CliError(e.render(arg, &src)))?;
+        if model.name.is_empty() {
+            model.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        return Ok(LoadedModel {
+            model,
+            path: Some(path.to_path_buf()),
+        });
+    }
+    if let Some(result) = presets::load(arg) {
+        let src = presets::source(arg).unwrap_or_default();
+        let model = result.map_err(|e| CliError(e.render(&format!("preset:{arg}"), src)))?;
+        return Ok(LoadedModel { model, path: None });
+    }
+    let hint = if path.exists() {
+        format!("{arg}: error: this is not a regular file")
+    } else if arg.ends_with(".toml") || arg.contains('/') {
+        format!("{arg}: error: no such file")
+    } else {
+        format!(
+            "{arg}: error: no model file or preset of that name\n  = help: presets: {}",
+            presets::names().join(", ")
+        )
+    };
+    Err(CliError(hint))
+}
+
+/// Write `content` to `out` atomically (temporary file in the same folder, then rename), or to
+/// stdout when `out` is `None`. Refuses to overwrite the model file that was read.
+pub fn write_output(
+    out: Option<&Path>,
+    content: &str,
+    input: Option<&Path>,
+) -> Result<(), CliError> {
+    let Some(out) = out else {
+        let mut stdout = std::io::stdout().lock();
+        // A closed pipe (e.g. `| head`) is not an error worth reporting.
+        let _ = stdout.write_all(content.as_bytes());
+        let _ = stdout.flush();
+        return Ok(());
+    };
+    if let Some(input) = input {
+        if same_file(out, input) {
+            return Err(CliError::new(format!(
+                "{}: error: refusing to overwrite the input model file\n  = help: choose another --out path",
+                out.display()
+            )));
+        }
+    }
+    let dir = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = out
+        .file_name()
+        .ok_or_else(|| CliError::new(format!("{}: error: not a file path", out.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let write = || -> std::io::Result<()> {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(content.as_bytes())?;
+        f.sync_all()?;
+        fs::rename(&tmp, out)
+    };
+    write().map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        CliError::new(format!(
+            "{}: error: cannot write output: {e}",
+            out.display()
+        ))
+    })
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (fs::canonicalize(a), fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+/// A plain text table with right-aligned numeric columns.
+pub struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+    left: Vec<bool>,
+}
+
+impl Table {
+    pub fn new(header: &[&str], left_aligned: &[usize]) -> Self {
+        Table {
+            header: header.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+            left: (0..header.len())
+                .map(|i| left_aligned.contains(&i))
+                .collect(),
+        }
+    }
+
+    pub fn row(&mut self, cells: Vec<String>) {
+        self.rows.push(cells);
+    }
+
+    pub fn render(&self) -> String {
+        let ncol = self.header.len();
+        let mut width = vec![0; ncol];
+        for r in std::iter::once(&self.header).chain(&self.rows) {
+            for (i, c) in r.iter().enumerate().take(ncol) {
+                width[i] = width[i].max(c.chars().count());
+            }
+        }
+        let mut out = String::new();
+        let line = |r: &Vec<String>, out: &mut String| {
+            let cells: Vec<String> = (0..ncol)
+                .map(|i| {
+                    let c = r.get(i).map_or("", |s| s.as_str());
+                    let pad = width[i] - c.chars().count();
+                    if self.left[i] {
+                        format!("{c}{}", " ".repeat(pad))
+                    } else {
+                        format!("{}{c}", " ".repeat(pad))
+                    }
+                })
+                .collect();
+            out.push_str(cells.join("  ").trim_end());
+            out.push('\n');
+        };
+        line(&self.header, &mut out);
+        let rule: Vec<String> = width.iter().map(|w| "-".repeat(*w)).collect();
+        out.push_str(&rule.join("  "));
+        out.push('\n');
+        for r in &self.rows {
+            line(r, &mut out);
+        }
+        out
+    }
+}
+
+/// Render rows as CSV (header first).
+pub fn csv_string(header: &[String], rows: &[Vec<String>]) -> Result<String, CliError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let err = |e: csv::Error| CliError::new(format!("error: cannot format CSV: {e}"));
+    w.write_record(header).map_err(err)?;
+    for r in rows {
+        w.write_record(r).map_err(err)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| CliError::new(format!("error: cannot format CSV: {e}")))?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}

@@ -1,0 +1,102 @@
+//! `jounce`: vehicle ride and vibration analysis from the command line.
+
+mod commands;
+mod io;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Vehicle ride and vibration analysis: models as data, modal analysis, matrices.
+#[derive(Parser)]
+#[command(name = "jounce", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// Output format.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// Aligned text for people.
+    Table,
+    /// JSON for programs.
+    Json,
+    /// Comma-separated values, units in the column names.
+    Csv,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the built-in preset models.
+    Presets {
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+    /// Print a preset's model file, to copy and edit.
+    Show {
+        /// Preset name (see `jounce presets`).
+        name: String,
+    },
+    /// Validate a model file (or preset) and summarise it.
+    Check {
+        /// Model file or preset name.
+        model: String,
+    },
+    /// Natural frequencies, damping ratios and mode shapes; corner ride estimates.
+    Modes {
+        /// Model file or preset name.
+        model: String,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+        /// Write to this file (atomically) instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// List the output channels of a model with their units.
+    Channels {
+        /// Model file or preset name.
+        model: String,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Export M, C, K, the road-input matrices, the state-space form and the channel rows.
+    Matrices {
+        /// Model file or preset name.
+        model: String,
+        /// Only json is supported.
+        #[arg(long, value_enum, default_value = "json")]
+        format: Format,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+fn run(cli: Cli) -> Result<(), io::CliError> {
+    match cli.command {
+        Command::Presets { format } => commands::presets(format),
+        Command::Show { name } => commands::show(&name),
+        Command::Check { model } => commands::check(&model),
+        Command::Modes { model, format, out } => commands::modes(&model, format, out.as_deref()),
+        Command::Channels { model, format, out } => {
+            commands::channels(&model, format, out.as_deref())
+        }
+        Command::Matrices { model, format, out } => {
+            commands::matrices(&model, format, out.as_deref())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}

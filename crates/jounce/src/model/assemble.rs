@@ -1,0 +1,686 @@
+//! Validation of a [`VehicleSpec`] and assembly of M, C, K and the road-input matrices.
+
+use std::collections::{BTreeMap, HashMap};
+use std::ops::Range;
+
+use faer::Mat;
+use toml::Spanned;
+
+use super::channels::{build_channels, point_gradient};
+use super::spec::{BodySpec, ElementSpec, Position, VehicleSpec};
+use super::{Body, Contact, Dof, DofRef, Element, ElementKind, Endpoint, Model, Track};
+use crate::error::ModelError;
+use crate::modal::undamped;
+use crate::units::STANDARD_GRAVITY;
+
+fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
+    Some(s.span())
+}
+
+const RESERVED: [&str; 2] = ["ground", "road"];
+const CHANNEL_WORDS: [&str; 11] = [
+    "x",
+    "y",
+    "z",
+    "roll",
+    "pitch",
+    "yaw",
+    "vel",
+    "acc",
+    "deflection",
+    "rate",
+    "force",
+];
+
+fn check_identifier(name: &Spanned<String>, what: &str) -> Result<(), ModelError> {
+    let n = name.get_ref();
+    let ok = !n.is_empty()
+        && n.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if !ok {
+        return Err(ModelError::at(
+            span(name),
+            format!("invalid {what} name `{n}`"),
+        )
+        .with_help("names use letters, digits, `_` and `-` only (a `.` separates parts of a reference)"));
+    }
+    Ok(())
+}
+
+struct Names {
+    seen: HashMap<String, (Range<usize>, &'static str)>,
+}
+
+impl Names {
+    fn claim(&mut self, name: &Spanned<String>, what: &'static str) -> Result<(), ModelError> {
+        check_identifier(name, what)?;
+        let n = name.get_ref();
+        if RESERVED.contains(&n.as_str()) {
+            return Err(ModelError::at(
+                span(name),
+                format!("`{n}` is a reserved word and cannot name a {what}"),
+            )
+            .with_help("`ground` and `road` are used in element references; choose another name"));
+        }
+        if let Some((_, other)) = self.seen.get(n) {
+            return Err(ModelError::at(
+                span(name),
+                format!("the name `{n}` is already used by a {other}"),
+            )
+            .with_help("bodies, contacts and elements share one namespace (channel names start with it); rename one"));
+        }
+        self.seen.insert(n.clone(), (name.span(), what));
+        Ok(())
+    }
+}
+
+fn body_from_spec(b: &BodySpec, gravity: f64, first_dof: usize) -> Result<Body, ModelError> {
+    let name = b.name.get_ref().clone();
+    let mass = match (&b.mass, &b.weight) {
+        (Some(m), None) => {
+            let v = m.get_ref().0;
+            if v <= 0.0 {
+                return Err(ModelError::at(
+                    span(m),
+                    format!("mass of body `{name}` must be positive, got {v} kg"),
+                )
+                .with_help("give the mass in kg or with a unit, e.g. mass = \"454.5 kg\""));
+            }
+            v
+        }
+        (None, Some(w)) => {
+            let v = w.get_ref().0;
+            if v <= 0.0 {
+                return Err(ModelError::at(
+                    span(w),
+                    format!("weight of body `{name}` must be positive, got {v} N"),
+                )
+                .with_help("give the weight as a force, e.g. weight = \"957 lbf\""));
+            }
+            v / gravity
+        }
+        (Some(m), Some(_)) => {
+            return Err(ModelError::at(
+                span(m),
+                format!("body `{name}` gives both `mass` and `weight`"),
+            )
+            .with_help("keep one of them"))
+        }
+        (None, None) => {
+            return Err(ModelError::at(
+                span(&b.name),
+                format!("body `{name}` has neither `mass` nor `weight`"),
+            )
+            .with_help("add mass = \"... kg\" or weight = \"... N\" (or lbf)"))
+        }
+    };
+
+    let mut dofs: Vec<Dof> = Vec::new();
+    for d in b.dofs.get_ref() {
+        if dofs.contains(d.get_ref()) {
+            return Err(ModelError::at(
+                span(d),
+                format!("DOF `{}` is listed twice for body `{name}`", d.get_ref()),
+            )
+            .with_help("list each degree of freedom once"));
+        }
+        dofs.push(*d.get_ref());
+    }
+    if dofs.is_empty() {
+        return Err(ModelError::at(
+            span(&b.dofs),
+            format!("body `{name}` has no degrees of freedom"),
+        )
+        .with_help("list at least one of x, y, z, roll, pitch, yaw, e.g. dofs = [\"z\"]"));
+    }
+    dofs.sort();
+
+    let mut inertia = [[0.0; 3]; 3];
+    let principal = [
+        (&b.ixx, "ixx", Dof::Roll),
+        (&b.iyy, "iyy", Dof::Pitch),
+        (&b.izz, "izz", Dof::Yaw),
+    ];
+    for (k, (value, key, dof)) in principal.iter().enumerate() {
+        match value {
+            Some(v) => {
+                let x = v.get_ref().0;
+                if x <= 0.0 {
+                    return Err(ModelError::at(
+                        span(v),
+                        format!("moment of inertia `{key}` of body `{name}` must be positive, got {x} kg·m²"),
+                    )
+                    .with_help("give it in kg·m² or with a unit, e.g. \"550 kg·m²\" or \"13000 lb·ft²\""));
+                }
+                inertia[k][k] = x;
+            }
+            None if dofs.contains(dof) => {
+                return Err(ModelError::at(
+                    span(&b.dofs),
+                    format!("body `{name}` has the {dof} DOF but no `{key}`"),
+                )
+                .with_help(format!("add {key} = \"... kg·m²\" to the body")));
+            }
+            None => {}
+        }
+    }
+    let products = [(&b.ixy, 0, 1), (&b.ixz, 0, 2), (&b.iyz, 1, 2)];
+    for (value, i, j) in products {
+        if let Some(v) = value {
+            inertia[i][j] = -v.get_ref().0;
+            inertia[j][i] = -v.get_ref().0;
+        }
+    }
+    // The rotational part that is active must be positive definite.
+    let rot: Vec<usize> = dofs
+        .iter()
+        .filter(|d| d.is_rotation())
+        .map(|d| d.index() - 3)
+        .collect();
+    if !rot.is_empty() {
+        let j = Mat::<f64>::from_fn(rot.len(), rot.len(), |a, c| inertia[rot[a]][rot[c]]);
+        if j.llt(faer::Side::Lower).is_err() {
+            let s = b
+                .ixy
+                .as_ref()
+                .or(b.ixz.as_ref())
+                .or(b.iyz.as_ref())
+                .map(|s| s.span());
+            return Err(ModelError::at(
+                s.or(Some(b.name.span())),
+                format!("inertia tensor of body `{name}` is not positive definite"),
+            )
+            .with_help(
+                "products of inertia are too large for the moments; check their values and signs",
+            ));
+        }
+    }
+
+    let cg = b.cg.as_ref().map(|c| c.get_ref().0).unwrap_or([0.0; 3]);
+    let mut points = Vec::new();
+    for (pname, pos) in &b.points {
+        check_identifier(pname, "point")?;
+        if CHANNEL_WORDS.contains(&pname.get_ref().as_str()) {
+            return Err(ModelError::at(
+                span(pname),
+                format!(
+                    "point name `{}` clashes with a channel suffix",
+                    pname.get_ref()
+                ),
+            )
+            .with_help(format!(
+                "do not use {} as point names",
+                CHANNEL_WORDS.join(", ")
+            )));
+        }
+        points.push((pname.get_ref().clone(), pos.get_ref().0));
+    }
+    Ok(Body {
+        name,
+        mass,
+        inertia,
+        cg,
+        dofs,
+        first_dof,
+        points,
+    })
+}
+
+struct Resolver<'a> {
+    bodies: &'a [Body],
+    contacts: &'a [Contact],
+    ground_points: &'a BTreeMap<Spanned<String>, Spanned<Position>>,
+}
+
+impl Resolver<'_> {
+    fn available(&self) -> String {
+        let mut v: Vec<String> = self.bodies.iter().map(|b| b.name.clone()).collect();
+        v.extend(self.contacts.iter().map(|c| format!("road.{}", c.name)));
+        v.push("ground".into());
+        v.join(", ")
+    }
+
+    fn resolve(&self, r: &Spanned<String>) -> Result<Endpoint, ModelError> {
+        let text = r.get_ref().as_str();
+        let (head, tail) = match text.split_once('.') {
+            Some((h, t)) => (h, Some(t)),
+            None => (text, None),
+        };
+        if head == "ground" {
+            return match tail {
+                None => Ok(Endpoint::Ground),
+                Some(t) if self.ground_points.keys().any(|k| k.get_ref() == t) => Ok(Endpoint::Ground),
+                Some(t) => Err(ModelError::at(span(r), format!("unknown ground point `{t}`"))
+                    .with_help(format!(
+                        "define it under [ground.points] or write just \"ground\"; ground points: {}",
+                        list_or_none(self.ground_points.keys().map(|k| k.get_ref().clone()))
+                    ))),
+            };
+        }
+        if head == "road" {
+            let Some(t) = tail else {
+                return Err(
+                    ModelError::at(span(r), "`road` needs a contact name, e.g. `road.fl`")
+                        .with_help(format!(
+                            "contacts: {}",
+                            list_or_none(self.contacts.iter().map(|c| c.name.clone()))
+                        )),
+                );
+            };
+            return match self.contacts.iter().position(|c| c.name == t) {
+                Some(i) => Ok(Endpoint::Road { contact: i }),
+                None => Err(
+                    ModelError::at(span(r), format!("unknown road contact `{t}`")).with_help(
+                        format!(
+                            "define it in a [[contact]] table; contacts: {}",
+                            list_or_none(self.contacts.iter().map(|c| c.name.clone()))
+                        ),
+                    ),
+                ),
+            };
+        }
+        let Some(bi) = self.bodies.iter().position(|b| b.name == head) else {
+            return Err(ModelError::at(
+                span(r),
+                format!("no body, contact or ground named `{head}`"),
+            )
+            .with_help(format!(
+                "references are BODY, BODY.POINT, ground or road.CONTACT; available: {}",
+                self.available()
+            )));
+        };
+        let body = &self.bodies[bi];
+        match tail {
+            None => Ok(Endpoint::Body {
+                body: bi,
+                position: body.cg,
+            }),
+            Some(p) => match body.points.iter().find(|(n, _)| n == p) {
+                Some((_, pos)) => Ok(Endpoint::Body {
+                    body: bi,
+                    position: *pos,
+                }),
+                None => Err(
+                    ModelError::at(span(r), format!("body `{head}` has no point `{p}`")).with_help(
+                        format!(
+                            "add it under [body.points] of `{head}`; its points: {}",
+                            list_or_none(body.points.iter().map(|(n, _)| n.clone()))
+                        ),
+                    ),
+                ),
+            },
+        }
+    }
+}
+
+fn list_or_none(it: impl Iterator<Item = String>) -> String {
+    let v: Vec<String> = it.collect();
+    if v.is_empty() {
+        "(none)".into()
+    } else {
+        v.join(", ")
+    }
+}
+
+fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Element, ModelError> {
+    let name = e.name.get_ref().clone();
+    let kind = *e.kind.get_ref();
+    if let Some(law) = &e.law {
+        if law.get_ref() != "linear" {
+            return Err(ModelError::at(
+                span(law),
+                format!("force law `{}` is not supported yet", law.get_ref()),
+            )
+            .with_help("only law = \"linear\" is available in this version; nonlinear laws (cubic, tabulated, bump stops) are planned"));
+        }
+    }
+    let needs_k = matches!(
+        kind,
+        ElementKind::Spring | ElementKind::SpringDamper | ElementKind::Tire
+    );
+    let needs_c = matches!(kind, ElementKind::Damper | ElementKind::SpringDamper);
+    let stiffness = match &e.stiffness {
+        Some(k) if !needs_k => {
+            return Err(
+                ModelError::at(span(k), format!("a {} has no stiffness", kind.name()))
+                    .with_help("use type = \"spring-damper\" for a spring and damper in parallel"),
+            )
+        }
+        Some(k) => {
+            let v = k.get_ref().0;
+            if v <= 0.0 {
+                return Err(ModelError::at(
+                    span(k),
+                    format!("stiffness of element `{name}` must be positive, got {v} N/m"),
+                )
+                .with_help("give it in N/m or with a unit, e.g. \"22 kN/m\" or \"143 lbf/in\""));
+            }
+            v
+        }
+        None if needs_k => {
+            return Err(ModelError::at(
+                span(&e.name),
+                format!("{} `{name}` needs a `stiffness`", kind.name()),
+            )
+            .with_help("add stiffness = \"... N/m\""))
+        }
+        None => 0.0,
+    };
+    let damping = match &e.damping {
+        Some(c) if kind == ElementKind::Spring => {
+            return Err(ModelError::at(span(c), "a spring has no damping")
+                .with_help("use type = \"spring-damper\" for a spring and damper in parallel"))
+        }
+        Some(c) => {
+            let v = c.get_ref().0;
+            if v < 0.0 {
+                return Err(ModelError::at(
+                    span(c),
+                    format!("damping of element `{name}` must not be negative, got {v} N·s/m"),
+                )
+                .with_help(
+                    "a negative damper adds energy and makes the model unstable; use 0 or more",
+                ));
+            }
+            v
+        }
+        None if needs_c => {
+            return Err(ModelError::at(
+                span(&e.name),
+                format!("{} `{name}` needs a `damping`", kind.name()),
+            )
+            .with_help("add damping = \"... N·s/m\" (0 is allowed)"))
+        }
+        None => 0.0,
+    };
+    if e.from.get_ref() == e.to.get_ref() {
+        return Err(ModelError::at(
+            span(&e.to),
+            format!("element `{name}` connects `{}` to itself", e.to.get_ref()),
+        )
+        .with_help("an element needs two different ends"));
+    }
+    let from = res.resolve(&e.from)?;
+    let to = res.resolve(&e.to)?;
+    if kind == ElementKind::Tire {
+        let on_road = |p: &Endpoint| matches!(p, Endpoint::Road { .. } | Endpoint::Ground);
+        if !on_road(&from) && !on_road(&to) {
+            return Err(ModelError::at(
+                span(&e.from),
+                format!("tire `{name}` must have one end on a road contact (or ground)"),
+            )
+            .with_help("write from = \"road.CONTACT\", to = \"WHEEL\""));
+        }
+    }
+    let axis = match &e.axis {
+        None => [0.0, 0.0, 1.0],
+        Some(a) => {
+            let v = a.get_ref().0;
+            let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if !(len > 0.0 && len.is_finite()) {
+                return Err(ModelError::at(
+                    span(a),
+                    format!("axis of element `{name}` has zero length"),
+                )
+                .with_help("give a direction such as \"z\" or [0, 0, 1]"));
+            }
+            [v[0] / len, v[1] / len, v[2] / len]
+        }
+    };
+    let nc = res.contacts.len();
+    let mut g = vec![0.0; n];
+    let mut h = vec![0.0; nc];
+    for (end, sign) in [(&from, 1.0), (&to, -1.0)] {
+        match end {
+            Endpoint::Ground => {}
+            Endpoint::Body { body, position } => {
+                let pg = point_gradient(&res.bodies[*body], *position, axis, n);
+                for (gi, pi) in g.iter_mut().zip(pg) {
+                    *gi += sign * pi;
+                }
+            }
+            Endpoint::Road { contact } => h[*contact] += sign * axis[2],
+        }
+    }
+    let moves = |v: &[f64]| v.iter().any(|x| x.abs() > 1e-12);
+    if !moves(&g) {
+        return Err(ModelError::at(
+            span(&e.name),
+            format!("element `{name}` has no effect: neither end can move along its axis"),
+        )
+        .with_help(
+            "check the ends, the axis, and that the bodies have the DOFs the element acts on",
+        ));
+    }
+    Ok(Element {
+        name,
+        kind,
+        from_ref: e.from.get_ref().clone(),
+        to_ref: e.to.get_ref().clone(),
+        from,
+        to,
+        axis,
+        stiffness,
+        damping,
+        dof_gradient: g,
+        road_gradient: h,
+    })
+}
+
+pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
+    let gravity = match &spec.model.gravity {
+        Some(g) if g.get_ref().0 <= 0.0 => {
+            return Err(ModelError::at(span(g), "gravity must be positive")
+                .with_help("leave it out for 9.80665 m/s²"))
+        }
+        Some(g) => g.get_ref().0,
+        None => STANDARD_GRAVITY,
+    };
+    if spec.bodies.is_empty() {
+        return Err(ModelError::at(None, "the model has no bodies")
+            .with_help("add at least one [[body]] table with name, mass and dofs"));
+    }
+    let mut names = Names {
+        seen: HashMap::new(),
+    };
+    let mut bodies = Vec::new();
+    let mut dofs = Vec::new();
+    for b in &spec.bodies {
+        names.claim(&b.name, "body")?;
+        let body = body_from_spec(b, gravity, dofs.len())?;
+        for d in &body.dofs {
+            dofs.push(DofRef {
+                body: bodies.len(),
+                dof: *d,
+                name: format!("{}.{}", body.name, d),
+            });
+        }
+        bodies.push(body);
+    }
+    for p in spec.ground.points.keys() {
+        check_identifier(p, "ground point")?;
+    }
+    let mut contacts = Vec::new();
+    for c in &spec.contacts {
+        names.claim(&c.name, "contact")?;
+        let y = c.y.0;
+        let derived = if y > 0.0 {
+            Track::Left
+        } else if y < 0.0 {
+            Track::Right
+        } else {
+            Track::Center
+        };
+        let track = c.track.unwrap_or(derived);
+        let conflict = matches!(
+            (track, derived),
+            (Track::Left, Track::Right) | (Track::Right, Track::Left)
+        );
+        if conflict {
+            return Err(ModelError::at(
+                span(&c.name),
+                format!(
+                    "contact `{}` is on the {:?} track but y = {y} m puts it on the other side",
+                    c.name.get_ref(),
+                    track
+                )
+                .to_lowercase(),
+            )
+            .with_help("y is positive to the left (ISO 8855); fix the sign of y or the track"));
+        }
+        contacts.push(Contact {
+            name: c.name.get_ref().clone(),
+            x: c.x.get_ref().0,
+            y,
+            track,
+        });
+    }
+    let n = dofs.len();
+    let nc = contacts.len();
+    let resolver = Resolver {
+        bodies: &bodies,
+        contacts: &contacts,
+        ground_points: &spec.ground.points,
+    };
+    let mut elements = Vec::new();
+    for e in &spec.elements {
+        names.claim(&e.name, "element")?;
+        elements.push(element_from_spec(e, &resolver, n)?);
+    }
+
+    // Mass matrix: per body, translations m·I at the CG, rotations the inertia tensor.
+    let mut mass = Mat::<f64>::zeros(n, n);
+    for b in &bodies {
+        for (i, di) in b.dofs.iter().enumerate() {
+            for (j, dj) in b.dofs.iter().enumerate() {
+                let v = match (di.is_rotation(), dj.is_rotation()) {
+                    (false, false) if di == dj => b.mass,
+                    (true, true) => b.inertia[di.index() - 3][dj.index() - 3],
+                    _ => 0.0,
+                };
+                mass[(b.first_dof + i, b.first_dof + j)] = v;
+            }
+        }
+    }
+    let mut damping = Mat::<f64>::zeros(n, n);
+    let mut stiffness = Mat::<f64>::zeros(n, n);
+    let mut road_stiffness = Mat::<f64>::zeros(n, nc);
+    let mut road_damping = Mat::<f64>::zeros(n, nc);
+    for e in &elements {
+        let g = &e.dof_gradient;
+        let h = &e.road_gradient;
+        for i in 0..n {
+            if g[i] == 0.0 {
+                continue;
+            }
+            for j in 0..n {
+                stiffness[(i, j)] += e.stiffness * g[i] * g[j];
+                damping[(i, j)] += e.damping * g[i] * g[j];
+            }
+            // Generalised force −∂V/∂q = −k·g·(g·q + h·w): the road terms move to the right side.
+            for j in 0..nc {
+                road_stiffness[(i, j)] -= e.stiffness * g[i] * h[j];
+                road_damping[(i, j)] -= e.damping * g[i] * h[j];
+            }
+        }
+    }
+    for (mname, m) in [("M", &mass), ("C", &damping), ("K", &stiffness)] {
+        for i in 0..n {
+            for j in 0..i {
+                let (a, b) = (m[(i, j)], m[(j, i)]);
+                assert!(
+                    (a - b).abs() <= 1e-12 * (a.abs() + b.abs()),
+                    "{mname} is not symmetric at ({i},{j}): assembly bug"
+                );
+            }
+        }
+    }
+
+    // A body that no element touches.
+    for (bi, b) in bodies.iter().enumerate() {
+        let touched = elements.iter().any(|e| {
+            [&e.from, &e.to]
+                .iter()
+                .any(|p| matches!(p, Endpoint::Body { body, .. } if *body == bi))
+        });
+        if !touched && !spec.model.allow_rigid_body_modes {
+            return Err(ModelError::at(
+                span(&spec.bodies[bi].name),
+                format!("body `{}` is not connected to anything", b.name),
+            )
+            .with_help("connect it with an element (from/to = its name or one of its points), or remove it"));
+        }
+    }
+
+    let channels = build_channels(&bodies, &elements, n, nc);
+    let model = Model {
+        name: spec.model.name.clone().unwrap_or_default(),
+        description: spec.model.description.clone().unwrap_or_default(),
+        source: spec.model.source.clone(),
+        gravity,
+        allow_rigid_body_modes: spec.model.allow_rigid_body_modes,
+        bodies,
+        contacts,
+        elements,
+        dofs,
+        mass,
+        damping,
+        stiffness,
+        road_stiffness,
+        road_damping,
+        channels,
+    };
+
+    if !spec.model.allow_rigid_body_modes {
+        check_rigid_body_modes(&model, spec)?;
+    }
+    Ok(model)
+}
+
+/// Error if K is singular: some combination of DOFs has no stiffness path to ground.
+fn check_rigid_body_modes(model: &Model, spec: &VehicleSpec) -> Result<(), ModelError> {
+    let modes = undamped(&model.mass, &model.stiffness).map_err(|e| {
+        ModelError::at(
+            None,
+            format!("modal analysis failed while checking the model: {e}"),
+        )
+    })?;
+    let Some(max) = modes.omega2.iter().cloned().reduce(f64::max) else {
+        return Ok(());
+    };
+    for (k, w2) in modes.omega2.iter().enumerate() {
+        if *w2 > 1e-10 * max.max(f64::MIN_POSITIVE) {
+            continue;
+        }
+        let energy = modes.energy_fractions(&model.mass, k);
+        let mut involved: Vec<(usize, f64)> = energy
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| **e > 0.05)
+            .map(|(i, e)| (i, *e))
+            .collect();
+        involved.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let dof_list: Vec<String> = involved
+            .iter()
+            .map(|(i, _)| format!("`{}`", model.dofs[*i].name))
+            .collect();
+        let first = &model.dofs[involved.first().map_or(0, |x| x.0)];
+        let body_spec = &spec.bodies[first.body];
+        let at = body_spec
+            .dofs
+            .get_ref()
+            .iter()
+            .find(|d| *d.get_ref() == first.dof)
+            .map(|d| d.span())
+            .unwrap_or(body_spec.dofs.span());
+        return Err(ModelError::at(
+            Some(at),
+            format!(
+                "DOF {} has no stiffness path to ground (a rigid-body mode at 0 Hz)",
+                dof_list.join(" + ")
+            ),
+        )
+        .with_help("add a spring or tire that resists this motion, remove the DOF, or set allow_rigid_body_modes = true under [model]"));
+    }
+    Ok(())
+}

@@ -1,0 +1,200 @@
+//! Vehicle models as data: the file format ([`spec`]), its validation and assembly into matrices
+//! ([`Model`]), output channels ([`channels`]), the state-space form ([`state_space`]), static
+//! equilibrium ([`statics`]) and the embedded presets ([`presets`]).
+//!
+//! Nothing here knows what a "quarter car" is: every model is bodies, points and elements.
+
+mod assemble;
+pub mod channels;
+pub mod presets;
+pub mod spec;
+pub mod state_space;
+pub mod statics;
+
+use faer::Mat;
+use serde::Serialize;
+
+pub use channels::{Channel, LinearForm, Quantity};
+pub use spec::{Dof, ElementKind, Track, VehicleSpec};
+
+use crate::error::ModelError;
+
+/// A rigid body after validation, SI units.
+#[derive(Debug, Clone, Serialize)]
+pub struct Body {
+    /// Unique name.
+    pub name: String,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Inertia tensor about the CG in vehicle axes, kg·m² (products with the usual minus sign).
+    pub inertia: [[f64; 3]; 3],
+    /// Centre of gravity, m.
+    pub cg: [f64; 3],
+    /// Active DOFs, canonical order.
+    pub dofs: Vec<Dof>,
+    /// Index of this body's first DOF in the model's DOF vector.
+    pub first_dof: usize,
+    /// Named points (absolute positions, m).
+    pub points: Vec<(String, [f64; 3])>,
+}
+
+/// A road-input point after validation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Contact {
+    /// Unique name (`road.NAME` in references).
+    pub name: String,
+    /// Longitudinal position, m.
+    pub x: f64,
+    /// Lateral position, m.
+    pub y: f64,
+    /// Wheel track.
+    pub track: Track,
+}
+
+/// One end of an element.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Endpoint {
+    /// Fixed ground.
+    Ground,
+    /// A point on a body.
+    Body {
+        /// Body index.
+        body: usize,
+        /// Absolute position, m.
+        position: [f64; 3],
+    },
+    /// A road contact (prescribed vertical displacement).
+    Road {
+        /// Contact index.
+        contact: usize,
+    },
+}
+
+/// A force element after validation, with its kinematics.
+///
+/// Deflection is **compression** along the axis: `δ = axis·(u_from − u_to) = g·q + h·w`, positive
+/// when the ends approach; force `F = k·δ + c·δ̇` is positive in compression (pushes the ends
+/// apart).
+#[derive(Debug, Clone, Serialize)]
+pub struct Element {
+    /// Unique name.
+    pub name: String,
+    /// Element kind.
+    pub kind: ElementKind,
+    /// Reference text of the first end, as written.
+    pub from_ref: String,
+    /// Reference text of the second end, as written.
+    pub to_ref: String,
+    /// First end.
+    pub from: Endpoint,
+    /// Second end.
+    pub to: Endpoint,
+    /// Unit direction of action.
+    pub axis: [f64; 3],
+    /// Stiffness, N/m (0 for a damper).
+    pub stiffness: f64,
+    /// Damping, N·s/m.
+    pub damping: f64,
+    /// `∂δ/∂q`, one entry per DOF.
+    pub dof_gradient: Vec<f64>,
+    /// `∂δ/∂w`, one entry per road contact.
+    pub road_gradient: Vec<f64>,
+}
+
+/// One degree of freedom of the assembled model.
+#[derive(Debug, Clone, Serialize)]
+pub struct DofRef {
+    /// Body index.
+    pub body: usize,
+    /// Which motion.
+    pub dof: Dof,
+    /// `body.dof`, e.g. `wheel_fl.z`.
+    pub name: String,
+}
+
+/// An assembled linear model: `M q̈ + C q̇ + K q = Kᵤ w + Cᵤ ẇ`, where `q` are the DOFs and `w` the
+/// vertical road displacements at the contacts.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Name from `[model]` (or the preset name).
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// Citation for the numbers.
+    pub source: Option<String>,
+    /// Gravity, m/s².
+    pub gravity: f64,
+    /// Whether rigid-body modes were allowed.
+    pub allow_rigid_body_modes: bool,
+    /// Bodies in file order.
+    pub bodies: Vec<Body>,
+    /// Road contacts in file order.
+    pub contacts: Vec<Contact>,
+    /// Elements in file order.
+    pub elements: Vec<Element>,
+    /// The DOF vector `q`.
+    pub dofs: Vec<DofRef>,
+    /// Mass matrix M (n×n), symmetric positive definite.
+    pub mass: Mat<f64>,
+    /// Damping matrix C (n×n), symmetric.
+    pub damping: Mat<f64>,
+    /// Stiffness matrix K (n×n), symmetric.
+    pub stiffness: Mat<f64>,
+    /// Road displacement input matrix Kᵤ (n×contacts).
+    pub road_stiffness: Mat<f64>,
+    /// Road velocity input matrix Cᵤ (n×contacts).
+    pub road_damping: Mat<f64>,
+    /// Every output channel.
+    pub channels: Vec<Channel>,
+}
+
+impl Model {
+    /// Parse, validate and assemble a model file.
+    pub fn from_toml(source: &str) -> Result<Model, ModelError> {
+        let spec = VehicleSpec::from_toml(source)?;
+        Model::from_spec(&spec)
+    }
+
+    /// Validate and assemble a parsed model.
+    pub fn from_spec(spec: &VehicleSpec) -> Result<Model, ModelError> {
+        assemble::assemble(spec)
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// DOF names in order.
+    pub fn dof_names(&self) -> Vec<String> {
+        self.dofs.iter().map(|d| d.name.clone()).collect()
+    }
+
+    /// Index of a body by name.
+    pub fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// Index of a DOF by name (`body.dof`).
+    pub fn dof_index(&self, name: &str) -> Option<usize> {
+        self.dofs.iter().position(|d| d.name == name)
+    }
+
+    /// A channel by name.
+    pub fn channel(&self, name: &str) -> Option<&Channel> {
+        self.channels.iter().find(|c| c.name == name)
+    }
+
+    /// Index of an element by name.
+    pub fn element_index(&self, name: &str) -> Option<usize> {
+        self.elements.iter().position(|e| e.name == name)
+    }
+}
+
+/// Dense matrix as rows, for serialisation.
+pub fn mat_rows(m: &Mat<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
+}

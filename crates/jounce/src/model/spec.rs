@@ -1,0 +1,297 @@
+//! The model file format as serde structs (`VehicleSpec`), read from TOML with source spans.
+//!
+//! Coordinates follow ISO 8855: x forward, y left, z up; roll, pitch and yaw are right-handed
+//! rotations about x, y and z (positive pitch lowers the nose). Positions are absolute vehicle
+//! coordinates; a point's lever arm is its position minus the body's centre of gravity.
+//!
+//! See `docs/model-format.md` for the user-facing reference.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+use crate::error::ModelError;
+use crate::units::{Acceleration, Damping, Force, Inertia, Length, Mass, Stiffness};
+
+/// A whole model file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// `[model]`: name, description, options.
+    #[serde(default)]
+    pub model: ModelMeta,
+    /// `[[body]]` tables.
+    #[serde(default, rename = "body")]
+    pub bodies: Vec<BodySpec>,
+    /// `[ground]`: named fixed points.
+    #[serde(default)]
+    pub ground: GroundSpec,
+    /// `[[contact]]` tables: road-input points.
+    #[serde(default, rename = "contact")]
+    pub contacts: Vec<ContactSpec>,
+    /// `[[element]]` tables.
+    #[serde(default, rename = "element")]
+    pub elements: Vec<ElementSpec>,
+}
+
+/// `[model]`
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMeta {
+    /// Short name.
+    pub name: Option<String>,
+    /// One-line description (shown by `jounce presets`).
+    pub description: Option<String>,
+    /// Where the numbers come from.
+    pub source: Option<String>,
+    /// Acceleration of gravity for static loads (default 9.80665 m/s²).
+    pub gravity: Option<Spanned<Acceleration>>,
+    /// Accept DOFs with no stiffness path to ground (rigid-body modes). Default false.
+    #[serde(default)]
+    pub allow_rigid_body_modes: bool,
+}
+
+/// `[[body]]`: a rigid body with some of its six degrees of freedom active.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Unique name; also the prefix of its output channels.
+    pub name: Spanned<String>,
+    /// Free text.
+    pub description: Option<String>,
+    /// Mass (give this or `weight`).
+    pub mass: Option<Spanned<Mass>>,
+    /// Weight, converted to mass with the model's gravity (give this or `mass`).
+    pub weight: Option<Spanned<Force>>,
+    /// Moment of inertia about x through the CG (needed for roll).
+    pub ixx: Option<Spanned<Inertia>>,
+    /// Moment of inertia about y through the CG (needed for pitch).
+    pub iyy: Option<Spanned<Inertia>>,
+    /// Moment of inertia about z through the CG (needed for yaw).
+    pub izz: Option<Spanned<Inertia>>,
+    /// Product of inertia Ixy = ∫ x·y dm (default 0).
+    pub ixy: Option<Spanned<Inertia>>,
+    /// Product of inertia Ixz = ∫ x·z dm (default 0).
+    pub ixz: Option<Spanned<Inertia>>,
+    /// Product of inertia Iyz = ∫ y·z dm (default 0).
+    pub iyz: Option<Spanned<Inertia>>,
+    /// Centre of gravity `[x, y, z]` (default `[0, 0, 0]`).
+    pub cg: Option<Spanned<Position>>,
+    /// Active degrees of freedom, any of x, y, z, roll, pitch, yaw.
+    pub dofs: Spanned<Vec<Spanned<Dof>>>,
+    /// Named attachment points, absolute coordinates.
+    #[serde(default)]
+    pub points: BTreeMap<Spanned<String>, Spanned<Position>>,
+}
+
+/// `[ground]`
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundSpec {
+    /// Named fixed points (referenced as `ground.NAME`; plain `ground` is also accepted).
+    #[serde(default)]
+    pub points: BTreeMap<Spanned<String>, Spanned<Position>>,
+}
+
+/// `[[contact]]`: a point where the road (or a shaker) prescribes vertical displacement.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Unique name, referenced as `road.NAME`.
+    pub name: Spanned<String>,
+    /// Longitudinal position (sets the wheelbase delay: a contact at smaller x meets the road later).
+    pub x: Spanned<Length>,
+    /// Lateral position (default 0).
+    #[serde(default)]
+    pub y: Length,
+    /// Which wheel track the contact runs in; default from the sign of y.
+    pub track: Option<Track>,
+    /// Free text.
+    pub description: Option<String>,
+}
+
+/// `[[element]]`: a force element between two points, acting along an axis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElementSpec {
+    /// Unique name; prefix of its output channels.
+    pub name: Spanned<String>,
+    /// spring, damper, spring-damper or tire.
+    #[serde(rename = "type")]
+    pub kind: Spanned<ElementKind>,
+    /// First end (the lower one for a vertical element): `BODY`, `BODY.POINT`, `ground[.NAME]`
+    /// or `road.CONTACT`.
+    pub from: Spanned<String>,
+    /// Second end.
+    pub to: Spanned<String>,
+    /// Direction of action from `from` to `to`: `"x"`, `"y"`, `"z"` or `[ux, uy, uz]` (default z).
+    pub axis: Option<Spanned<Axis>>,
+    /// Stiffness (spring, spring-damper, tire).
+    pub stiffness: Option<Spanned<Stiffness>>,
+    /// Viscous damping (damper, spring-damper; optional for a tire).
+    pub damping: Option<Spanned<Damping>>,
+    /// Force law; only `"linear"` for now (nonlinear laws are reserved for a later release).
+    pub law: Option<Spanned<String>>,
+    /// Free text.
+    pub description: Option<String>,
+}
+
+/// A degree of freedom of a rigid body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Dof {
+    /// Longitudinal translation.
+    #[serde(alias = "surge", alias = "longitudinal")]
+    X,
+    /// Lateral translation.
+    #[serde(alias = "sway", alias = "lateral")]
+    Y,
+    /// Vertical translation.
+    #[serde(alias = "heave", alias = "bounce")]
+    Z,
+    /// Rotation about x.
+    Roll,
+    /// Rotation about y.
+    Pitch,
+    /// Rotation about z.
+    Yaw,
+}
+
+impl Dof {
+    /// All six, in canonical order.
+    pub const ALL: [Dof; 6] = [Dof::X, Dof::Y, Dof::Z, Dof::Roll, Dof::Pitch, Dof::Yaw];
+
+    /// Index 0..6 in the canonical order x, y, z, roll, pitch, yaw.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Canonical lowercase name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Dof::X => "x",
+            Dof::Y => "y",
+            Dof::Z => "z",
+            Dof::Roll => "roll",
+            Dof::Pitch => "pitch",
+            Dof::Yaw => "yaw",
+        }
+    }
+
+    /// True for roll, pitch and yaw.
+    pub fn is_rotation(self) -> bool {
+        self.index() >= 3
+    }
+}
+
+impl fmt::Display for Dof {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Kind of force element.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElementKind {
+    /// Linear spring (needs `stiffness`).
+    Spring,
+    /// Viscous damper (needs `damping`).
+    Damper,
+    /// Spring and damper in parallel.
+    SpringDamper,
+    /// Tyre: spring (and optional damper) to a road contact.
+    Tire,
+}
+
+impl ElementKind {
+    /// The spelling used in model files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ElementKind::Spring => "spring",
+            ElementKind::Damper => "damper",
+            ElementKind::SpringDamper => "spring-damper",
+            ElementKind::Tire => "tire",
+        }
+    }
+}
+
+/// Wheel track of a road contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Track {
+    /// Left wheel track (y > 0).
+    Left,
+    /// Right wheel track (y < 0).
+    Right,
+    /// On the centreline (single-track models).
+    Center,
+}
+
+/// A position `[x, y, z]`, each a length.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Position(pub [f64; 3]);
+
+impl<'de> Deserialize<'de> for Position {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v: Vec<Length> = Vec::deserialize(d)?;
+        if v.len() != 3 {
+            return Err(serde::de::Error::custom(format!(
+                "a position is an array [x, y, z] of three lengths, got {} value{}",
+                v.len(),
+                if v.len() == 1 { "" } else { "s" }
+            )));
+        }
+        Ok(Position([v[0].0, v[1].0, v[2].0]))
+    }
+}
+
+/// The direction an element acts in (normalised when the model is assembled).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Axis(pub [f64; 3]);
+
+impl<'de> Deserialize<'de> for Axis {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Axis;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("\"x\", \"y\", \"z\" or a direction [ux, uy, uz]")
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<Axis, E> {
+                match s {
+                    "x" => Ok(Axis([1.0, 0.0, 0.0])),
+                    "y" => Ok(Axis([0.0, 1.0, 0.0])),
+                    "z" => Ok(Axis([0.0, 0.0, 1.0])),
+                    _ => Err(E::custom(format!(
+                        "unknown axis `{s}`; expected \"x\", \"y\", \"z\" or [ux, uy, uz]"
+                    ))),
+                }
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Axis, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                if v.len() != 3 {
+                    return Err(serde::de::Error::custom(format!(
+                        "an axis direction has three components [ux, uy, uz], got {}",
+                        v.len()
+                    )));
+                }
+                Ok(Axis([v[0], v[1], v[2]]))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl VehicleSpec {
+    /// Parse a model file. Syntax, unknown keys, wrong types and unknown units are reported here
+    /// with their place; the physical checks happen when the model is assembled.
+    pub fn from_toml(source: &str) -> Result<VehicleSpec, ModelError> {
+        toml::from_str(source).map_err(ModelError::from)
+    }
+}

@@ -1,0 +1,111 @@
+//! First-order form of an assembled model.
+//!
+//! State `x = [q; q̇]` (2n), input `u = [w; ẇ]` (road displacements, then road velocities, 2·contacts):
+//!
+//! ```text
+//! ẋ = A x + B u,   A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0, 0], [M⁻¹Kᵤ, M⁻¹Cᵤ]]
+//! y = Cᵧ x + Dᵧ u  for any channel (accelerations use q̈ from the equations of motion)
+//! ```
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
+
+use super::{Channel, Model};
+use crate::modal::ModalError;
+
+/// `ẋ = A x + B u` with state and input names.
+#[derive(Debug, Clone)]
+pub struct StateSpace {
+    /// State matrix (2n×2n).
+    pub a: Mat<f64>,
+    /// Input matrix (2n×2·contacts): columns for road displacements then road velocities.
+    pub b: Mat<f64>,
+    /// `body.dof` then `body.dof.vel`.
+    pub state_names: Vec<String>,
+    /// `road.NAME` then `road.NAME.vel`.
+    pub input_names: Vec<String>,
+    minv_k: Mat<f64>,
+    minv_c: Mat<f64>,
+    minv_ku: Mat<f64>,
+    minv_cu: Mat<f64>,
+}
+
+impl StateSpace {
+    /// Build from an assembled model.
+    pub fn from_model(model: &Model) -> Result<StateSpace, ModalError> {
+        let n = model.n_dofs();
+        let nc = model.contacts.len();
+        let llt = model
+            .mass
+            .llt(Side::Lower)
+            .map_err(|_| ModalError::MassNotPositiveDefinite)?;
+        let minv_k = llt.solve(&model.stiffness);
+        let minv_c = llt.solve(&model.damping);
+        let minv_ku = llt.solve(&model.road_stiffness);
+        let minv_cu = llt.solve(&model.road_damping);
+        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
+        let mut b = Mat::<f64>::zeros(2 * n, 2 * nc);
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -minv_k[(i, j)];
+                a[(n + i, n + j)] = -minv_c[(i, j)];
+            }
+            for j in 0..nc {
+                b[(n + i, j)] = minv_ku[(i, j)];
+                b[(n + i, nc + j)] = minv_cu[(i, j)];
+            }
+        }
+        let mut state_names = model.dof_names();
+        state_names.extend(model.dofs.iter().map(|d| format!("{}.vel", d.name)));
+        let mut input_names: Vec<String> = model
+            .contacts
+            .iter()
+            .map(|c| format!("road.{}", c.name))
+            .collect();
+        input_names.extend(
+            model
+                .contacts
+                .iter()
+                .map(|c| format!("road.{}.vel", c.name)),
+        );
+        Ok(StateSpace {
+            a,
+            b,
+            state_names,
+            input_names,
+            minv_k,
+            minv_c,
+            minv_ku,
+            minv_cu,
+        })
+    }
+
+    /// Output row `(Cᵧ, Dᵧ)` of a channel: `y = Cᵧ·x + Dᵧ·u`.
+    pub fn output_row(&self, channel: &Channel) -> (Vec<f64>, Vec<f64>) {
+        let f = &channel.form;
+        let n = f.q.len();
+        let nc = f.w.len();
+        let mut c = vec![0.0; 2 * n];
+        let mut d = vec![0.0; 2 * nc];
+        c[..n].copy_from_slice(&f.q);
+        c[n..].copy_from_slice(&f.qd);
+        d[..nc].copy_from_slice(&f.w);
+        d[nc..].copy_from_slice(&f.wd);
+        // q̈ = −M⁻¹K q − M⁻¹C q̇ + M⁻¹Kᵤ w + M⁻¹Cᵤ ẇ
+        for (i, &a) in f.qdd.iter().enumerate() {
+            if a == 0.0 {
+                continue;
+            }
+            for j in 0..n {
+                c[j] -= a * self.minv_k[(i, j)];
+                c[n + j] -= a * self.minv_c[(i, j)];
+            }
+            for j in 0..nc {
+                d[j] += a * self.minv_ku[(i, j)];
+                d[nc + j] += a * self.minv_cu[(i, j)];
+            }
+        }
+        (c, d)
+    }
+}
