@@ -477,7 +477,7 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         None => STANDARD_GRAVITY,
     };
     if spec.bodies.is_empty() {
-        return Err(ModelError::at(None, "the model has no bodies")
+        return Err(ModelError::at(Some(0..0), "the model has no bodies")
             .with_help("add at least one [[body]] table with name, mass and dofs"));
     }
     let mut names = Names {

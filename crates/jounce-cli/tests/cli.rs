@@ -1,0 +1,162 @@
+//! The command-line interface used by outside checks.
+
+use std::process::Command;
+
+fn jounce(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let (ok, out, err) = jounce(args);
+    assert!(ok, "{args:?} failed: {err}");
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: bad JSON {e}: {out}"))
+}
+
+#[test]
+fn presets_json_lists_every_required_preset() {
+    let v = json(&["presets", "--format", "json"]);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    for want in [
+        "sdof-base",
+        "quarter-car",
+        "bounce-pitch",
+        "half-car",
+        "full-car-7dof",
+        "full-car-10dof",
+    ] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+    for p in v.as_array().unwrap() {
+        assert!(!p["description"].as_str().unwrap().is_empty());
+    }
+}
+
+#[test]
+fn modes_json_interface() {
+    let v = json(&["modes", "full-car-10dof", "--format", "json"]);
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 10);
+    let mut last = 0.0;
+    for m in modes {
+        let f = m["undamped_hz"].as_f64().unwrap();
+        assert!(f >= last, "not sorted");
+        last = f;
+        assert!(m["damped_hz"].is_f64() || m["damped_hz"].is_null());
+        assert!(m["damping_ratio"].is_f64());
+        assert!(m["dominant_dof"].is_string());
+    }
+    // Lateral mode: sqrt(4·5250/1100)/2π.
+    let lat = (4.0 * 5250.0 / 1100.0_f64).sqrt() / (2.0 * std::f64::consts::PI);
+    assert!((modes[0]["undamped_hz"].as_f64().unwrap() - lat).abs() < 1e-9);
+}
+
+#[test]
+fn modes_of_a_file_path_and_csv() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/gillespie-mustang.toml"
+    );
+    let v = json(&["modes", path, "--format", "json"]);
+    assert_eq!(v["corners"].as_array().unwrap().len(), 2);
+    let (ok, out, _) = jounce(&["modes", "quarter-car", "--format", "csv"]);
+    assert!(ok);
+    let header = out.lines().next().unwrap();
+    assert!(header.starts_with(
+        "mode,undamped_hz,damped_hz,damping_ratio,kind,dominant_dof,energy_fraction:body.z"
+    ));
+    assert_eq!(out.lines().count(), 3);
+}
+
+#[test]
+fn channels_json_interface() {
+    let v = json(&["channels", "quarter-car", "--format", "json"]);
+    let list = v.as_array().unwrap();
+    let find = |n: &str| {
+        list.iter()
+            .find(|c| c["name"] == n)
+            .map(|c| c["unit"].as_str().unwrap().to_string())
+    };
+    assert_eq!(find("body.z").as_deref(), Some("m"));
+    assert_eq!(find("body.z.acc").as_deref(), Some("m/s²"));
+    assert_eq!(find("susp.deflection").as_deref(), Some("m"));
+    assert_eq!(find("tire.force").as_deref(), Some("N"));
+}
+
+#[test]
+fn matrices_export_is_symmetric_and_complete() {
+    let v = json(&["matrices", "full-car-10dof", "--format", "json"]);
+    assert_eq!(v["dofs"].as_array().unwrap().len(), 10);
+    for key in ["mass", "damping", "stiffness"] {
+        let m = v[key].as_array().unwrap();
+        for i in 0..10 {
+            for j in 0..10 {
+                assert_eq!(m[i][j], m[j][i], "{key} not symmetric");
+            }
+        }
+    }
+    assert_eq!(v["road_stiffness"][0].as_array().unwrap().len(), 4);
+    assert_eq!(v["state_space"]["a"].as_array().unwrap().len(), 20);
+    assert_eq!(v["state_space"]["b"][0].as_array().unwrap().len(), 8);
+}
+
+#[test]
+fn show_prints_a_file_that_loads_back() {
+    let (ok, out, _) = jounce(&["show", "half-car"]);
+    assert!(ok);
+    let dir = std::env::temp_dir().join(format!("jounce-show-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("half.toml");
+    std::fs::write(&f, &out).unwrap();
+    let a = json(&["modes", f.to_str().unwrap(), "--format", "json"]);
+    let b = json(&["modes", "half-car", "--format", "json"]);
+    assert_eq!(a["modes"], b["modes"]);
+    // --out writes the file; it refuses to overwrite the input model.
+    let o = dir.join("modes.json");
+    let (ok, stdout, _) = jounce(&[
+        "modes",
+        f.to_str().unwrap(),
+        "--format",
+        "json",
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert!(ok && stdout.is_empty());
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&o).unwrap()).unwrap();
+    assert_eq!(written["modes"], b["modes"]);
+    let (ok, _, err) = jounce(&["modes", f.to_str().unwrap(), "--out", f.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains("refusing to overwrite the input"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&f).unwrap(),
+        out,
+        "input was modified"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains(".tmp-")
+        })
+        .collect();
+    assert!(leftovers.is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
