@@ -101,9 +101,9 @@ fn matrices_export_is_symmetric_and_complete() {
     assert_eq!(v["dofs"].as_array().unwrap().len(), 10);
     for key in ["mass", "damping", "stiffness"] {
         let m = v[key].as_array().unwrap();
-        for i in 0..10 {
-            for j in 0..10 {
-                assert_eq!(m[i][j], m[j][i], "{key} not symmetric");
+        for (i, row) in m.iter().enumerate() {
+            for (j, x) in row.as_array().unwrap().iter().enumerate() {
+                assert_eq!(*x, m[j][i], "{key} not symmetric");
             }
         }
     }
