@@ -145,3 +145,32 @@ proptest! {
         check_state_space_against_generalized(&model);
     }
 }
+
+#[test]
+fn overdamped_single_dof_reports_its_damping_ratio() {
+    // m = 1 kg, k = 100 N/m (ωn = 10 rad/s), c = 2·ζ·√(km) with ζ = 2.5.
+    let src = r#"
+[[body]]
+name = "m"
+mass = 1
+dofs = ["z"]
+[[element]]
+name = "s"
+type = "spring-damper"
+from = "ground"
+to = "m"
+stiffness = 100
+damping = 50
+"#;
+    let r = modes(&Model::from_toml(src).unwrap()).unwrap();
+    let md = &r.modes[0];
+    assert_eq!(md.kind, jounce::modal::ModeKind::Overdamped);
+    assert!(md.damped_hz.is_none());
+    assert!(rel(md.damping_ratio.unwrap(), 2.5) < 1e-9);
+    assert!(rel(md.pole_hz.unwrap(), 10.0 / (2.0 * std::f64::consts::PI)) < 1e-9);
+    // Poles −ζω ± ω√(ζ²−1).
+    let mut p: Vec<f64> = md.poles.iter().map(|p| p[0]).collect();
+    p.sort_by(f64::total_cmp);
+    let s = (2.5f64 * 2.5 - 1.0).sqrt();
+    assert!(rel(p[0], -25.0 - 10.0 * s) < 1e-9 && rel(p[1], -25.0 + 10.0 * s) < 1e-9);
+}

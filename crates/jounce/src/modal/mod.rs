@@ -205,7 +205,8 @@ pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
         });
     }
 
-    // Greedy assignment by MAC: each undamped (flexible) mode takes one pair or two real roots.
+    // Pairing by MAC, greedily: complex pairs first (one per mode), then the real roots fill the
+    // remaining two slots of each mode without a pair. The counts always fit: 2n roots, 2n slots.
     let phis: Vec<Vec<f64>> = (0..n)
         .map(|k| und.shapes.col(k).iter().copied().collect())
         .collect();
@@ -222,12 +223,17 @@ pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
     let mut slots: Vec<usize> = (0..n).map(|k| if rigid(k) { 0 } else { 2 }).collect();
     let mut owner: Vec<Option<usize>> = vec![None; roots.len()];
     let mut best_mac: Vec<Option<f64>> = vec![None; n];
-    for &(m, k, j) in &cand {
-        let need = if roots[j].pair { 2 } else { 1 };
-        if owner[j].is_none() && slots[k] >= need {
-            owner[j] = Some(k);
-            slots[k] -= need;
-            best_mac[k] = Some(best_mac[k].map_or(m, |b: f64| b.max(m)));
+    for pass_pairs in [true, false] {
+        for &(m, k, j) in &cand {
+            if roots[j].pair != pass_pairs || owner[j].is_some() {
+                continue;
+            }
+            let need = if roots[j].pair { 2 } else { 1 };
+            if slots[k] >= need {
+                owner[j] = Some(k);
+                slots[k] -= need;
+                best_mac[k] = Some(best_mac[k].map_or(m, |b: f64| b.max(m)));
+            }
         }
     }
 
