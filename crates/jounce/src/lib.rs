@@ -17,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod frequency;
 pub mod modal;
 pub mod model;
 pub mod units;

@@ -1,0 +1,1 @@
+//! Sinusoidal road swept through speed.
