@@ -1,7 +1,10 @@
 //! `jounce`: vehicle ride and vibration analysis from the command line.
 
 mod commands;
+mod family;
+mod frf;
 mod io;
+mod plot;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -63,6 +66,10 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Frequency response of channels to the road, one contact or a force (modal superposition).
+    Frf(Box<frf::FrfArgs>),
+    /// Steady-state response to a sinusoidal road swept through speed (f = V/λ), with statistics.
+    SweepSpeed(Box<frf::SweepArgs>),
     /// Export M, C, K, the road-input matrices, the state-space form and the channel rows.
     Matrices {
         /// Model file or preset name.
@@ -84,6 +91,8 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Channels { model, format, out } => {
             commands::channels(&model, format, out.as_deref())
         }
+        Command::Frf(args) => frf::run(&args),
+        Command::SweepSpeed(args) => frf::sweep(&args),
         Command::Matrices { model, format, out } => {
             commands::matrices(&model, format, out.as_deref())
         }

@@ -24,12 +24,13 @@ pub mod sweep;
 use faer::linalg::solvers::DenseSolveCore;
 #[cfg(test)]
 use faer::linalg::solvers::Solve;
-use faer::{c64, Mat, Side};
+use faer::{Mat, Side};
 use rayon::prelude::*;
 use serde::Serialize;
 
 use excitation::Term;
 pub use excitation::{Excitation, RoadSpeed, TrackCoupling};
+pub use faer::c64;
 pub use grid::FrequencyGrid;
 
 use crate::model::{Channel, Model};

@@ -63,15 +63,26 @@ pub fn quarter_car_frequencies(ms: f64, mus: f64, ks: f64, kt: f64) -> [f64; 2] 
     [small.sqrt() / tau, big.sqrt() / tau]
 }
 
-/// Corner estimates for every tyre of the model whose wheel hangs on a suspension.
-pub fn corner_estimates(model: &Model) -> Vec<CornerEstimate> {
-    let Ok(statics) = static_state(model) else {
-        return Vec::new();
-    };
-    let g = model.gravity;
-    let tau = 2.0 * std::f64::consts::PI;
+/// The topology of one corner: which elements and bodies it consists of.
+#[derive(Debug, Clone, Serialize)]
+pub struct Corner {
+    /// Index of the tyre element.
+    pub tire: usize,
+    /// Index of the road contact under the tyre, if it stands on one.
+    pub contact: Option<usize>,
+    /// Index of the unsprung body (the wheel).
+    pub wheel: usize,
+    /// Indices of the spring elements joining the wheel to other bodies.
+    pub suspension: Vec<usize>,
+    /// The sprung body and the point where the (first) suspension element attaches to it.
+    pub sprung: Option<(usize, [f64; 3])>,
+}
+
+/// Find the corners of a model: each tyre element whose other end is a body with a z DOF,
+/// with the springs joining that body to other bodies.
+pub fn find_corners(model: &Model) -> Vec<Corner> {
     let body_of = |p: &Endpoint| match p {
-        Endpoint::Body { body, .. } => Some(*body),
+        Endpoint::Body { body, position } => Some((*body, *position)),
         _ => None,
     };
     let mut out = Vec::new();
@@ -79,27 +90,61 @@ pub fn corner_estimates(model: &Model) -> Vec<CornerEstimate> {
         if tire.kind != ElementKind::Tire {
             continue;
         }
-        let Some(wheel) = body_of(&tire.from).or(body_of(&tire.to)) else {
+        let Some((wheel, _)) = body_of(&tire.from).or(body_of(&tire.to)) else {
             continue;
         };
-        let wb = &model.bodies[wheel];
-        if !wb.dofs.contains(&Dof::Z) {
+        if !model.bodies[wheel].dofs.contains(&Dof::Z) {
             continue;
         }
-        let mut ks = 0.0;
-        let mut load = 0.0;
-        let mut names = Vec::new();
+        let contact = [&tire.from, &tire.to].iter().find_map(|p| match p {
+            Endpoint::Road { contact } => Some(*contact),
+            _ => None,
+        });
+        let mut suspension = Vec::new();
+        let mut sprung = None;
         for (ei, e) in model.elements.iter().enumerate() {
             if ei == ti || e.stiffness == 0.0 {
                 continue;
             }
-            let (a, b) = (body_of(&e.from), body_of(&e.to));
-            let joins = matches!((a, b), (Some(x), Some(y)) if (x == wheel) != (y == wheel));
-            if joins {
-                ks += e.stiffness * e.axis[2] * e.axis[2];
-                load += statics.element_force[ei] * e.axis[2];
-                names.push(e.name.clone());
+            if let (Some(a), Some(b)) = (body_of(&e.from), body_of(&e.to)) {
+                if (a.0 == wheel) != (b.0 == wheel) {
+                    suspension.push(ei);
+                    if sprung.is_none() {
+                        sprung = Some(if a.0 == wheel { b } else { a });
+                    }
+                }
             }
+        }
+        out.push(Corner {
+            tire: ti,
+            contact,
+            wheel,
+            suspension,
+            sprung,
+        });
+    }
+    out
+}
+
+/// Corner estimates for every tyre of the model whose wheel hangs on a suspension.
+pub fn corner_estimates(model: &Model) -> Vec<CornerEstimate> {
+    let Ok(statics) = static_state(model) else {
+        return Vec::new();
+    };
+    let g = model.gravity;
+    let tau = 2.0 * std::f64::consts::PI;
+    let mut out = Vec::new();
+    for corner in find_corners(model) {
+        let tire = &model.elements[corner.tire];
+        let wb = &model.bodies[corner.wheel];
+        let mut ks = 0.0;
+        let mut load = 0.0;
+        let mut names = Vec::new();
+        for &ei in &corner.suspension {
+            let e = &model.elements[ei];
+            ks += e.stiffness * e.axis[2] * e.axis[2];
+            load += statics.element_force[ei] * e.axis[2];
+            names.push(e.name.clone());
         }
         if ks == 0.0 || load <= 0.0 {
             continue;
@@ -116,7 +161,7 @@ pub fn corner_estimates(model: &Model) -> Vec<CornerEstimate> {
             tire_rate_n_per_m: kt,
             ride_rate_n_per_m: rr,
             sprung_load_n: load,
-            tire_load_n: statics.element_force[ti],
+            tire_load_n: statics.element_force[corner.tire],
             unsprung_mass_kg: mus,
             static_deflection_m: load / rr,
             ride_hz: (rr * g / load).sqrt() / tau,

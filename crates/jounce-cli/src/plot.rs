@@ -1,0 +1,279 @@
+//! SVG and PNG line plots (plotters) with a vendored font, written atomically.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::io::{write_output, CliError};
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        // The font is compiled in, so this cannot fail at run time unless the file is corrupt;
+        // a failure would show as missing text, never as a crash.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// One curve.
+pub struct Curve {
+    pub label: String,
+    #[allow(dead_code)]
+    pub unit: String,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub phase_deg: Option<Vec<f64>>,
+}
+
+/// What to draw.
+pub struct PlotSpec {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub log_x: bool,
+    pub log_y: bool,
+    pub phase_panel: bool,
+}
+
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// Pixel size of a plot.
+pub fn size(spec: &PlotSpec) -> (u32, u32) {
+    if spec.phase_panel {
+        (1100, 900)
+    } else {
+        (1100, 650)
+    }
+}
+
+fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for x in v {
+        if x.is_finite() && (!log || x > 0.0) {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    if !lo.is_finite() {
+        return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        // Keep at least a decade and clip absurd dynamic range (symmetry zeros ~1e-17).
+        let lo = lo.max(hi * 1e-12);
+        let (lo, hi) = if hi / lo < 10.0 {
+            (lo / 3.0, hi * 3.0)
+        } else {
+            (lo / 1.5, hi * 1.5)
+        };
+        (lo, hi)
+    } else if hi == lo {
+        (lo - 1.0, hi + 1.0)
+    } else {
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    spec: &PlotSpec,
+    curves: &[Curve],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let (top, bottom) = if spec.phase_panel {
+        let (a, b) = root.split_vertically(600);
+        (a, Some(b))
+    } else {
+        (root.clone(), None)
+    };
+    let (x0, x1) = range(curves.iter().flat_map(|c| c.x.iter().copied()), spec.log_x);
+    let (y0, y1) = range(curves.iter().flat_map(|c| c.y.iter().copied()), spec.log_y);
+    let font = ("sans-serif", 16).into_font();
+    let title_font = ("sans-serif", 20).into_font();
+    macro_rules! panel {
+        ($area:expr, $xr:expr, $yr:expr, $ylabel:expr, $series:expr, $legend:expr, $title:expr) => {{
+            let mut b = ChartBuilder::on($area);
+            b.margin(12).x_label_area_size(48).y_label_area_size(80);
+            if let Some(t) = $title {
+                b.caption(t, title_font.clone());
+            }
+            let mut chart = b.build_cartesian_2d($xr, $yr).map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc(spec.x_label.as_str())
+                .y_desc($ylabel)
+                .label_style(font.clone())
+                .axis_desc_style(font.clone())
+                .light_line_style(RGBColor(235, 235, 235))
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .draw()
+                .map_err(e)?;
+            for (i, c) in curves.iter().enumerate() {
+                let color = PALETTE[i % PALETTE.len()];
+                let pts: Vec<(f64, f64)> = $series(c);
+                let s = chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                    .map_err(e)?;
+                if $legend {
+                    s.label(c.label.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+                }
+            }
+            if $legend && !curves.is_empty() {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 14).into_font())
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(e)?;
+            }
+        }};
+    }
+    let ok_x = |x: f64| !spec.log_x || x > 0.0;
+    let mag = |c: &Curve| -> Vec<(f64, f64)> {
+        c.x.iter()
+            .zip(&c.y)
+            .filter(|(x, y)| ok_x(**x) && y.is_finite() && (!spec.log_y || **y > 0.0))
+            .map(|(x, y)| (*x, y.max(y0)))
+            .collect()
+    };
+    let title = Some(spec.title.as_str());
+    match (spec.log_x, spec.log_y) {
+        (true, true) => panel!(&top, (x0..x1).log_scale(), (y0..y1).log_scale(), spec.y_label.as_str(), mag, true, title),
+        (true, false) => panel!(&top, (x0..x1).log_scale(), y0..y1, spec.y_label.as_str(), mag, true, title),
+        (false, true) => panel!(&top, x0..x1, (y0..y1).log_scale(), spec.y_label.as_str(), mag, true, title),
+        (false, false) => panel!(&top, x0..x1, y0..y1, spec.y_label.as_str(), mag, true, title),
+    }
+    if let Some(bottom) = bottom {
+        let unwrapped: Vec<Vec<f64>> = curves
+            .iter()
+            .map(|c| c.phase_deg.as_deref().map(unwrap_deg).unwrap_or_default())
+            .collect();
+        let (p0, p1) = range(unwrapped.iter().flatten().copied(), false);
+        let ph = |c: &Curve| -> Vec<(f64, f64)> {
+            let i = curves.iter().position(|x| std::ptr::eq(x, c)).unwrap_or(0);
+            c.x.iter()
+                .zip(&unwrapped[i])
+                .filter(|(x, _)| ok_x(**x))
+                .map(|(x, y)| (*x, *y))
+                .collect()
+        };
+        let none: Option<&str> = None;
+        if spec.log_x {
+            panel!(&bottom, (x0..x1).log_scale(), p0..p1, "phase (deg)", ph, false, none);
+        } else {
+            panel!(&bottom, x0..x1, p0..p1, "phase (deg)", ph, false, none);
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Tick labels: plain decimals from 0.001 to 99999, otherwise `1e-6` style.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e5).contains(&a) {
+        let s = format!("{v:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        let s = format!("{v:.1e}");
+        s.replace(".0e", "e")
+    }
+}
+
+/// Unwrap a phase curve (degrees) so it does not jump by 360°.
+fn unwrap_deg(p: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(p.len());
+    let mut offset = 0.0;
+    for (i, &x) in p.iter().enumerate() {
+        if i > 0 {
+            let d = x + offset - out[i - 1];
+            if d > 180.0 {
+                offset -= 360.0;
+            } else if d < -180.0 {
+                offset += 360.0;
+            }
+        }
+        out.push(x + offset);
+    }
+    out
+}
+
+/// Render to SVG text.
+pub fn svg(spec: &PlotSpec, curves: &[Curve]) -> Result<String, String> {
+    register_font();
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, size(spec)).into_drawing_area();
+        draw(root, spec, curves)?;
+    }
+    Ok(s)
+}
+
+/// Write a plot; the format follows the extension (.svg or .png). Atomic: temp file + rename.
+pub fn write(path: &Path, spec: &PlotSpec, curves: &[Curve], input: Option<&Path>) -> Result<(), CliError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    let fail = |m: String| CliError::new(format!("{}: error: cannot draw the plot: {m}", path.display()));
+    match ext.as_deref() {
+        Some("svg") => {
+            let s = svg(spec, curves).map_err(fail)?;
+            write_output(Some(path), &s, input)
+        }
+        Some("png") => {
+            register_font();
+            if let Some(i) = input {
+                if std::fs::canonicalize(i).ok() == std::fs::canonicalize(path).ok() {
+                    return Err(CliError::new("error: refusing to overwrite the input model file"));
+                }
+            }
+            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let tmp = dir.join(format!(".{name}.tmp-{}.png", std::process::id()));
+            {
+                let root = BitMapBackend::new(&tmp, size(spec)).into_drawing_area();
+                if let Err(m) = draw(root, spec, curves) {
+                    let _ = std::fs::remove_file(&tmp);
+                    return Err(fail(m));
+                }
+            }
+            std::fs::rename(&tmp, path).map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                fail(e.to_string())
+            })
+        }
+        _ => Err(CliError::new(format!(
+            "{}: error: the plot file must end in .svg or .png",
+            path.display()
+        ))),
+    }
+}
