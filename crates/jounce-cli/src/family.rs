@@ -28,7 +28,11 @@ pub fn variants(arg: &str, model: &Model, vary: &str) -> Result<Vec<(String, Mod
     let (key, values) = vary.split_once('=').ok_or_else(|| {
         CliError::new("error: --vary takes KEY=v1,v2,… e.g. damping-ratio=0.1,0.3,0.5")
     })?;
-    let values: Vec<&str> = values.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
+    let values: Vec<&str> = values
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .collect();
     if values.is_empty() {
         return Err(CliError::new("error: --vary: no values given"));
     }
@@ -51,11 +55,13 @@ pub fn variants(arg: &str, model: &Model, vary: &str) -> Result<Vec<(String, Mod
         match key {
             "mass-ratio" | "stiffness-ratio" | "damping-ratio" => {
                 need_corners()?;
-                let r: f64 = v
-                    .parse()
-                    .map_err(|_| CliError::new(format!("error: --vary {key}: `{v}` is not a number")))?;
+                let r: f64 = v.parse().map_err(|_| {
+                    CliError::new(format!("error: --vary {key}: `{v}` is not a number"))
+                })?;
                 if r <= 0.0 && key != "damping-ratio" || r < 0.0 {
-                    return Err(CliError::new(format!("error: --vary {key}: `{v}` must be positive")));
+                    return Err(CliError::new(format!(
+                        "error: --vary {key}: `{v}` must be positive"
+                    )));
                 }
                 for (c, est) in corners.iter().zip(&estimates) {
                     let ms = est.sprung_load_n / model.gravity;
@@ -94,7 +100,8 @@ pub fn variants(arg: &str, model: &Model, vary: &str) -> Result<Vec<(String, Mod
                             .iter_mut()
                             .find(|b| b.name.get_ref() == name)
                             .ok_or_else(|| bad("no such body"))?;
-                        let m = parse_quantity(v, Dimension::Mass).map_err(|e| bad(&e.to_string()))?;
+                        let m =
+                            parse_quantity(v, Dimension::Mass).map_err(|e| bad(&e.to_string()))?;
                         b.mass = Some(spanned(Mass(m)));
                         b.weight = None;
                     }
@@ -118,8 +125,12 @@ pub fn variants(arg: &str, model: &Model, vary: &str) -> Result<Vec<(String, Mod
                 }
             }
         }
-        let mut m = Model::from_spec(&spec)
-            .map_err(|e| CliError::new(format!("{arg}: error: with --vary {key}={v}: {}", e.message)))?;
+        let mut m = Model::from_spec(&spec).map_err(|e| {
+            CliError::new(format!(
+                "{arg}: error: with --vary {key}={v}: {}",
+                e.message
+            ))
+        })?;
         m.name = model.name.clone();
         out.push((format!("{key}={v}"), m));
     }

@@ -161,17 +161,21 @@ pub fn parse_excitation(
         ));
     }
     if let Some(c) = input.strip_prefix("road:") {
-        let j = model.contacts.iter().position(|x| x.name == c).ok_or_else(|| {
-            CliError::new(format!(
-                "error: --input: no road contact `{c}`\n  = help: contacts: {}",
-                model
-                    .contacts
-                    .iter()
-                    .map(|c| c.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?;
+        let j = model
+            .contacts
+            .iter()
+            .position(|x| x.name == c)
+            .ok_or_else(|| {
+                CliError::new(format!(
+                    "error: --input: no road contact `{c}`\n  = help: contacts: {}",
+                    model
+                        .contacts
+                        .iter()
+                        .map(|c| c.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?;
         return Ok((Excitation::Contact(j), format!("road contact {c}")));
     }
     if let Some(spec) = input.strip_prefix("force:") {
@@ -213,7 +217,9 @@ pub fn parse_excitation(
                 .find(|(n, _)| n == p)
                 .map(|(_, x)| *x)
                 .ok_or_else(|| {
-                    CliError::new(format!("error: --input force: body `{bname}` has no point `{p}`"))
+                    CliError::new(format!(
+                        "error: --input force: body `{bname}` has no point `{p}`"
+                    ))
                 })?,
         };
         return Ok((
@@ -258,7 +264,14 @@ pub fn channel_by_name<'a>(model: &'a Model, name: &str) -> Result<&'a Channel, 
 }
 
 /// Multiply a response by (jω)^k for --form velocity/acceleration.
-fn apply_form(form: FormArg, name: &str, unit: &str, input_unit: &str, freqs: &[f64], v: &mut [jounce::frequency::c64]) -> (String, String) {
+fn apply_form(
+    form: FormArg,
+    name: &str,
+    unit: &str,
+    input_unit: &str,
+    freqs: &[f64],
+    v: &mut [jounce::frequency::c64],
+) -> (String, String) {
     let (k, suffix, per) = match form {
         FormArg::AsNamed => return (name.to_string(), format!("{unit}/{input_unit}")),
         FormArg::Velocity => (1, "d/dt", "/s"),
@@ -270,7 +283,10 @@ fn apply_form(form: FormArg, name: &str, unit: &str, input_unit: &str, freqs: &[
             *z *= jw;
         }
     }
-    (format!("{suffix} {name}"), format!("{unit}{per}/{input_unit}"))
+    (
+        format!("{suffix} {name}"),
+        format!("{unit}{per}/{input_unit}"),
+    )
 }
 
 fn grid(args: &FrfArgs) -> Result<Vec<f64>, CliError> {
@@ -313,7 +329,11 @@ fn method(m: MethodArg) -> Method {
 }
 
 /// Compute every requested series for one model.
-fn compute(model: &Model, args: &FrfArgs, freqs: &[f64]) -> Result<(Vec<Series>, String, Method), CliError> {
+fn compute(
+    model: &Model,
+    args: &FrfArgs,
+    freqs: &[f64],
+) -> Result<(Vec<Series>, String, Method), CliError> {
     let frf = FrequencyResponse::new(model)
         .map_err(|e| CliError::new(format!("{}: error: {e}", args.model)))?;
     let m = method(args.method);
@@ -342,7 +362,8 @@ fn compute(model: &Model, args: &FrfArgs, freqs: &[f64]) -> Result<(Vec<Series>,
         used = r.method;
         for (o, ch) in chans.iter().enumerate() {
             let mut values = r.values[o].clone();
-            let (name, unit) = apply_form(args.form, &ch.name, ch.unit, exc.unit(), freqs, &mut values);
+            let (name, unit) =
+                apply_form(args.form, &ch.name, ch.unit, exc.unit(), freqs, &mut values);
             series.push(Series { name, unit, values });
         }
     }
@@ -371,7 +392,14 @@ fn compute(model: &Model, args: &FrfArgs, freqs: &[f64]) -> Result<(Vec<Series>,
             let r = frf.response(&exc, &[&rg.channel], freqs, m).map_err(err)?;
             used = r.method;
             let mut values = r.values[0].clone();
-            let (name, unit) = apply_form(args.form, &rg.name, rg.channel.unit, unit, freqs, &mut values);
+            let (name, unit) = apply_form(
+                args.form,
+                &rg.name,
+                rg.channel.unit,
+                unit,
+                freqs,
+                &mut values,
+            );
             series.push(Series { name, unit, values });
         }
     }
@@ -425,7 +453,12 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
                 unit: s.unit.clone(),
                 x: freqs.clone(),
                 y: s.values.iter().map(|z| z.norm()).collect(),
-                phase_deg: Some(s.values.iter().map(|z| z.im.atan2(z.re).to_degrees()).collect()),
+                phase_deg: Some(
+                    s.values
+                        .iter()
+                        .map(|z| z.im.atan2(z.re).to_degrees())
+                        .collect(),
+                ),
             })
             .collect();
         let spec = PlotSpec {
@@ -484,7 +517,14 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
                 .collect();
             csv_string(&header, &rows)?
         }
-        Format::Table => summary_table(&loaded.model.name, &label, used, &freqs, &flat, args.plot.as_deref()),
+        Format::Table => summary_table(
+            &loaded.model.name,
+            &label,
+            used,
+            &freqs,
+            &flat,
+            args.plot.as_deref(),
+        ),
     };
     write_output(args.out.as_deref(), &text, loaded.path.as_deref())
 }
@@ -517,7 +557,14 @@ fn summary_table(
         }
     );
     let mut t = Table::new(
-        &["output", "unit", "|H| first", "peak |H|", "at Hz", "|H| last"],
+        &[
+            "output",
+            "unit",
+            "|H| first",
+            "peak |H|",
+            "at Hz",
+            "|H| last",
+        ],
         &[0, 1],
     );
     for x in series {
@@ -525,7 +572,10 @@ fn summary_table(
         let (imax, peak) = mags
             .iter()
             .enumerate()
-            .fold((0, f64::NEG_INFINITY), |a, (i, m)| if *m > a.1 { (i, *m) } else { a });
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |a, (i, m)| if *m > a.1 { (i, *m) } else { a },
+            );
         t.row(vec![
             x.name.clone(),
             x.unit.clone(),
@@ -642,9 +692,10 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
     let text = match args.format {
-        Format::Json => serde_json::to_string(&r)
-            .map_err(|e| CliError::new(format!("error: JSON: {e}")))?
-            + "\n",
+        Format::Json => {
+            serde_json::to_string(&r).map_err(|e| CliError::new(format!("error: JSON: {e}")))?
+                + "\n"
+        }
         Format::Csv => {
             let mut header = vec!["speed_km_per_h".to_string(), "frequency_hz".to_string()];
             for o in &r.outputs {
@@ -652,7 +703,10 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             }
             let rows: Vec<Vec<String>> = (0..speeds.len())
                 .map(|i| {
-                    let mut row = vec![format!("{}", speeds[i] * 3.6), format!("{}", r.frequency_hz[i])];
+                    let mut row = vec![
+                        format!("{}", speeds[i] * 3.6),
+                        format!("{}", r.frequency_hz[i]),
+                    ];
                     row.extend(r.outputs.iter().map(|o| format!("{}", o.amplitude[i])));
                     row
                 })
@@ -671,7 +725,15 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
                 tracks_name(args.tracks)
             );
             let mut t = Table::new(
-                &["output", "unit", "min", "max", "mean", "range", "max at km/h"],
+                &[
+                    "output",
+                    "unit",
+                    "min",
+                    "max",
+                    "mean",
+                    "range",
+                    "max at km/h",
+                ],
                 &[0, 1],
             );
             for o in &r.outputs {

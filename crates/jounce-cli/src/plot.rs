@@ -163,10 +163,42 @@ where
     };
     let title = Some(spec.title.as_str());
     match (spec.log_x, spec.log_y) {
-        (true, true) => panel!(&top, (x0..x1).log_scale(), (y0..y1).log_scale(), spec.y_label.as_str(), mag, true, title),
-        (true, false) => panel!(&top, (x0..x1).log_scale(), y0..y1, spec.y_label.as_str(), mag, true, title),
-        (false, true) => panel!(&top, x0..x1, (y0..y1).log_scale(), spec.y_label.as_str(), mag, true, title),
-        (false, false) => panel!(&top, x0..x1, y0..y1, spec.y_label.as_str(), mag, true, title),
+        (true, true) => panel!(
+            &top,
+            (x0..x1).log_scale(),
+            (y0..y1).log_scale(),
+            spec.y_label.as_str(),
+            mag,
+            true,
+            title
+        ),
+        (true, false) => panel!(
+            &top,
+            (x0..x1).log_scale(),
+            y0..y1,
+            spec.y_label.as_str(),
+            mag,
+            true,
+            title
+        ),
+        (false, true) => panel!(
+            &top,
+            x0..x1,
+            (y0..y1).log_scale(),
+            spec.y_label.as_str(),
+            mag,
+            true,
+            title
+        ),
+        (false, false) => panel!(
+            &top,
+            x0..x1,
+            y0..y1,
+            spec.y_label.as_str(),
+            mag,
+            true,
+            title
+        ),
     }
     if let Some(bottom) = bottom {
         let unwrapped: Vec<Vec<f64>> = curves
@@ -184,7 +216,15 @@ where
         };
         let none: Option<&str> = None;
         if spec.log_x {
-            panel!(&bottom, (x0..x1).log_scale(), p0..p1, "phase (deg)", ph, false, none);
+            panel!(
+                &bottom,
+                (x0..x1).log_scale(),
+                p0..p1,
+                "phase (deg)",
+                ph,
+                false,
+                none
+            );
         } else {
             panel!(&bottom, x0..x1, p0..p1, "phase (deg)", ph, false, none);
         }
@@ -238,12 +278,22 @@ pub fn svg(spec: &PlotSpec, curves: &[Curve]) -> Result<String, String> {
 }
 
 /// Write a plot; the format follows the extension (.svg or .png). Atomic: temp file + rename.
-pub fn write(path: &Path, spec: &PlotSpec, curves: &[Curve], input: Option<&Path>) -> Result<(), CliError> {
+pub fn write(
+    path: &Path,
+    spec: &PlotSpec,
+    curves: &[Curve],
+    input: Option<&Path>,
+) -> Result<(), CliError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    let fail = |m: String| CliError::new(format!("{}: error: cannot draw the plot: {m}", path.display()));
+    let fail = |m: String| {
+        CliError::new(format!(
+            "{}: error: cannot draw the plot: {m}",
+            path.display()
+        ))
+    };
     match ext.as_deref() {
         Some("svg") => {
             let s = svg(spec, curves).map_err(fail)?;
@@ -253,11 +303,19 @@ pub fn write(path: &Path, spec: &PlotSpec, curves: &[Curve], input: Option<&Path
             register_font();
             if let Some(i) = input {
                 if std::fs::canonicalize(i).ok() == std::fs::canonicalize(path).ok() {
-                    return Err(CliError::new("error: refusing to overwrite the input model file"));
+                    return Err(CliError::new(
+                        "error: refusing to overwrite the input model file",
+                    ));
                 }
             }
-            let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let dir = path
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
             let tmp = dir.join(format!(".{name}.tmp-{}.png", std::process::id()));
             {
                 let root = BitMapBackend::new(&tmp, size(spec)).into_drawing_area();

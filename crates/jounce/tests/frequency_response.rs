@@ -280,3 +280,81 @@ proptest! {
         assert_modal_equals_direct(&m, &log_grid(0.05, 80.0, 120));
     }
 }
+
+#[test]
+fn named_ride_gains_of_the_quarter_car_match_closed_forms() {
+    use jounce::frequency::ride::{resolve, RideGain};
+    let m = preset("quarter-car");
+    let (ms, mus, ks, kt, cs) = (454.5, 45.45, 22_000.0, 176_000.0, 1897.2717253993956);
+    let (mu, c, k1, k2) = (mus / ms, cs / ms, kt / ms, ks / ms);
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let f = log_grid(0.2, 40.0, 120);
+    let get = |g: RideGain| {
+        let r = resolve(&m, g).unwrap();
+        assert_eq!(r.len(), 1);
+        let rg = &r[0];
+        frf.response(&rg.excitation, &[&rg.channel], &f, Method::Auto)
+            .unwrap()
+            .values[0]
+            .clone()
+    };
+    let iso = get(RideGain::Isolation);
+    let iso_acc = get(RideGain::IsolationAcc);
+    let travel = get(RideGain::Travel);
+    let tire = get(RideGain::TireDeflection);
+    let load = get(RideGain::TireLoad);
+    let w_static = (ms + mus) * m.gravity;
+    for (i, &fi) in f.iter().enumerate() {
+        let w = 2.0 * PI * fi;
+        let d = c64::new(
+            mu * w.powi(4) - (k1 + k2 * mu + k2) * w * w + k1 * k2,
+            k1 * c * w - (1.0 + mu) * c * w.powi(3),
+        );
+        let zs = c64::new(k1 * k2, k1 * c * w) / d;
+        // Sprung equation: Zu = Zs (Ks + jωC − Mω²)/(Ks + jωC).
+        let zu = zs * c64::new(ks - ms * w * w, w * cs) / c64::new(ks, w * cs);
+        let want = [
+            (iso[i], zs),
+            (iso_acc[i], zs * (-w * w)),
+            (travel[i], zu - zs),
+            (tire[i], c64::new(1.0, 0.0) - zu),
+            (load[i], (c64::new(1.0, 0.0) - zu) * (kt / w_static)),
+        ];
+        for (k, (got, exp)) in want.iter().enumerate() {
+            assert!(
+                (got - exp).norm() <= 1e-9 * exp.norm(),
+                "gain {k} at {fi} Hz: {got} vs {exp}"
+            );
+        }
+    }
+}
+
+#[test]
+fn sinusoidal_sweep_amplitudes_at_low_speed_follow_the_road() {
+    use jounce::frequency::sweep::sinusoidal_road;
+    let m = preset("full-car-10dof");
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let chans: Vec<_> = ["wheel_fl.z", "wheel_rr.z", "body.z", "body.pitch"]
+        .iter()
+        .map(|c| m.channel(c).unwrap())
+        .collect();
+    // 0.01 m/s on a 4.5 m wave: 2.2 mHz, quasi-static.
+    let r = sinusoidal_road(&frf, 4.5, 0.05, &[0.01], TrackCoupling::InPhase, &chans).unwrap();
+    let amp = |o: usize| r.outputs[o].amplitude[0];
+    assert!((amp(0) - 0.05).abs() < 1e-6 && (amp(1) - 0.05).abs() < 1e-6);
+    // Quasi-static: every spring is undeflected, so the body's front points (x = 1.2 m) follow
+    // the road under the front wheels and its rear points (x = −1.4 m) the road under the rear
+    // wheels, which lags by the phase 2π·2.6/4.5. Heave at the CG interpolates between them,
+    // pitch is their difference over the wheelbase (positive pitch lowers the nose).
+    let phase = 2.0 * PI * 2.6 / 4.5;
+    let rear = c64::new(phase.cos(), -phase.sin());
+    let z = (1.4 * c64::new(1.0, 0.0) + 1.2 * rear) / 2.6;
+    let theta = (rear - c64::new(1.0, 0.0)) / 2.6;
+    assert!(
+        (amp(2) - 0.05 * z.norm()).abs() < 1e-6,
+        "{} vs {}",
+        amp(2),
+        0.05 * z.norm()
+    );
+    assert!((amp(3) - 0.05 * theta.norm()).abs() < 1e-6);
+}

@@ -136,7 +136,10 @@ pub fn resolve(model: &Model, gain: RideGain) -> Result<Vec<ResolvedGain>, GainE
         let tire = &model.elements[c.tire];
         let road = || {
             c.contact.map(Excitation::Contact).ok_or_else(|| {
-                GainError(format!("tire `{}` does not stand on a road contact", tire.name))
+                GainError(format!(
+                    "tire `{}` does not stand on a road contact",
+                    tire.name
+                ))
             })
         };
         let by_name = |n: &str| model.channel(n).cloned().expect("element channels exist");
@@ -182,9 +185,9 @@ pub fn resolve(model: &Model, gain: RideGain) -> Result<Vec<ResolvedGain>, GainE
                 )
             }
             RideGain::BodyForce => {
-                let (body, pos) = c.sprung.ok_or_else(|| {
-                    GainError(format!("tire `{}`: no sprung body", tire.name))
-                })?;
+                let (body, pos) = c
+                    .sprung
+                    .ok_or_else(|| GainError(format!("tire `{}`: no sprung body", tire.name)))?;
                 (
                     sprung_channel(model, c, false)?,
                     Excitation::force_at(model, body, pos, [0.0, 0.0, 1.0]),
