@@ -316,3 +316,73 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
     });
     write_output(out, &json_string(&doc)?, loaded.path.as_deref())
 }
+
+pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Result<(), CliError> {
+    use jounce::frequency::{
+        Excitation, FrequencyGrid, FrequencyResponse, Method, RoadSpeed, TrackCoupling,
+    };
+    if workload != "w1" {
+        return Err(CliError::new(format!(
+            "error: unknown workload `{workload}`\n  = help: workloads: w1"
+        )));
+    }
+    let method = match method {
+        "modal" => Method::Modal,
+        "direct" => Method::Direct,
+        m => {
+            return Err(CliError::new(format!(
+                "error: unknown method `{m}`; use modal or direct"
+            )))
+        }
+    };
+    let model = presets::load("full-car-10dof")
+        .expect("preset")
+        .map_err(|e| CliError::new(e.message))?;
+    let chans: Vec<_> = model
+        .dof_names()
+        .iter()
+        .map(|d| model.channel(d).expect("dof channel"))
+        .collect();
+    let f = FrequencyGrid::Log {
+        from: 0.1,
+        to: 30.0,
+        points,
+    }
+    .frequencies()
+    .map_err(|e| CliError::new(format!("error: {e}")))?;
+    let exc = Excitation::Road {
+        speed: RoadSpeed::Wavelength(4.5),
+        tracks: TrackCoupling::InPhase,
+    };
+    let run = || -> Result<f64, CliError> {
+        let t = std::time::Instant::now();
+        // Setup (eigen-decomposition) is part of the work, as it is for the peers.
+        let frf = FrequencyResponse::new(&model).map_err(|e| CliError::new(e.to_string()))?;
+        let r = frf
+            .response(&exc, &chans, &f, method)
+            .map_err(|e| CliError::new(e.to_string()))?;
+        let dt = t.elapsed().as_secs_f64();
+        std::hint::black_box(&r);
+        Ok(dt)
+    };
+    run()?;
+    let mut times = (0..repeat.max(1))
+        .map(|_| run())
+        .collect::<Result<Vec<_>, _>>()?;
+    times.sort_by(f64::total_cmp);
+    let text = json_string(&json!({
+        "workload": workload,
+        "points": points,
+        "outputs": chans.len(),
+        "method": method,
+        "repeat": times.len(),
+        "min_s": times[0],
+        "median_s": times[times.len() / 2],
+        "threads": rayon_threads(),
+    }))?;
+    write_output(None, &text, None)
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

@@ -63,6 +63,10 @@ pub struct FrfArgs {
     /// Relation of the left and right wheel tracks for `--input road`.
     #[arg(long, value_enum, default_value = "in-phase")]
     pub tracks: Tracks,
+    /// Instead of --speed: a sinusoidal road of this wavelength swept through speed (V = f·λ),
+    /// so the wheelbase delay is the fixed phase 2π·Δx/λ (seeds S1/S4).
+    #[arg(long, conflicts_with = "speed")]
+    pub wavelength: Option<String>,
     /// Output channel (repeatable); see `jounce channels MODEL`. Default: every DOF.
     #[arg(long = "output")]
     pub outputs: Vec<String>,
@@ -124,9 +128,26 @@ pub fn parse_excitation(
     model: &Model,
     input: &str,
     speed: Option<&str>,
+    wavelength: Option<&str>,
     tracks: Tracks,
 ) -> Result<(Excitation, String), CliError> {
     if input == "road" {
+        if let Some(l) = wavelength {
+            let lambda = quantity(l, Dimension::Length, "wavelength")?;
+            if lambda <= 0.0 {
+                return Err(CliError::new("error: --wavelength must be positive"));
+            }
+            return Ok((
+                Excitation::Road {
+                    speed: RoadSpeed::Wavelength(lambda),
+                    tracks: tracks.into(),
+                },
+                format!(
+                    "sinusoidal road λ = {l} swept through speed, tracks {}",
+                    tracks_name(tracks)
+                ),
+            ));
+        }
         let distinct_x = model
             .contacts
             .iter()
@@ -340,10 +361,16 @@ fn compute(
     let err = |e: jounce::frequency::FrfError| CliError::new(format!("{}: error: {e}", args.model));
     let mut series = Vec::new();
     let mut used = Method::Modal;
-    let explicit_input = args.input != "road" || args.speed.is_some();
+    let explicit_input = args.input != "road" || args.speed.is_some() || args.wavelength.is_some();
     let mut label = String::new();
     if !args.outputs.is_empty() || args.gains.is_empty() {
-        let (exc, l) = parse_excitation(model, &args.input, args.speed.as_deref(), args.tracks)?;
+        let (exc, l) = parse_excitation(
+            model,
+            &args.input,
+            args.speed.as_deref(),
+            args.wavelength.as_deref(),
+            args.tracks,
+        )?;
         label = l;
         let chans: Vec<Channel> = if args.outputs.is_empty() {
             model
@@ -379,8 +406,13 @@ fn compute(
         for rg in resolved {
             // Road gains follow an explicit road input (e.g. the whole road at a speed).
             let (exc, unit) = if explicit_input && !gain.is_force_input() {
-                let (e, l) =
-                    parse_excitation(model, &args.input, args.speed.as_deref(), args.tracks)?;
+                let (e, l) = parse_excitation(
+                    model,
+                    &args.input,
+                    args.speed.as_deref(),
+                    args.wavelength.as_deref(),
+                    args.tracks,
+                )?;
                 if label.is_empty() {
                     label = l;
                 }

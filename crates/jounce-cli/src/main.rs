@@ -70,6 +70,21 @@ enum Command {
     Frf(Box<frf::FrfArgs>),
     /// Steady-state response to a sinusoidal road swept through speed (f = V/λ), with statistics.
     SweepSpeed(Box<frf::SweepArgs>),
+    /// Time a library kernel on a standard workload (see BENCHMARKS.md); prints JSON.
+    Bench {
+        /// Workload: `w1` (frequency response of all DOFs of full-car-10dof, 4.5 m sinusoidal
+        /// road swept through speed, log grid 0.1–30 Hz).
+        workload: String,
+        /// Number of frequencies.
+        #[arg(long, default_value_t = 100_000)]
+        points: usize,
+        /// Timed repetitions (after one warm-up).
+        #[arg(long, default_value_t = 20)]
+        repeat: usize,
+        /// Algorithm: modal or direct.
+        #[arg(long, default_value = "modal")]
+        method: String,
+    },
     /// Export M, C, K, the road-input matrices, the state-space form and the channel rows.
     Matrices {
         /// Model file or preset name.
@@ -93,6 +108,12 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         }
         Command::Frf(args) => frf::run(&args),
         Command::SweepSpeed(args) => frf::sweep(&args),
+        Command::Bench {
+            workload,
+            points,
+            repeat,
+            method,
+        } => commands::bench(&workload, points, repeat, &method),
         Command::Matrices { model, format, out } => {
             commands::matrices(&model, format, out.as_deref())
         }

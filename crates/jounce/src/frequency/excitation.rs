@@ -81,14 +81,14 @@ pub(crate) enum Delay {
     Phase(f64),
 }
 
-/// One input term: a generalised force `(k + jω c)·φ(ω)` with `φ = weight·e^{−jωτ}`, plus, for a
-/// road contact, its direct effect on channels through `w`.
+/// One input term: a generalised force `(k + jω c)·φ(ω)` with `φ = e^{−jωτ}` (or a fixed phase),
+/// and the road displacement it puts under each contact, `feed[j]·φ(ω)` (for channels that read
+/// the road directly, like a tyre's deflection). Contact weights are folded into `k`, `c`, `feed`.
 #[derive(Debug, Clone)]
 pub(crate) struct Term {
     pub k: Vec<f64>,
     pub c: Vec<f64>,
-    pub contact: Option<usize>,
-    pub weight: f64,
+    pub feed: Vec<f64>,
     pub delay: Delay,
 }
 
@@ -100,8 +100,46 @@ impl Term {
             Delay::Phase(p) => p,
         };
         let (s, c) = theta.sin_cos();
-        c64::new(self.weight * c, -self.weight * s)
+        c64::new(c, -s)
     }
+
+    /// Same phase at every frequency?
+    pub fn constant_phase(&self) -> Option<c64> {
+        match self.delay {
+            Delay::Phase(p) => Some(c64::new(p.cos(), -p.sin())),
+            Delay::Time(0.0) => Some(c64::new(1.0, 0.0)),
+            Delay::Time(_) => None,
+        }
+    }
+
+    fn same_delay(&self, other: &Term) -> bool {
+        match (self.delay, other.delay) {
+            (Delay::Time(a), Delay::Time(b)) | (Delay::Phase(a), Delay::Phase(b)) => a == b,
+            _ => false,
+        }
+    }
+}
+
+/// Merge terms that share a delay (e.g. the two front wheels): fewer terms, same result.
+fn merge(terms: Vec<Term>) -> Vec<Term> {
+    let mut out: Vec<Term> = Vec::new();
+    for t in terms {
+        match out.iter_mut().find(|m| m.same_delay(&t)) {
+            Some(m) => {
+                for (a, b) in m.k.iter_mut().zip(&t.k) {
+                    *a += b;
+                }
+                for (a, b) in m.c.iter_mut().zip(&t.c) {
+                    *a += b;
+                }
+                for (a, b) in m.feed.iter_mut().zip(&t.feed) {
+                    *a += b;
+                }
+            }
+            None => out.push(t),
+        }
+    }
+    out
 }
 
 impl Excitation {
@@ -124,14 +162,22 @@ impl Excitation {
 
     pub(crate) fn terms(&self, model: &Model) -> Vec<Term> {
         let n = model.n_dofs();
-        let road_term = |j: usize, weight: f64, delay: Delay| Term {
-            k: (0..n).map(|i| model.road_stiffness[(i, j)]).collect(),
-            c: (0..n).map(|i| model.road_damping[(i, j)]).collect(),
-            contact: Some(j),
-            weight,
-            delay,
+        let nc = model.contacts.len();
+        let road_term = |j: usize, weight: f64, delay: Delay| {
+            let mut feed = vec![0.0; nc];
+            feed[j] = weight;
+            Term {
+                k: (0..n)
+                    .map(|i| weight * model.road_stiffness[(i, j)])
+                    .collect(),
+                c: (0..n)
+                    .map(|i| weight * model.road_damping[(i, j)])
+                    .collect(),
+                feed,
+                delay,
+            }
         };
-        match self {
+        let terms = match self {
             Excitation::Contact(j) => vec![road_term(*j, 1.0, Delay::Time(0.0))],
             Excitation::Road { speed, tracks } => {
                 let front = model
@@ -143,6 +189,7 @@ impl Excitation {
                     .contacts
                     .iter()
                     .enumerate()
+                    .filter(|(_, c)| tracks.weight(c.track) != 0.0)
                     .map(|(j, c)| {
                         let dx = front - c.x;
                         let delay = match speed {
@@ -151,16 +198,15 @@ impl Excitation {
                         };
                         road_term(j, tracks.weight(c.track), delay)
                     })
-                    .filter(|t| t.weight != 0.0)
                     .collect()
             }
             Excitation::Force { generalized } => vec![Term {
                 k: generalized.clone(),
                 c: vec![0.0; n],
-                contact: None,
-                weight: 1.0,
+                feed: vec![0.0; nc],
                 delay: Delay::Time(0.0),
             }],
-        }
+        };
+        merge(terms)
     }
 }

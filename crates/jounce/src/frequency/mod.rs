@@ -21,10 +21,11 @@ pub mod grid;
 pub mod ride;
 pub mod sweep;
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::DenseSolveCore;
 #[cfg(test)]
 use faer::linalg::solvers::Solve;
-use faer::{Mat, Side};
+use faer::{Accum, Mat, Par, Side};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -216,29 +217,33 @@ impl<'m> FrequencyResponse<'m> {
         };
         let no = outputs.len();
         let nf = frequency_hz.len();
-        let mut flat = vec![c64::new(0.0, 0.0); nf * no];
+        // The result is allocated once; each chunk of frequencies gets its slice of every output
+        // and chunks run in parallel with per-thread scratch buffers. The arithmetic of a
+        // frequency never depends on the chunking, so results do not depend on the thread count.
         const CHUNK: usize = 512;
+        let zero = c64::new(0.0, 0.0);
+        let mut values: Vec<Vec<c64>> = (0..no).map(|_| Vec::new()).collect();
+        values.par_iter_mut().for_each(|v| v.resize(nf, zero));
+        let nchunks = nf.div_ceil(CHUNK);
+        let mut slices: Vec<Vec<&mut [c64]>> =
+            (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
+        for v in values.iter_mut() {
+            for (c, sl) in v.chunks_mut(CHUNK).enumerate() {
+                slices[c].push(sl);
+            }
+        }
+        let work = slices.into_par_iter().zip(frequency_hz.par_chunks(CHUNK));
         match used {
             Method::Modal => {
                 let basis = self.modal.as_ref().expect("checked above");
                 let prep = self.prepare_modal(basis, &terms, outputs);
-                flat.par_chunks_mut(CHUNK * no.max(1))
-                    .zip(frequency_hz.par_chunks(CHUNK))
-                    .for_each(|(out, freqs)| modal_kernel(basis, &terms, &prep, freqs, out, no));
+                work.for_each_init(ModalScratch::default, |scratch, (mut outs, fs)| {
+                    modal_kernel(&terms, &prep, fs, &mut outs, scratch)
+                });
             }
-            _ => {
-                flat.par_chunks_mut(CHUNK * no.max(1))
-                    .zip(frequency_hz.par_chunks(CHUNK))
-                    .for_each(|(out, freqs)| {
-                        direct_kernel(self.model, &terms, outputs, freqs, out, no)
-                    });
-            }
-        }
-        let mut values = vec![Vec::with_capacity(nf); no];
-        for f in 0..nf {
-            for (o, v) in values.iter_mut().enumerate() {
-                v.push(flat[f * no + o]);
-            }
+            _ => work.for_each(|(mut outs, fs)| {
+                direct_kernel(self.model, &terms, outputs, fs, &mut outs)
+            }),
         }
         let unit = excitation.unit();
         Ok(Response {
@@ -274,12 +279,34 @@ impl<'m> FrequencyResponse<'m> {
                 gc[t * m2 + k] = sc;
             }
         }
+        // Modes this input cannot excite (e.g. the lateral mode under a vertical road) contribute
+        // nothing; leave them out of the per-frequency work.
+        let lscale = basis.lambda.iter().map(|l| l.norm()).fold(0.0, f64::max);
+        let reach: Vec<f64> = (0..m2)
+            .map(|k| {
+                (0..terms.len())
+                    .map(|t| gk[t * m2 + k].norm() + gc[t * m2 + k].norm() * lscale)
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let top = reach.iter().cloned().fold(0.0, f64::max);
+        let active: Vec<usize> = (0..m2).filter(|&k| reach[k] > 1e-13 * top).collect();
+        let ma = active.len();
+        let compact = |v: &[c64]| -> Vec<c64> {
+            (0..terms.len())
+                .flat_map(|t| active.iter().map(move |&k| v[t * m2 + k]))
+                .collect()
+        };
+        let gk = compact(&gk);
+        let gc = compact(&gc);
+        let lambda: Vec<c64> = active.iter().map(|&k| basis.lambda[k]).collect();
         let project = |coef: &[f64]| -> Vec<c64> {
             if !nonzero(coef) {
                 return Vec::new();
             }
-            (0..m2)
-                .map(|k| {
+            active
+                .iter()
+                .map(|&k| {
                     let mut s = c64::new(0.0, 0.0);
                     for i in 0..n {
                         s += basis.vq[i * m2 + k] * coef[i];
@@ -288,7 +315,7 @@ impl<'m> FrequencyResponse<'m> {
                 })
                 .collect()
         };
-        let outs = outputs
+        let outs: Vec<OutputModal> = outputs
             .iter()
             .map(|ch| OutputModal {
                 p: project(&ch.form.q),
@@ -296,89 +323,213 @@ impl<'m> FrequencyResponse<'m> {
                 pa: project(&ch.form.qdd),
                 feed: terms
                     .iter()
-                    .map(|t| match t.contact {
-                        Some(j) => (ch.form.w[j], ch.form.wd[j]),
-                        None => (0.0, 0.0),
+                    .map(|t| {
+                        let d: f64 = t.feed.iter().zip(&ch.form.w).map(|(a, b)| a * b).sum();
+                        let e: f64 = t.feed.iter().zip(&ch.form.wd).map(|(a, b)| a * b).sum();
+                        (d, e)
                     })
                     .collect(),
             })
             .collect();
+        let no = outs.len();
+        let stack = |sel: fn(&OutputModal) -> &Vec<c64>| -> Option<Mat<c64>> {
+            if outs.iter().all(|o| sel(o).is_empty()) {
+                return None;
+            }
+            Some(Mat::from_fn(ma, no, |k, o| {
+                sel(&outs[o]).get(k).copied().unwrap_or(c64::new(0.0, 0.0))
+            }))
+        };
+        let p = stack(|o| &o.p).unwrap_or_else(|| Mat::zeros(ma, no));
+        let pv = stack(|o| &o.pv);
+        let pa = stack(|o| &o.pa);
         ModalPrep {
+            lambda,
             gk,
             gc,
             has_c,
             outs,
+            p,
+            pv,
+            pa,
         }
     }
 }
 
 struct ModalPrep {
+    /// Eigenvalues of the modes the input excites.
+    lambda: Vec<c64>,
+    /// Modal input per term and active mode, `t * modes + k`.
     gk: Vec<c64>,
     gc: Vec<c64>,
     has_c: Vec<bool>,
     outs: Vec<OutputModal>,
+    /// Output rows in the modal basis as (modes × outputs) matrices.
+    p: Mat<c64>,
+    pv: Option<Mat<c64>>,
+    pa: Option<Mat<c64>>,
 }
 
+impl Default for ModalScratch {
+    fn default() -> Self {
+        ModalScratch {
+            eta: Mat::new(),
+            y: Mat::new(),
+            tmp: Mat::new(),
+            w: Vec::new(),
+            ph_re: Vec::new(),
+            ph_im: Vec::new(),
+            ur: Vec::new(),
+            ui: Vec::new(),
+        }
+    }
+}
+
+/// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
+/// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
+/// with faer's SIMD matrix product (runtime CPU dispatch).
+/// Per-thread buffers of the modal kernel, reused from chunk to chunk.
+struct ModalScratch {
+    eta: Mat<c64>,
+    y: Mat<c64>,
+    tmp: Mat<c64>,
+    w: Vec<f64>,
+    ph_re: Vec<Vec<f64>>,
+    ph_im: Vec<Vec<f64>>,
+    ur: Vec<f64>,
+    ui: Vec<f64>,
+}
+
+/// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
+/// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
+/// with faer's SIMD matrix product (runtime CPU dispatch).
 fn modal_kernel(
-    basis: &ModalBasis,
     terms: &[Term],
     prep: &ModalPrep,
     freqs: &[f64],
-    out: &mut [c64],
-    no: usize,
+    out: &mut [&mut [c64]],
+    s: &mut ModalScratch,
 ) {
-    let m2 = basis.lambda.len();
-    let mut eta = vec![c64::new(0.0, 0.0); m2];
-    let mut phi = vec![c64::new(0.0, 0.0); terms.len()];
+    let m2 = prep.lambda.len();
+    let len = freqs.len();
+    let no = prep.outs.len();
     let two_pi = 2.0 * std::f64::consts::PI;
-    for (fi, &f) in freqs.iter().enumerate() {
-        let w = two_pi * f;
-        let jw = c64::new(0.0, w);
-        for (t, term) in terms.iter().enumerate() {
-            phi[t] = term.phasor(w);
+    s.w.clear();
+    s.w.extend(freqs.iter().map(|f| two_pi * f));
+    s.ph_re.resize(terms.len(), Vec::new());
+    s.ph_im.resize(terms.len(), Vec::new());
+    for (t, term) in terms.iter().enumerate() {
+        let (re, im) = (&mut s.ph_re[t], &mut s.ph_im[t]);
+        re.clear();
+        im.clear();
+        match term.constant_phase() {
+            Some(p) => {
+                re.resize(len, p.re);
+                im.resize(len, p.im);
+            }
+            None => {
+                for &x in &s.w {
+                    let p = term.phasor(x);
+                    re.push(p.re);
+                    im.push(p.im);
+                }
+            }
         }
-        for (k, e) in eta.iter_mut().enumerate() {
-            let mut u = c64::new(0.0, 0.0);
-            for t in 0..terms.len() {
-                let mut a = prep.gk[t * m2 + k];
+    }
+    s.eta.resize_with(len, m2, |_, _| c64::new(0.0, 0.0));
+    s.ur.resize(len, 0.0);
+    s.ui.resize(len, 0.0);
+    let (w, ph_re, ph_im) = (&s.w, &s.ph_re, &s.ph_im);
+    for k in 0..m2 {
+        let l = prep.lambda[k];
+        let (ur, ui) = (&mut s.ur[..len], &mut s.ui[..len]);
+        let col = s
+            .eta
+            .col_mut(k)
+            .try_as_col_major_mut()
+            .expect("owned matrices are column-major")
+            .as_slice_mut();
+        // `pulp` compiles the closure for the best instruction set this CPU has (e.g. AVX2+FMA)
+        // and picks it at run time; re/im are split so the loops vectorise.
+        pulp::Arch::new().dispatch(|| {
+            ur.fill(0.0);
+            ui.fill(0.0);
+            for t in 0..ph_re.len() {
+                let a = prep.gk[t * m2 + k];
+                let terms = ur
+                    .iter_mut()
+                    .zip(ui.iter_mut())
+                    .zip(ph_re[t].iter().zip(&ph_im[t]));
                 if prep.has_c[t] {
-                    a += jw * prep.gc[t * m2 + k];
-                }
-                u += a * phi[t];
-            }
-            *e = u / (jw - basis.lambda[k]);
-        }
-        let row = &mut out[fi * no..(fi + 1) * no];
-        for (o, om) in prep.outs.iter().enumerate() {
-            let mut y = c64::new(0.0, 0.0);
-            if !om.p.is_empty() {
-                y += dot(&om.p, &eta);
-            }
-            if !om.pv.is_empty() {
-                y += jw * dot(&om.pv, &eta);
-            }
-            if !om.pa.is_empty() {
-                y -= dot(&om.pa, &eta) * (w * w);
-            }
-            for (t, (d, e)) in om.feed.iter().enumerate() {
-                if *d != 0.0 || *e != 0.0 {
-                    y += c64::new(*d, w * e) * phi[t];
+                    let g = prep.gc[t * m2 + k];
+                    for (((r, i), (pr, pi)), wb) in terms.zip(w) {
+                        let cr = a.re - wb * g.im;
+                        let ci = a.im + wb * g.re;
+                        *r += cr * pr - ci * pi;
+                        *i += cr * pi + ci * pr;
+                    }
+                } else {
+                    for ((r, i), (pr, pi)) in terms {
+                        *r += a.re * pr - a.im * pi;
+                        *i += a.re * pi + a.im * pr;
+                    }
                 }
             }
-            row[o] = y;
+            // η = u / (jω − λ)
+            let dr = -l.re;
+            for (((r, i), wb), z) in ur.iter().zip(ui.iter()).zip(w).zip(col.iter_mut()) {
+                let di = wb - l.im;
+                let inv = 1.0 / (dr * dr + di * di);
+                *z = c64::new((r * dr + i * di) * inv, (i * dr - r * di) * inv);
+            }
+        });
+    }
+    let one = c64::new(1.0, 0.0);
+    s.y.resize_with(len, no, |_, _| c64::new(0.0, 0.0));
+    matmul(
+        s.y.as_mut(),
+        Accum::Replace,
+        s.eta.as_ref(),
+        prep.p.as_ref(),
+        one,
+        Par::Seq,
+    );
+    for (mat, power) in [(&prep.pv, 1), (&prep.pa, 2)] {
+        let Some(mat) = mat else { continue };
+        s.tmp.resize_with(len, no, |_, _| c64::new(0.0, 0.0));
+        matmul(
+            s.tmp.as_mut(),
+            Accum::Replace,
+            s.eta.as_ref(),
+            mat.as_ref(),
+            one,
+            Par::Seq,
+        );
+        for o in 0..no {
+            for b in 0..len {
+                let z = s.tmp[(b, o)];
+                s.y[(b, o)] += if power == 1 {
+                    c64::new(-w[b] * z.im, w[b] * z.re)
+                } else {
+                    z * (-w[b] * w[b])
+                };
+            }
         }
     }
-}
-
-#[inline]
-fn dot(a: &[c64], b: &[c64]) -> c64 {
-    let mut re = 0.0;
-    let mut im = 0.0;
-    for (x, y) in a.iter().zip(b) {
-        re += x.re * y.re - x.im * y.im;
-        im += x.re * y.im + x.im * y.re;
+    for (o, om) in prep.outs.iter().enumerate() {
+        let dst = &mut out[o];
+        let col = s.y.col(o);
+        for b in 0..len {
+            dst[b] = col[b];
+        }
+        for (t, &(d, e)) in om.feed.iter().enumerate() {
+            if d != 0.0 || e != 0.0 {
+                for b in 0..len {
+                    dst[b] += c64::new(d, w[b] * e) * c64::new(ph_re[t][b], ph_im[t][b]);
+                }
+            }
+        }
     }
-    c64::new(re, im)
 }
 
 fn direct_kernel(
@@ -386,8 +537,7 @@ fn direct_kernel(
     terms: &[Term],
     outputs: &[&Channel],
     freqs: &[f64],
-    out: &mut [c64],
-    no: usize,
+    out: &mut [&mut [c64]],
 ) {
     let n = model.n_dofs();
     let mut z = vec![c64::new(0.0, 0.0); n * n];
@@ -415,7 +565,6 @@ fn direct_kernel(
             *qi = s;
         }
         solve_in_place(&mut z, &mut q, n);
-        let row = &mut out[fi * no..(fi + 1) * no];
         for (o, ch) in outputs.iter().enumerate() {
             let form = &ch.form;
             let mut y = c64::new(0.0, 0.0);
@@ -426,11 +575,13 @@ fn direct_kernel(
                 }
             }
             for (t, term) in terms.iter().enumerate() {
-                if let Some(j) = term.contact {
-                    y += c64::new(form.w[j], w * form.wd[j]) * phi[t];
+                for (j, &fj) in term.feed.iter().enumerate() {
+                    if fj != 0.0 {
+                        y += c64::new(form.w[j], w * form.wd[j]) * (phi[t] * fj);
+                    }
                 }
             }
-            row[o] = y;
+            out[o][fi] = y;
         }
     }
 }

@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""Workload W1 (../../../shared/reference/benchmarks.md, copied in BENCHMARKS.md): frequency
+response of all 10 DOFs of the `full-car-10dof` preset to a 4.5 m sinusoidal road swept through
+speed (all four wheels, left = right, rear delayed by the wheelbase, i.e. the fixed phase
+2*pi*2.6/4.5), on 10,000 and 100,000 log-spaced frequencies from 0.1 to 30 Hz.
+
+jounce and its peers do the same work in one run on the same machine:
+  - jounce:              `jounce bench w1` (modal superposition; eigen-decomposition included)
+  - numpy batched solve: np.linalg.solve on (N, 10, 10) dynamic-stiffness matrices
+  - numpy modal:         one np.linalg.eig of the state matrix, vectorised pole-residue sum
+  - python-control:      control.frequency_response of the state-space model
+
+The peers build their model from `jounce matrices full-car-10dof --format json`, so both sides use
+the same M, C, K and input matrices. Every peer's result is compared with jounce's (`jounce frf`)
+on the 10,000-point grid.
+
+Usage: python3 bench/peers/w1_frf.py [--repeat N] [--json OUT]
+The script creates bench/peers/.venv and installs numpy, scipy and control into it on first use.
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+VENV = HERE / ".venv"
+PACKAGES = ["numpy", "scipy", "control", "threadpoolctl"]
+
+
+def ensure_environment():
+    """Re-run inside a private venv with the peer packages, with OpenBLAS core overrides unset."""
+    in_venv = Path(sys.prefix).resolve() == VENV.resolve()
+    clean = "OPENBLAS_CORETYPE" not in os.environ and "OPENBLAS_L2_SIZE" not in os.environ
+    if in_venv and clean:
+        return
+    py = VENV / "bin" / "python"
+    if not py.exists():
+        print("creating", VENV, "and installing", " ".join(PACKAGES), file=sys.stderr)
+        subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
+        subprocess.check_call([str(py), "-m", "pip", "install", "-q", "--upgrade", "pip"])
+        subprocess.check_call([str(py), "-m", "pip", "install", "-q", *PACKAGES])
+    env = dict(os.environ)
+    # Older OpenBLAS builds need these on some CPUs; they slow a current numpy, so the benchmark
+    # (only) runs without them. See the env notes in BENCHMARKS.md.
+    env.pop("OPENBLAS_CORETYPE", None)
+    env.pop("OPENBLAS_L2_SIZE", None)
+    os.execve(str(py), [str(py), __file__, *sys.argv[1:]], env)
+
+
+def jounce_binary():
+    exe = ROOT / "target" / "release" / "jounce"
+    subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli"], cwd=ROOT)
+    return str(exe)
+
+
+def best_of(fn, repeat):
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    times.sort()
+    return times[0], times[len(times) // 2]
+
+
+def main():
+    ensure_environment()
+    import numpy as np
+    import control
+    from threadpoolctl import threadpool_info
+
+    repeat = 5
+    out_json = None
+    args = sys.argv[1:]
+    if "--repeat" in args:
+        repeat = int(args[args.index("--repeat") + 1])
+    if "--json" in args:
+        out_json = args[args.index("--json") + 1]
+
+    exe = jounce_binary()
+    mats = json.loads(subprocess.check_output([exe, "matrices", "full-car-10dof", "--format", "json"]))
+    M = np.array(mats["mass"])
+    C = np.array(mats["damping"])
+    K = np.array(mats["stiffness"])
+    Ku = np.array(mats["road_stiffness"])
+    Cu = np.array(mats["road_damping"])
+    n = M.shape[0]
+    xs = np.array([c["x"] for c in mats["contacts"]])
+    # Fixed wheelbase phase of each contact on a 4.5 m wave (rear lags the front).
+    phase = np.exp(-1j * 2 * np.pi * (xs.max() - xs) / 4.5)
+    Minv = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+
+    def batched(f):
+        w = 2 * np.pi * f
+        Z = K[None] - (w**2)[:, None, None] * M[None] + 1j * w[:, None, None] * C[None]
+        F = (Ku[None] + 1j * w[:, None, None] * Cu[None]) @ phase  # (N, n)
+        return np.linalg.solve(Z, F[..., None])[..., 0]
+
+    def modal(f):
+        w = 2 * np.pi * f
+        lam, V = np.linalg.eig(A)
+        G = np.linalg.inv(V)[:, n:] @ Minv
+        gk = G @ (Ku @ phase)
+        gc = G @ (Cu @ phase)
+        eta = (gk[None, :] + 1j * w[:, None] * gc[None, :]) / (1j * w[:, None] - lam[None, :])
+        return eta @ V[:n, :].T
+
+    # python-control: inputs are the road displacement at each contact (Cu = 0 here: no tyre damping).
+    assert not Cu.any(), "W1 peers assume no tyre damping"
+    B = np.vstack([np.zeros((n, Ku.shape[1])), Minv @ Ku])
+    sys_ss = control.ss(A, B, np.hstack([np.eye(n), np.zeros((n, n))]), np.zeros((n, Ku.shape[1])))
+
+    def pycontrol(f):
+        r = control.frequency_response(sys_ss, 2 * np.pi * f)
+        H = np.asarray(r.complex)  # (outputs, inputs, N)
+        return np.einsum("oin,i->no", H, phase)
+
+    def jounce_time(points):
+        res = json.loads(
+            subprocess.check_output([exe, "bench", "w1", "--points", str(points), "--repeat", str(max(repeat, 10))])
+        )
+        return res["min_s"], res["median_s"]
+
+    # Accuracy on the 10k grid against jounce's own CLI output.
+    f10 = np.logspace(np.log10(0.1), np.log10(30.0), 10_000)
+    jr = json.loads(
+        subprocess.check_output(
+            [exe, "frf", "full-car-10dof", "--input", "road", "--wavelength", "4.5m", "--from", "0.1",
+             "--to", "30", "--points", "10000", "--format", "json"]
+        )
+    )
+    names = mats["dofs"]
+    Yj = np.stack([np.array(jr["outputs"][d]["real"]) + 1j * np.array(jr["outputs"][d]["imag"]) for d in names], axis=1)
+    # Scale per unit class (translations in m, rotations in rad): DOFs that are zero by symmetry
+    # (lateral, under a vertical road) are compared at the scale of their class.
+    rot = np.array([d.split(".")[1] in ("roll", "pitch", "yaw") for d in names])
+    peak = np.abs(Yj).max(axis=0)
+    scale = np.where(rot, peak[rot].max(), peak[~rot].max())
+    peers = {"numpy batched solve": batched, "numpy modal": modal, "python-control": pycontrol}
+    accuracy = {}
+    for name, fn in peers.items():
+        Y = fn(f10)
+        accuracy[name] = float(np.max(np.abs(Y - Yj) / scale))
+
+    rows = []
+    for points in (10_000, 100_000):
+        f = np.logspace(np.log10(0.1), np.log10(30.0), points)
+        jmin, jmed = jounce_time(points)
+        rows.append(("jounce (modal)", points, jmin, jmed, None))
+        for name, fn in peers.items():
+            reps = repeat if points <= 10_000 or name != "python-control" else max(2, repeat // 2)
+            pmin, pmed = best_of(lambda: fn(f), reps)
+            rows.append((name, points, pmin, pmed, pmin / jmin))
+
+    blas = [f"{i.get('internal_api')} {i.get('version')} {i.get('architecture')} threads={i.get('num_threads')}"
+            for i in threadpool_info()]
+    print(f"W1 frequency response, full-car-10dof, 10 outputs; numpy {np.__version__}, control {control.__version__}")
+    print("BLAS:", "; ".join(blas))
+    print(f"{'implementation':<22}{'points':>9}{'min s':>11}{'median s':>11}{'peer/jounce':>13}")
+    for name, points, tmin, tmed, ratio in rows:
+        r = "" if ratio is None else f"{ratio:12.1f}x"
+        print(f"{name:<22}{points:>9}{tmin:>11.4f}{tmed:>11.4f} {r}")
+    print("max |peer - jounce| / max|jounce| per DOF, 10k grid:")
+    for name, err in accuracy.items():
+        print(f"  {name:<22}{err:.2e}")
+    if out_json:
+        Path(out_json).write_text(json.dumps({"rows": rows, "accuracy": accuracy, "blas": blas}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
