@@ -12,7 +12,7 @@ use jounce::model::{Channel, Model};
 use jounce::units::{parse_quantity, Dimension};
 use serde_json::{json, Map, Value};
 
-use crate::io::{csv_string, load_model, write_output, CliError, Table};
+use crate::io::{csv_string, load_model, name_list, write_output, CliError, Table};
 use crate::plot::{self, Curve, PlotSpec};
 use crate::Format;
 
@@ -189,12 +189,7 @@ pub fn parse_excitation(
             .ok_or_else(|| {
                 CliError::new(format!(
                     "error: --input: no road contact `{c}`\n  = help: contacts: {}",
-                    model
-                        .contacts
-                        .iter()
-                        .map(|c| c.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    name_list(model.contacts.iter().map(|c| c.name.as_str()))
                 ))
             })?;
         return Ok((Excitation::Contact(j), format!("road contact {c}")));
@@ -221,12 +216,7 @@ pub fn parse_excitation(
         let bi = model.body_index(bname).ok_or_else(|| {
             CliError::new(format!(
                 "error: --input force: no body `{bname}`\n  = help: bodies: {}",
-                model
-                    .bodies
-                    .iter()
-                    .map(|b| b.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                name_list(model.bodies.iter().map(|b| b.name.as_str()))
             ))
         })?;
         let body = &model.bodies[bi];

@@ -180,6 +180,16 @@ impl Table {
     }
 }
 
+/// `a, b, c` (or `(none)`), for hints that list valid names.
+pub fn name_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    let v: Vec<&str> = names.into_iter().collect();
+    if v.is_empty() {
+        "(none)".into()
+    } else {
+        v.join(", ")
+    }
+}
+
 /// Render rows as CSV (header first).
 pub fn csv_string(header: &[String], rows: &[Vec<String>]) -> Result<String, CliError> {
     let mut w = csv::Writer::from_writer(Vec::new());

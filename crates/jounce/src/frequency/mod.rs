@@ -385,9 +385,6 @@ impl Default for ModalScratch {
     }
 }
 
-/// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
-/// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
-/// with faer's SIMD matrix product (runtime CPU dispatch).
 /// Per-thread buffers of the modal kernel, reused from chunk to chunk.
 struct ModalScratch {
     eta: Mat<c64>,
@@ -400,6 +397,9 @@ struct ModalScratch {
     ui: Vec<f64>,
 }
 
+/// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
+/// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
+/// with faer's SIMD matrix product (runtime CPU dispatch).
 /// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
 /// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
 /// with faer's SIMD matrix product (runtime CPU dispatch).
