@@ -354,30 +354,48 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
         speed: RoadSpeed::Wavelength(4.5),
         tracks: TrackCoupling::InPhase,
     };
-    let run = || -> Result<f64, CliError> {
+    // "cold": a fresh result each call (as the numpy peers do); "warm": the design-study path,
+    // re-using the result buffers across calls (`response_into`).
+    let mut reused = None;
+    let mut run = |warm: bool| -> Result<f64, CliError> {
         let t = std::time::Instant::now();
         // Setup (eigen-decomposition) is part of the work, as it is for the peers.
         let frf = FrequencyResponse::new(&model).map_err(|e| CliError::new(e.to_string()))?;
-        let r = frf
-            .response(&exc, &chans, &f, method)
-            .map_err(|e| CliError::new(e.to_string()))?;
-        let dt = t.elapsed().as_secs_f64();
-        std::hint::black_box(&r);
-        Ok(dt)
+        if warm {
+            let r = reused.get_or_insert_with(|| {
+                frf.response(&exc, &chans, &f, method)
+                    .expect("valid workload")
+            });
+            frf.response_into(&exc, &chans, &f, method, r)
+                .map_err(|e| CliError::new(e.to_string()))?;
+        } else {
+            let r = frf
+                .response(&exc, &chans, &f, method)
+                .map_err(|e| CliError::new(e.to_string()))?;
+            std::hint::black_box(&r);
+        }
+        Ok(t.elapsed().as_secs_f64())
     };
-    run()?;
-    let mut times = (0..repeat.max(1))
-        .map(|_| run())
-        .collect::<Result<Vec<_>, _>>()?;
-    times.sort_by(f64::total_cmp);
+    let mut stats = |warm: bool| -> Result<(f64, f64), CliError> {
+        run(warm)?;
+        let mut times = (0..repeat.max(1))
+            .map(|_| run(warm))
+            .collect::<Result<Vec<_>, _>>()?;
+        times.sort_by(f64::total_cmp);
+        Ok((times[0], times[times.len() / 2]))
+    };
+    let (min_s, median_s) = stats(false)?;
+    let (warm_min_s, warm_median_s) = stats(true)?;
     let text = json_string(&json!({
         "workload": workload,
         "points": points,
         "outputs": chans.len(),
         "method": method,
-        "repeat": times.len(),
-        "min_s": times[0],
-        "median_s": times[times.len() / 2],
+        "repeat": repeat.max(1),
+        "min_s": min_s,
+        "median_s": median_s,
+        "reused_buffers_min_s": warm_min_s,
+        "reused_buffers_median_s": warm_median_s,
         "threads": rayon_threads(),
     }))?;
     write_output(None, &text, None)

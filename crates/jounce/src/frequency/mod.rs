@@ -199,6 +199,29 @@ impl<'m> FrequencyResponse<'m> {
         frequency_hz: &[f64],
         method: Method,
     ) -> Result<Response, FrfError> {
+        let mut r = Response {
+            frequency_hz: Vec::new(),
+            names: Vec::new(),
+            units: Vec::new(),
+            values: Vec::new(),
+            method,
+        };
+        self.response_into(excitation, outputs, frequency_hz, method, &mut r)?;
+        Ok(r)
+    }
+
+    /// Like [`response`](Self::response), but writes into `out`, reusing its buffers. In a
+    /// design study that evaluates many variants on one grid this avoids allocating (and the
+    /// operating system zeroing) the output memory each time, which on large grids costs more
+    /// than the arithmetic.
+    pub fn response_into(
+        &self,
+        excitation: &Excitation,
+        outputs: &[&Channel],
+        frequency_hz: &[f64],
+        method: Method,
+        out: &mut Response,
+    ) -> Result<(), FrfError> {
         if let Some(f) = frequency_hz.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
             return Err(FrfError::BadFrequency(*f));
         }
@@ -217,22 +240,28 @@ impl<'m> FrequencyResponse<'m> {
         };
         let no = outputs.len();
         let nf = frequency_hz.len();
-        // The result is allocated once; each chunk of frequencies gets its slice of every output
-        // and chunks run in parallel with per-thread scratch buffers. The arithmetic of a
-        // frequency never depends on the chunking, so results do not depend on the thread count.
+        // Each chunk of frequencies gets its slice of every output and chunks run in parallel
+        // with per-thread scratch buffers. The arithmetic of a frequency never depends on the
+        // chunking, so results do not depend on the thread count. Every element is overwritten,
+        // so reused buffers need no clearing.
         const CHUNK: usize = 512;
         let zero = c64::new(0.0, 0.0);
-        let mut values: Vec<Vec<c64>> = (0..no).map(|_| Vec::new()).collect();
-        values.par_iter_mut().for_each(|v| v.resize(nf, zero));
+        out.values.resize_with(no, Vec::new);
+        out.values.par_iter_mut().for_each(|v| v.resize(nf, zero));
         let nchunks = nf.div_ceil(CHUNK);
         let mut slices: Vec<Vec<&mut [c64]>> =
             (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
-        for v in values.iter_mut() {
+        for v in out.values.iter_mut() {
             for (c, sl) in v.chunks_mut(CHUNK).enumerate() {
                 slices[c].push(sl);
             }
         }
-        let work = slices.into_par_iter().zip(frequency_hz.par_chunks(CHUNK));
+        // Few, large jobs: each creates its scratch once (rayon calls `init` per job).
+        let per_job = nchunks.div_ceil(4 * rayon::current_num_threads()).max(1);
+        let work = slices
+            .into_par_iter()
+            .zip(frequency_hz.par_chunks(CHUNK))
+            .with_min_len(per_job);
         match used {
             Method::Modal => {
                 let basis = self.modal.as_ref().expect("checked above");
@@ -246,16 +275,15 @@ impl<'m> FrequencyResponse<'m> {
             }),
         }
         let unit = excitation.unit();
-        Ok(Response {
-            frequency_hz: frequency_hz.to_vec(),
-            names: outputs.iter().map(|c| c.name.clone()).collect(),
-            units: outputs
-                .iter()
-                .map(|c| format!("{}/{}", c.unit, unit))
-                .collect(),
-            values,
-            method: used,
-        })
+        out.frequency_hz.clear();
+        out.frequency_hz.extend_from_slice(frequency_hz);
+        out.names = outputs.iter().map(|c| c.name.clone()).collect();
+        out.units = outputs
+            .iter()
+            .map(|c| format!("{}/{}", c.unit, unit))
+            .collect();
+        out.method = used;
+        Ok(())
     }
 
     fn prepare_modal(&self, basis: &ModalBasis, terms: &[Term], outputs: &[&Channel]) -> ModalPrep {
@@ -399,10 +427,10 @@ struct ModalScratch {
 
 /// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
 /// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
-/// with faer's SIMD matrix product (runtime CPU dispatch).
+/// with faer's matrix product (which picks SIMD kernels at run time).
 /// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
 /// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
-/// with faer's SIMD matrix product (runtime CPU dispatch).
+/// with faer's matrix product (which picks SIMD kernels at run time).
 fn modal_kernel(
     terms: &[Term],
     prep: &ModalPrep,
@@ -449,9 +477,8 @@ fn modal_kernel(
             .try_as_col_major_mut()
             .expect("owned matrices are column-major")
             .as_slice_mut();
-        // `pulp` compiles the closure for the best instruction set this CPU has (e.g. AVX2+FMA)
-        // and picks it at run time; re/im are split so the loops vectorise.
-        pulp::Arch::new().dispatch(|| {
+        // re/im are split so the loops vectorise.
+        {
             ur.fill(0.0);
             ui.fill(0.0);
             for t in 0..ph_re.len() {
@@ -482,7 +509,7 @@ fn modal_kernel(
                 let inv = 1.0 / (dr * dr + di * di);
                 *z = c64::new((r * dr + i * di) * inv, (i * dr - r * di) * inv);
             }
-        });
+        }
     }
     let one = c64::new(1.0, 0.0);
     s.y.resize_with(len, no, |_, _| c64::new(0.0, 0.0));
