@@ -616,9 +616,9 @@ fn direct_kernel(
 /// Solve `A x = b` in place for a small dense complex matrix (row-major), Gaussian elimination
 /// with partial pivoting. A singular matrix gives non-finite values (at an undamped resonance).
 ///
-/// Hand-written on purpose: for the 2–20 DOF systems here it is about twice as fast as faer's
-/// allocating LU per frequency (measured, see `../shared/reference/rust-stack.md` and BENCHMARKS.md)
-/// and needs no allocation; the unit test checks it against faer.
+/// Hand-written on purpose: the project's pre-study (`rust-stack.md` in the shared reference)
+/// measured 100,000 complex 10×10 solves at 87 ms this way against 0.2–0.4 s with faer's LU,
+/// and it needs no allocation per frequency; the unit test checks it against faer.
 pub fn solve_in_place(a: &mut [c64], b: &mut [c64], n: usize) {
     for col in 0..n {
         let mut piv = col;
