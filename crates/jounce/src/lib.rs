@@ -20,6 +20,8 @@ pub mod error;
 pub mod frequency;
 pub mod modal;
 pub mod model;
+pub mod road;
+pub mod spectral;
 pub mod units;
 
 pub use error::ModelError;

@@ -1,0 +1,9 @@
+//! Roads: roughness spectra ([`psd`]), random profile synthesis ([`synth`]) and profile analysis
+//! ([`analysis`]). Conventions for PSDs (one-sided, cycles/m) are stated in [`psd`] and
+//! `docs/roads.md`.
+
+pub mod analysis;
+pub mod psd;
+pub mod synth;
+
+pub use psd::RoadPsd;

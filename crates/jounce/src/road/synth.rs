@@ -1,0 +1,196 @@
+//! Random road profiles with a given PSD.
+//!
+//! Both methods draw one uniform random phase per harmonic from ChaCha8 seeded with the user's
+//! seed (bit-reproducible on every platform: phases come from `next_u64`, not from a
+//! floating-point distribution), with amplitudes `A_k = √(2·Gd(n_k)·Δn)` so that the expected
+//! one-sided PSD is `Gd`:
+//! - **inverse FFT** (default): harmonics on the FFT grid `n_k = k/L`, one real inverse FFT;
+//! - **harmonic superposition**: the same sum evaluated directly (O(samples × harmonics)), a
+//!   check on the FFT path and usable for non-uniform x.
+//!
+//! Two tracks: identical, independent, or partly coherent with `γ(n) = exp(−n·a)`: the right
+//! track's harmonic is `γ·(left harmonic) + √(1−γ²)·(independent harmonic)`, which keeps its PSD
+//! equal to the left's and gives coherence γ(n) between them.
+
+use std::f64::consts::PI;
+
+use rand::rngs::ChaCha8Rng;
+use rand::{Rng, SeedableRng};
+use realfft::RealFftPlanner;
+use serde::Serialize;
+
+use super::psd::RoadPsd;
+
+/// Relation of the right track to the left.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrackModel {
+    /// Right = left.
+    Identical,
+    /// Right independent of left (same PSD).
+    Independent,
+    /// Coherence `γ(n) = exp(−n·a)` with `a` in metres (n in cycles/m).
+    Exponential {
+        /// Decay length a, m (0 = identical).
+        a: f64,
+    },
+}
+
+impl TrackModel {
+    /// Coherence between the tracks at `n` cycles/m.
+    pub fn coherence(self, n: f64) -> f64 {
+        match self {
+            TrackModel::Identical => 1.0,
+            TrackModel::Independent => 0.0,
+            TrackModel::Exponential { a } => (-n * a).exp(),
+        }
+    }
+}
+
+/// Synthesis method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SynthMethod {
+    /// One inverse real FFT.
+    InverseFft,
+    /// Direct sum of cosines.
+    Harmonic,
+}
+
+/// A synthesised two-track profile on a uniform grid.
+#[derive(Debug, Clone, Serialize)]
+pub struct Profile2 {
+    /// Positions, m (0, dx, 2dx, …).
+    pub x: Vec<f64>,
+    /// Left-track elevation, m.
+    pub left: Vec<f64>,
+    /// Right-track elevation, m.
+    pub right: Vec<f64>,
+}
+
+/// Parameters of a synthesis.
+#[derive(Debug, Clone, Copy)]
+pub struct SynthSpec {
+    /// Profile length, m.
+    pub length: f64,
+    /// Sample spacing, m.
+    pub dx: f64,
+    /// Band of harmonics, cycles/m (ISO 8608 band 0.011–2.83 by default).
+    pub band: (f64, f64),
+    /// Random seed.
+    pub seed: u64,
+    /// Track relation.
+    pub tracks: TrackModel,
+    /// Method.
+    pub method: SynthMethod,
+}
+
+/// Why a synthesis cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct SynthError(pub String);
+
+fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Synthesise a profile.
+pub fn synthesize(psd: &RoadPsd, spec: &SynthSpec) -> Result<Profile2, SynthError> {
+    let SynthSpec {
+        length,
+        dx,
+        band: (n1, n2),
+        seed,
+        tracks,
+        method,
+    } = *spec;
+    if !(length > 0.0 && dx > 0.0 && dx < length) {
+        return Err(SynthError(format!(
+            "need 0 < dx < length, got dx = {dx} m, length = {length} m"
+        )));
+    }
+    if !(n1 >= 0.0 && n2 > n1) {
+        return Err(SynthError(format!("invalid band {n1}…{n2} cycles/m")));
+    }
+    let nyquist = 0.5 / dx;
+    if n2 > nyquist {
+        return Err(SynthError(format!(
+            "the band reaches {n2} cycles/m but dx = {dx} m resolves only up to {nyquist} cycles/m; use dx ≤ {} m",
+            0.5 / n2
+        )));
+    }
+    // The profile is one period of the harmonic sum: N = L/dx intervals, harmonics k/L, so its
+    // variance is exactly Σ A_k²/2 and the last sample (x = L) repeats the first.
+    let nfft = ((length / dx).round() as usize).max(2);
+    let samples = nfft + 1;
+    let dn = 1.0 / (nfft as f64 * dx);
+    // Harmonics strictly below the Nyquist bin (k < N/2).
+    let kmax = nfft.div_ceil(2);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // For each harmonic: amplitude, left phase, independent phase (drawn for every k so the left
+    // track does not depend on the track model).
+    let mut amp = vec![0.0; kmax];
+    let mut phi = vec![0.0; kmax];
+    let mut psi = vec![0.0; kmax];
+    for k in 1..kmax {
+        let n = k as f64 * dn;
+        phi[k] = 2.0 * PI * uniform(&mut rng);
+        psi[k] = 2.0 * PI * uniform(&mut rng);
+        if n >= n1 && n <= n2 {
+            amp[k] = (2.0 * psd.spatial(n) * dn).sqrt();
+        }
+    }
+    let gamma: Vec<f64> = (0..kmax).map(|k| tracks.coherence(k as f64 * dn)).collect();
+    let x: Vec<f64> = (0..samples).map(|i| i as f64 * dx).collect();
+    let (left, right) = match method {
+        SynthMethod::InverseFft => {
+            let mut planner = RealFftPlanner::<f64>::new();
+            let inv = planner.plan_fft_inverse(nfft);
+            let track = |coef: &dyn Fn(usize) -> (f64, f64)| -> Vec<f64> {
+                let mut spec = inv.make_input_vec();
+                for (k, s) in spec.iter_mut().enumerate().take(kmax).skip(1) {
+                    let (re, im) = coef(k);
+                    *s = realfft::num_complex::Complex::new(re / 2.0, im / 2.0);
+                }
+                let mut out = inv.make_output_vec();
+                inv.process(&mut spec, &mut out)
+                    .expect("sizes from the plan");
+                out.push(out[0]);
+                out
+            };
+            let left = track(&|k| (amp[k] * phi[k].cos(), amp[k] * phi[k].sin()));
+            let right = track(&|k| {
+                let g = gamma[k];
+                let h = (1.0 - g * g).max(0.0).sqrt();
+                (
+                    amp[k] * (g * phi[k].cos() + h * psi[k].cos()),
+                    amp[k] * (g * phi[k].sin() + h * psi[k].sin()),
+                )
+            });
+            (left, right)
+        }
+        SynthMethod::Harmonic => {
+            let active: Vec<usize> = (1..kmax).filter(|&k| amp[k] > 0.0).collect();
+            let sum = |xi: f64, right: bool| -> f64 {
+                active
+                    .iter()
+                    .map(|&k| {
+                        let th = 2.0 * PI * k as f64 * dn * xi;
+                        if right {
+                            let g = gamma[k];
+                            let h = (1.0 - g * g).max(0.0).sqrt();
+                            amp[k] * (g * (th + phi[k]).cos() + h * (th + psi[k]).cos())
+                        } else {
+                            amp[k] * (th + phi[k]).cos()
+                        }
+                    })
+                    .sum()
+            };
+            use rayon::prelude::*;
+            let left = x.par_iter().map(|&xi| sum(xi, false)).collect();
+            let right = x.par_iter().map(|&xi| sum(xi, true)).collect();
+            (left, right)
+        }
+    };
+    Ok(Profile2 { x, left, right })
+}

@@ -1,0 +1,5 @@
+//! Spectral estimation and random response: Welch PSD ([`welch`]), response of a model to a
+//! random road ([`random`]).
+
+pub mod random;
+pub mod welch;
