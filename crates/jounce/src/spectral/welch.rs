@@ -123,7 +123,7 @@ pub fn welch(x: &[f64], fs: f64, nperseg: usize, detrend: Detrend) -> Result<Wel
         .iter()
         .enumerate()
         .map(|(k, a)| {
-            let one_sided = if k == 0 || (nperseg % 2 == 0 && k == nbins - 1) {
+            let one_sided = if k == 0 || (nperseg.is_multiple_of(2) && k == nbins - 1) {
                 1.0
             } else {
                 2.0
