@@ -5,6 +5,7 @@ mod family;
 mod frf;
 mod io;
 mod plot;
+mod road;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -70,6 +71,11 @@ enum Command {
     Frf(Box<frf::FrfArgs>),
     /// Steady-state response to a sinusoidal road swept through speed (f = V/λ), with statistics.
     SweepSpeed(Box<frf::SweepArgs>),
+    /// Road profiles: synthesis, PSD, ISO 8608 classification.
+    #[command(subcommand)]
+    Road(road::RoadCommand),
+    /// RMS and PSD of channels on a random road at a speed (spectral method, two tracks).
+    Random(Box<road::RandomArgs>),
     /// Time a library kernel on a standard workload (see BENCHMARKS.md); prints JSON.
     Bench {
         /// Workload: `w1` (frequency response of all DOFs of full-car-10dof, 4.5 m sinusoidal
@@ -108,6 +114,8 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         }
         Command::Frf(args) => frf::run(&args),
         Command::SweepSpeed(args) => frf::sweep(&args),
+        Command::Road(cmd) => road::run(&cmd),
+        Command::Random(args) => road::random(&args),
         Command::Bench {
             workload,
             points,

@@ -23,8 +23,10 @@ pub struct Classification {
     pub band: (f64, f64),
     /// Octave bands used: (centre cycles/m, mean PSD m³).
     pub octaves: Vec<(f64, f64)>,
-    /// RMS elevation of the detrended profile, m.
+    /// RMS elevation of the detrended profile (all wavelengths), m.
     pub rms_m: f64,
+    /// RMS elevation inside the band used, from the PSD, m.
+    pub rms_band_m: f64,
     /// The PSD estimate.
     pub psd: WelchPsd,
 }
@@ -52,17 +54,25 @@ pub fn octave_means(psd: &WelchPsd, band: (f64, f64)) -> Vec<(f64, f64)> {
     out
 }
 
+/// Welch segment length for a profile of `samples` at spacing `dx`: long enough to reach the
+/// ISO 8608 band's lower end (one segment ≥ 1/0.011 m ≈ 91 m) when the record allows, and at most
+/// half the record so that at least three segments are averaged.
+pub fn segment_length(samples: usize, dx: f64) -> usize {
+    let want = (1.0 / (CLASS_BAND.0 * dx)).ceil() as usize;
+    let mut cap = 1usize;
+    while cap * 2 <= samples / 2 {
+        cap *= 2;
+    }
+    want.next_power_of_two().min(cap).max(64).min(samples)
+}
+
 /// Classify a uniformly sampled profile (spacing `dx`, m).
 pub fn classify(z: &[f64], dx: f64) -> Result<Classification, WelchError> {
     let length = z.len() as f64 * dx;
-    // Segments long enough to resolve the band's lower end (≥ 2 bins per octave there).
-    let want = (4.0 / (CLASS_BAND.0 * dx)).ceil() as usize;
-    let mut nper = want.next_power_of_two();
-    while nper > z.len() && nper > 64 {
-        nper /= 2;
-    }
+    let nper = segment_length(z.len(), dx);
     let psd = welch(z, 1.0 / dx, nper, Detrend::Linear)?;
-    let lo = CLASS_BAND.0.max(4.0 / (nper as f64 * dx));
+    // Octave averages need at least two bins per octave: lower edge ≥ 2 bins.
+    let lo = CLASS_BAND.0.max(2.0 / (nper as f64 * dx));
     let hi = CLASS_BAND.1.min(0.4 / dx);
     if hi <= lo * 2.0 {
         return Err(WelchError(format!(
@@ -109,7 +119,17 @@ pub fn classify(z: &[f64], dx: f64) -> Result<Classification, WelchError> {
             / n)
             .sqrt()
     };
+    let df = psd.frequency[1] - psd.frequency[0];
+    let rms_band_m = psd
+        .frequency
+        .iter()
+        .zip(&psd.psd)
+        .filter(|(n, _)| **n >= lo && **n <= hi)
+        .map(|(_, p)| p * df)
+        .sum::<f64>()
+        .sqrt();
     Ok(Classification {
+        rms_band_m,
         class: iso8608_class_of(gd_n0),
         gd_n0,
         gd_n0_free: (ym - slope * xm).exp(),
