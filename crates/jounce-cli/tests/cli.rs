@@ -20,6 +20,7 @@ fn presets_json_lists_every_required_preset() {
         "half-car",
         "full-car-7dof",
         "full-car-10dof",
+        "golden-car",
     ] {
         assert!(names.contains(&want), "{want} missing from {names:?}");
     }

@@ -200,3 +200,20 @@ fn seven_dof_wheel_hop_and_corner_loads() {
     assert!(rel(c[3].sprung_load_n, rear) < 1e-9);
     assert!(rel(c[0].tire_load_n, front + 25.0 * m.gravity) < 1e-9);
 }
+
+#[test]
+fn golden_car_has_the_astm_ratios() {
+    let m = preset("golden-car");
+    let ms = m.bodies[m.body_index("body").unwrap()].mass;
+    let mu = m.bodies[m.body_index("wheel").unwrap()].mass;
+    let kt = m.elements[m.element_index("tire").unwrap()].stiffness;
+    let susp = &m.elements[m.element_index("susp").unwrap()];
+    assert!(rel(susp.damping / ms, 6.0) < 1e-12);
+    assert!(rel(kt / ms, 653.0) < 1e-12);
+    assert!(rel(susp.stiffness / ms, 63.3) < 1e-12);
+    assert!(rel(mu / ms, 0.15) < 1e-12);
+    // Its two undamped frequencies follow the quarter-car characteristic equation.
+    let (f1, f2) = quarter_car_roots_hz(ms, mu, susp.stiffness, kt);
+    let r = modes(&m).unwrap();
+    assert!(rel(r.modes[0].undamped_hz, f1) < 1e-9 && rel(r.modes[1].undamped_hz, f2) < 1e-9);
+}

@@ -15,6 +15,7 @@ pub const PRESETS: &[(&str, &str)] = &[
         "full-car-10dof",
         include_str!("presets/full-car-10dof.toml"),
     ),
+    ("golden-car", include_str!("presets/golden-car.toml")),
 ];
 
 /// Name and one-line description of a preset.
