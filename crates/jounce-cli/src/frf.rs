@@ -120,7 +120,8 @@ pub enum FormArg {
     Acceleration,
 }
 
-fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError> {
+/// Parse a command-line quantity with units; the error names the option.
+pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError> {
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
 }
 

@@ -14,7 +14,7 @@ use jounce::spectral::welch::{welch, Detrend};
 use jounce::units::{parse_quantity, Dimension};
 use serde_json::{json, Map, Value};
 
-use crate::frf::channel_by_name;
+use crate::frf::{channel_by_name, quantity};
 use crate::io::{csv_string, load_model, write_output, CliError, Table};
 use crate::plot::{self, Curve, PlotSpec};
 use crate::Format;
@@ -114,10 +114,7 @@ pub fn run(cmd: &RoadCommand) -> Result<(), CliError> {
 
 fn synth(a: &SynthArgs) -> Result<(), CliError> {
     let psd = psd_arg(&a.psd)?;
-    let q = |s: &str, what: &str| {
-        parse_quantity(s, Dimension::Length)
-            .map_err(|e| CliError::new(format!("error: --{what}: {e}")))
-    };
+    let q = |s: &str, what: &str| quantity(s, Dimension::Length, what);
     let spec = SynthSpec {
         length: q(&a.length, "length")?,
         dx: q(&a.dx, "dx")?,
@@ -440,15 +437,11 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
     let model = &loaded.model;
     let psd = RoadPsd::parse(&a.road).map_err(|e| CliError::new(format!("error: --road: {e}")))?;
-    let speed = parse_quantity(&a.speed, Dimension::Speed)
-        .map_err(|e| CliError::new(format!("error: --speed: {e}")))?;
+    let speed = quantity(&a.speed, Dimension::Speed, "speed")?;
     if speed <= 0.0 {
         return Err(CliError::new("error: --speed must be positive"));
     }
-    let q = |s: &str, w: &str| {
-        parse_quantity(s, Dimension::Frequency)
-            .map_err(|e| CliError::new(format!("error: --{w}: {e}")))
-    };
+    let q = |s: &str, w: &str| quantity(s, Dimension::Frequency, w);
     let f = FrequencyGrid::Log {
         from: q(&a.from, "from")?,
         to: q(&a.to, "to")?,

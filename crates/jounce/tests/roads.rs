@@ -210,22 +210,10 @@ fn two_track_spectra_are_consistent() {
     };
     let ident = run(TrackModel::Identical);
     let indep = run(TrackModel::Independent);
-    let anti = |o: usize| {
+    let frf_psd = |o: usize, tracks| {
         let exc = Excitation::Road {
             speed: RoadSpeed::Fixed(v),
-            tracks: TrackCoupling::AntiPhase,
-        };
-        let h = frf.response(&exc, &[chans[o]], &f, Method::Auto).unwrap();
-        h.values[0]
-            .iter()
-            .zip(&f)
-            .map(|(z, fi)| z.norm_sqr() * psd.temporal(*fi, v))
-            .collect::<Vec<_>>()
-    };
-    let inph = |o: usize| {
-        let exc = Excitation::Road {
-            speed: RoadSpeed::Fixed(v),
-            tracks: TrackCoupling::InPhase,
+            tracks,
         };
         let h = frf.response(&exc, &[chans[o]], &f, Method::Auto).unwrap();
         h.values[0]
@@ -235,7 +223,10 @@ fn two_track_spectra_are_consistent() {
             .collect::<Vec<_>>()
     };
     for o in 0..chans.len() {
-        let (a, s) = (anti(o), inph(o));
+        let (a, s) = (
+            frf_psd(o, TrackCoupling::AntiPhase),
+            frf_psd(o, TrackCoupling::InPhase),
+        );
         for i in 0..f.len() {
             // Identical tracks = in-phase FRF; independent = mean of in-phase and anti-phase.
             let scale = s[i].max(a[i]).max(1e-300);
