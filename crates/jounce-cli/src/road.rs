@@ -27,6 +27,17 @@ pub enum RoadCommand {
     Psd(ProfileArgs),
     /// ISO 8608 class, Gd(n0), waviness and RMS of a profile file.
     Classify(ProfileArgs),
+    /// International Roughness Index (ASTM E1926 golden car at 80 km/h), per track and segment.
+    Iri(IriArgs),
+}
+
+#[derive(Args)]
+pub struct IriArgs {
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Segment length for IRI per segment, e.g. 100m.
+    #[arg(long)]
+    pub segment: Option<String>,
 }
 
 #[derive(Args)]
@@ -109,6 +120,7 @@ pub fn run(cmd: &RoadCommand) -> Result<(), CliError> {
         RoadCommand::Synth(a) => synth(a),
         RoadCommand::Psd(a) => psd(a),
         RoadCommand::Classify(a) => classify_cmd(a),
+        RoadCommand::Iri(a) => iri_cmd(a),
     }
 }
 
@@ -548,4 +560,66 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         }
     };
     write_output(a.out.as_deref(), &text, loaded.path.as_deref())
+}
+
+fn iri_cmd(a: &IriArgs) -> Result<(), CliError> {
+    let pa = &a.profile;
+    let p = read_profile(&pa.file, pa.resample.as_deref())?;
+    let name = pa.file.display().to_string();
+    let seg = a
+        .segment
+        .as_deref()
+        .map(|s| quantity(s, Dimension::Length, "segment"))
+        .transpose()?;
+    if seg.is_some_and(|s| s <= 0.0) {
+        return Err(CliError::new("error: --segment must be positive"));
+    }
+    let mut results = Vec::new();
+    for (label, z) in &p.tracks {
+        let r = jounce::road::iri::iri(z, p.dx, seg)
+            .map_err(|e| CliError::new(format!("{name}: error: {e}")))?;
+        results.push((label.clone(), r));
+    }
+    let mean = results.iter().map(|(_, r)| r.iri_m_per_km).sum::<f64>() / results.len() as f64;
+    let text = match pa.format {
+        Format::Json => {
+            let mut tracks = Map::new();
+            for (l, r) in &results {
+                tracks.insert(
+                    l.clone(),
+                    serde_json::to_value(r).map_err(|e| CliError::new(e.to_string()))?,
+                );
+            }
+            serde_json::to_string_pretty(&json!({
+                "iri_m_per_km": mean,
+                "speed_km_per_h": 80.0,
+                "moving_average_m": 0.25,
+                "tracks": Value::Object(tracks),
+            }))
+            .map_err(|e| CliError::new(e.to_string()))?
+                + "\n"
+        }
+        _ => {
+            let mut t = Table::new(&["track", "from m", "to m", "IRI m/km"], &[0]);
+            for (l, r) in &results {
+                for (a0, a1, v) in &r.segments {
+                    t.row(vec![
+                        l.clone(),
+                        format!("{:.1}", p.x[0] + a0),
+                        format!("{:.1}", p.x[0] + a1),
+                        format!("{v:.3}"),
+                    ]);
+                }
+                t.row(vec![
+                    format!("{l} (all)"),
+                    String::new(),
+                    String::new(),
+                    format!("{:.3}", r.iri_m_per_km),
+                ]);
+            }
+            format!("{name}: IRI (ASTM E1926 golden car, 80 km/h, 250 mm moving average)\n\n")
+                + &t.render()
+        }
+    };
+    write_output(pa.out.as_deref(), &text, None)
 }

@@ -148,3 +148,27 @@ fn psd_plot_is_written() {
     assert!(roxmltree::Document::parse(&svg).is_ok());
     assert!(svg.contains("ISO 8608 B/C boundary") && svg.contains("spatial frequency (cycles/m)"));
 }
+
+#[test]
+fn iri_json_interface_and_flat_road() {
+    let v = json(&[
+        "road",
+        "iri",
+        &data("measured_profile_1.txt"),
+        "--segment",
+        "100m",
+        "--format",
+        "json",
+    ]);
+    let iri = v["iri_m_per_km"].as_f64().unwrap();
+    assert!(iri > 0.5 && iri < 10.0, "{iri}");
+    let segs = v["tracks"]["z"]["segments"].as_array().unwrap();
+    assert_eq!(segs.len(), 6);
+    let f = tmp("flat.csv");
+    let body: String = (0..400)
+        .map(|i| format!("{},{}\n", i as f64 * 0.25, 100.0))
+        .collect();
+    std::fs::write(&f, body).unwrap();
+    let v = json(&["road", "iri", f.to_str().unwrap(), "--format", "json"]);
+    assert!(v["iri_m_per_km"].as_f64().unwrap().abs() < 1e-9);
+}

@@ -18,6 +18,7 @@
 
 pub mod error;
 pub mod frequency;
+pub mod linalg;
 pub mod modal;
 pub mod model;
 pub mod road;

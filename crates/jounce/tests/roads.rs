@@ -242,3 +242,55 @@ fn two_track_spectra_are_consistent() {
         indep.outputs[1].rms
     );
 }
+
+mod iri {
+    use std::f64::consts::PI;
+
+    use jounce::frequency::{Excitation, FrequencyResponse, Method};
+    use jounce::model::presets;
+    use jounce::road::iri::{iri, IRI_SPEED};
+
+    #[test]
+    fn flat_and_constant_slope_profiles_have_zero_iri() {
+        let flat = vec![583.137; 4000];
+        assert!(iri(&flat, 0.25, None).unwrap().iri_m_per_km.abs() < 1e-9);
+        let ramp: Vec<f64> = (0..4000).map(|i| 12.0 + 0.03 * i as f64 * 0.25).collect();
+        let r = iri(&ramp, 0.25, Some(100.0)).unwrap();
+        assert!(r.iri_m_per_km.abs() < 1e-9, "{}", r.iri_m_per_km);
+        assert_eq!(r.segments.len(), 10);
+    }
+
+    /// On z = A·sin(2πx/λ) the steady suspension rate is a sinusoid of amplitude
+    /// |H_rate(f)|·A·MA, f = V/λ, with H_rate the FRF of the golden car's suspension rate to the
+    /// road and MA the gain of the k-sample moving average, |sin(πk·dx/λ)/(k·sin(π·dx/λ))|;
+    /// the mean of |sinusoid| is 2/π of its amplitude.
+    #[test]
+    fn sinusoidal_profiles_match_the_frequency_response() {
+        let m = presets::load("golden-car").unwrap().unwrap();
+        let frf = FrequencyResponse::new(&m).unwrap();
+        let rate = m.channel("susp.rate").unwrap();
+        let dx = 0.01;
+        for (lambda, a) in [(1.3, 0.002), (5.0, 0.005), (20.0, 0.01)] {
+            let n = (3000.0 / dx) as usize;
+            let z: Vec<f64> = (0..n)
+                .map(|i| a * (2.0 * PI * i as f64 * dx / lambda).sin())
+                .collect();
+            let r = iri(&z, dx, Some(500.0)).unwrap();
+            let f = IRI_SPEED / lambda;
+            let h = frf
+                .response(&Excitation::Contact(0), &[rate], &[f], Method::Direct)
+                .unwrap()
+                .values[0][0]
+                .norm();
+            let k = 25.0;
+            let ma = ((PI * k * dx / lambda).sin() / (k * (PI * dx / lambda).sin())).abs();
+            let expect = 1000.0 * (2.0 / PI) * h * a * ma / IRI_SPEED;
+            // The start-up transient dies out within the first segment; compare the last one.
+            let last = r.segments.last().unwrap().2;
+            assert!(
+                (last / expect - 1.0).abs() < 2e-3,
+                "λ = {lambda}: {last} vs {expect}"
+            );
+        }
+    }
+}

@@ -3,6 +3,7 @@
 //! `docs/roads.md`.
 
 pub mod analysis;
+pub mod iri;
 pub mod profile;
 pub mod psd;
 pub mod synth;
