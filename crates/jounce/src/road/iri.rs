@@ -125,13 +125,9 @@ pub fn iri_with_model(
     // x⁺ = Φx + Γw·w₀ + (E13/T)·Δw + Γẇ·(Δw/T)
     let step = |x: &mut Vec<f64>, w0: f64, w1: f64, scratch: &mut Vec<f64>| {
         let dw = w1 - w0;
-        for i in 0..n2 {
-            let mut s = 0.0;
-            for j in 0..n2 {
-                s += phi(i, j) * x[j];
-            }
-            s += phi(i, n2) * w0 + phi(i, n2 + 2) / t * dw + phi(i, n2 + 1) * dw / t;
-            scratch[i] = s;
+        for (i, out) in scratch.iter_mut().enumerate() {
+            let free: f64 = x.iter().enumerate().map(|(j, xj)| phi(i, j) * xj).sum();
+            *out = free + phi(i, n2) * w0 + phi(i, n2 + 2) / t * dw + phi(i, n2 + 1) * dw / t;
         }
         std::mem::swap(x, scratch);
     };
