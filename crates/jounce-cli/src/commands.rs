@@ -321,10 +321,14 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
     use jounce::frequency::{
         Excitation, FrequencyGrid, FrequencyResponse, Method, RoadSpeed, TrackCoupling,
     };
-    if workload != "w1" {
-        return Err(CliError::new(format!(
-            "error: unknown workload `{workload}`\n  = help: workloads: w1"
-        )));
+    match workload {
+        "w1" => {}
+        "welch" | "random" => return bench_roads(workload, points, repeat),
+        _ => {
+            return Err(CliError::new(format!(
+                "error: unknown workload `{workload}`\n  = help: workloads: w1, welch, random"
+            )))
+        }
     }
     let method = match method {
         "modal" => Method::Modal,
@@ -403,4 +407,80 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
 
 fn rayon_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Time `f` (after one warm-up): (min, median) seconds.
+fn time_it(repeat: usize, mut f: impl FnMut()) -> (f64, f64) {
+    f();
+    let mut t: Vec<f64> = (0..repeat.max(1))
+        .map(|_| {
+            let s = std::time::Instant::now();
+            f();
+            s.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    (t[0], t[t.len() / 2])
+}
+
+/// Road workloads of BENCHMARKS.md: `welch` (PSD of a synthesized class-C profile, `points`
+/// samples at 0.01 m, 4096-sample Hann segments, 50 % overlap, linear detrend) and `random`
+/// (full-car-10dof on ISO 8608 C at 80 km/h, independent tracks, RMS of the 10 DOF accelerations
+/// on `points` log-spaced frequencies 0.05–100 Hz).
+fn bench_roads(workload: &str, points: usize, repeat: usize) -> Result<(), CliError> {
+    use jounce::frequency::{FrequencyGrid, FrequencyResponse};
+    use jounce::road::synth::{synthesize, SynthMethod, SynthSpec, TrackModel};
+    use jounce::road::RoadPsd;
+    use jounce::spectral::random::{random_response, RandomRoad};
+    use jounce::spectral::welch::{welch, Detrend};
+    let err = |e: String| CliError::new(format!("error: {e}"));
+    let psd = RoadPsd::iso8608_class('C').expect("class C");
+    let (min_s, median_s) = if workload == "welch" {
+        let spec = SynthSpec {
+            length: (points.max(2) - 1) as f64 * 0.01,
+            dx: 0.01,
+            band: (0.011, 2.83),
+            seed: 1,
+            tracks: TrackModel::Identical,
+            method: SynthMethod::InverseFft,
+        };
+        let p = synthesize(&psd, &spec).map_err(|e| err(e.to_string()))?;
+        let z = p.left;
+        time_it(repeat, || {
+            std::hint::black_box(welch(&z, 100.0, 4096, Detrend::Linear).expect("valid"));
+        })
+    } else {
+        let model = presets::load("full-car-10dof")
+            .expect("preset")
+            .map_err(|e| CliError::new(e.message))?;
+        let chans: Vec<_> = model
+            .dof_names()
+            .iter()
+            .map(|d| model.channel(&format!("{d}.acc")).expect("acc"))
+            .collect();
+        let f = FrequencyGrid::Log {
+            from: 0.05,
+            to: 100.0,
+            points,
+        }
+        .frequencies()
+        .map_err(|e| err(e.to_string()))?;
+        let road = RandomRoad {
+            psd,
+            speed: 80.0 / 3.6,
+            tracks: TrackModel::Independent,
+        };
+        time_it(repeat, || {
+            let frf = FrequencyResponse::new(&model).expect("valid");
+            std::hint::black_box(random_response(&frf, &road, &chans, &f).expect("valid"));
+        })
+    };
+    let text = json_string(&json!({
+        "workload": workload,
+        "points": points,
+        "repeat": repeat.max(1),
+        "min_s": min_s,
+        "median_s": median_s,
+    }))?;
+    write_output(None, &text, None)
 }

@@ -482,6 +482,15 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
     };
     let r = random_response(&frf, &road, &chans, &f)
         .map_err(|e| CliError::new(format!("{}: error: {e}", a.model)))?;
+    // Second method where it applies (white-velocity road, rational coherence, finite variance).
+    let exact: Vec<Option<f64>> = chans
+        .iter()
+        .map(|c| {
+            jounce::spectral::covariance::white_velocity_variance(model, &road, &[c])
+                .ok()
+                .map(|v| v[0].max(0.0).sqrt())
+        })
+        .collect();
     if let Some(p) = &a.plot {
         let curves: Vec<Curve> = r
             .outputs
@@ -507,11 +516,12 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
     let text = match a.format {
         Format::Json => {
             let mut m = Map::new();
-            for o in &r.outputs {
+            for (o, ex) in r.outputs.iter().zip(&exact) {
                 m.insert(
                     o.name.clone(),
-                    json!({"unit": o.unit, "rms": o.rms, "moments": o.moments,
-                           "zero_crossing_hz": o.zero_crossing_hz, "psd": o.psd}),
+                    json!({"unit": o.unit, "rms": o.rms, "rms_exact_all_frequencies": ex,
+                           "moments": o.moments, "zero_crossing_hz": o.zero_crossing_hz,
+                           "psd": o.psd}),
                 );
             }
             serde_json::to_string(&json!({
@@ -539,12 +549,22 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
             csv_string(&header, &rows)?
         }
         Format::Table => {
-            let mut t = Table::new(&["output", "unit", "RMS", "zero crossings Hz"], &[0, 1]);
-            for o in &r.outputs {
+            let mut t = Table::new(
+                &[
+                    "output",
+                    "unit",
+                    "RMS (band)",
+                    "RMS exact (all f)",
+                    "zero crossings Hz",
+                ],
+                &[0, 1],
+            );
+            for (o, ex) in r.outputs.iter().zip(&exact) {
                 t.row(vec![
                     o.name.clone(),
                     o.unit.clone(),
                     format!("{:.4e}", o.rms),
+                    ex.map_or("-".into(), |x| format!("{x:.4e}")),
                     format!("{:.3}", o.zero_crossing_hz),
                 ]);
             }

@@ -294,3 +294,103 @@ mod iri {
         }
     }
 }
+
+/// Spectral RMS (integration over 1 mHz–100 kHz) against the exact Lyapunov variance for every
+/// preset on an ISO 8608 class C road, identical and independent tracks, with wheelbase delay.
+#[test]
+fn spectral_rms_equals_lyapunov_rms_on_every_preset() {
+    use jounce::spectral::covariance::white_velocity_variance;
+    let f = FrequencyGrid::Log {
+        from: 1e-3,
+        to: 1e5,
+        points: 40_000,
+    }
+    .frequencies()
+    .unwrap();
+    for name in presets::names() {
+        let m = presets::load(name).unwrap().unwrap();
+        let frf = FrequencyResponse::new(&m).unwrap();
+        // Per DOF the acceleration, or, where a damper to the road passes the white road velocity
+        // straight into it (infinite variance), the velocity; plus every element rate that is
+        // finite. Which ones are finite is decided by the Lyapunov side and checked by the other.
+        let probe = RandomRoad {
+            psd: RoadPsd::iso8608_class('C').unwrap(),
+            speed: 20.0,
+            tracks: TrackModel::Identical,
+        };
+        let finite =
+            |c: &str| white_velocity_variance(&m, &probe, &[m.channel(c).unwrap()]).is_ok();
+        let mut names: Vec<String> = Vec::new();
+        for d in m.dof_names() {
+            let pick = [format!("{d}.acc"), format!("{d}.vel")]
+                .into_iter()
+                .find(|c| finite(c));
+            names.push(pick.unwrap_or_else(|| panic!("{name}: {d} has no finite channel")));
+        }
+        for e in &m.elements {
+            let c = format!("{}.rate", e.name);
+            if finite(&c) {
+                names.push(c);
+            }
+        }
+        let chans: Vec<_> = names.iter().map(|c| m.channel(c).unwrap()).collect();
+        for (tracks, speed) in [
+            (TrackModel::Identical, 80.0 / 3.6),
+            (TrackModel::Independent, 15.0),
+        ] {
+            let road = RandomRoad {
+                psd: RoadPsd::iso8608_class('C').unwrap(),
+                speed,
+                tracks,
+            };
+            let spectral = random_response(&frf, &road, &chans, &f).unwrap();
+            let exact = white_velocity_variance(&m, &road, &chans).unwrap();
+            for (o, ch) in chans.iter().enumerate() {
+                let (rs, re) = (spectral.outputs[o].rms, exact[o].max(0.0).sqrt());
+                // Channels that vanish by symmetry (roll on identical tracks) compare at the
+                // scale of the largest RMS of the same unit.
+                let floor = chans
+                    .iter()
+                    .zip(&exact)
+                    .filter(|(c, _)| c.unit == ch.unit)
+                    .map(|(_, v)| v.max(0.0).sqrt())
+                    .fold(0.0, f64::max);
+                if re > 1e-6 * floor {
+                    assert!(
+                        (rs - re).abs() <= 5e-3 * re,
+                        "{name} {tracks:?} {}: spectral {rs} vs Lyapunov {re}",
+                        ch.name
+                    );
+                } else {
+                    // Zero by symmetry: both methods give round-off only.
+                    assert!(rs < 1e-5 * floor && re < 1e-5 * floor, "{name} {}", ch.name);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn lyapunov_refuses_infinite_variance_and_coloured_roads() {
+    use jounce::spectral::covariance::{white_velocity_variance, CovarianceError};
+    let m = presets::load("quarter-car").unwrap().unwrap();
+    let c = RoadPsd::iso8608_class('C').unwrap();
+    let road = RandomRoad {
+        psd: c.clone(),
+        speed: 20.0,
+        tracks: TrackModel::Identical,
+    };
+    let e = white_velocity_variance(&m, &road, &[m.channel("body.z").unwrap()]).unwrap_err();
+    assert!(matches!(e, CovarianceError::Infinite(_)));
+    let e = white_velocity_variance(&m, &road, &[m.channel("tire.rate").unwrap()]).unwrap_err();
+    assert!(matches!(e, CovarianceError::Infinite(_)));
+    let wong = RandomRoad {
+        psd: RoadPsd::parse("wong:smooth-highway").unwrap(),
+        speed: 20.0,
+        tracks: TrackModel::Identical,
+    };
+    assert_eq!(
+        white_velocity_variance(&m, &wong, &[m.channel("body.z.acc").unwrap()]).unwrap_err(),
+        CovarianceError::NotWhiteVelocity
+    );
+}

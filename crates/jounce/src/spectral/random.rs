@@ -58,10 +58,16 @@ pub struct RandomResult {
     pub outputs: Vec<RandomOutput>,
 }
 
-fn trapezoid(x: &[f64], y: impl Fn(usize) -> f64) -> f64 {
-    (1..x.len())
-        .map(|i| 0.5 * (y(i) + y(i - 1)) * (x[i] - x[i - 1]))
-        .sum()
+/// Trapezoidal-rule weights: `∫ y dx ≈ Σ wᵢ yᵢ`.
+fn trapezoid_weights(x: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    (0..n)
+        .map(|i| {
+            let left = if i > 0 { x[i] - x[i - 1] } else { 0.0 };
+            let right = if i + 1 < n { x[i + 1] - x[i] } else { 0.0 };
+            0.5 * (left + right)
+        })
+        .collect()
 }
 
 /// Output PSDs and RMS values of `outputs` on the road.
@@ -127,12 +133,19 @@ pub fn random_response(
             })
             .collect()
     };
+    let wts = trapezoid_weights(frequency_hz);
     let outs = outputs
         .iter()
         .zip(psd)
         .map(|(ch, s)| {
-            let m = |k: i32| trapezoid(frequency_hz, |i| frequency_hz[i].powi(k) * s[i]);
-            let moments = [m(0), m(2), m(4)];
+            let mut moments = [0.0; 3];
+            for ((w, f), si) in wts.iter().zip(frequency_hz).zip(&s) {
+                let a = w * si;
+                let f2 = f * f;
+                moments[0] += a;
+                moments[1] += a * f2;
+                moments[2] += a * f2 * f2;
+            }
             RandomOutput {
                 name: ch.name.clone(),
                 unit: ch.unit.to_string(),
