@@ -29,6 +29,24 @@ pub enum RoadCommand {
     Classify(ProfileArgs),
     /// International Roughness Index (ASTM E1926 golden car at 80 km/h), per track and segment.
     Iri(IriArgs),
+    /// Sample a deterministic shape (sine, bump, pothole, step, ramp, sums); CSV x_m, z_m.
+    Shape(ShapeArgs),
+}
+
+#[derive(Args)]
+pub struct ShapeArgs {
+    /// e.g. `bump:half-sine,height=10cm,length=0.5m,at=5m` or `sine:wavelength=4.5m,amplitude=50mm`;
+    /// join several with `+`.
+    #[arg(long)]
+    pub shape: String,
+    /// Profile length.
+    #[arg(long)]
+    pub length: String,
+    /// Sample spacing.
+    #[arg(long, default_value = "0.01m")]
+    pub dx: String,
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -111,8 +129,63 @@ pub fn parse_tracks(s: &str) -> Result<TrackModel, CliError> {
     }
 }
 
-fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
-    RoadPsd::parse(s).map_err(|e| CliError::new(format!("error: --psd: {e}")))
+/// A road spectrum from the command line; `table:FILE` reads (n cycles/m, Gd m³) rows.
+pub fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
+    if let Some(path) = s.strip_prefix("table:") {
+        let name = path.to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::new(format!("{name}: error: cannot read: {e}")))?;
+        let (mut n, mut gd) = (Vec::new(), Vec::new());
+        for (ln, line) in text.lines().enumerate() {
+            let l = line.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            let f: Vec<&str> = l
+                .split(|c: char| c == ',' || c.is_whitespace())
+                .filter(|x| !x.is_empty())
+                .collect();
+            match (
+                f.first().map(|x| x.parse::<f64>()),
+                f.get(1).map(|x| x.parse::<f64>()),
+            ) {
+                (Some(Ok(a)), Some(Ok(b))) => {
+                    n.push(a);
+                    gd.push(b);
+                }
+                _ if n.is_empty() => {} // header
+                _ => {
+                    return Err(CliError::new(format!(
+                        "{name}:{}: error: expected two numbers (n cycles/m, Gd m³)",
+                        ln + 1
+                    )))
+                }
+            }
+        }
+        let t = RoadPsd::Table { n, gd };
+        t.validate()
+            .map_err(|e| CliError::new(format!("{name}: error: {e}")))?;
+        return Ok(t);
+    }
+    RoadPsd::parse(s).map_err(|e| CliError::new(format!("error: {e}")))
+}
+
+fn shape_cmd(a: &ShapeArgs) -> Result<(), CliError> {
+    let shape = jounce::road::shapes::Shape::parse(&a.shape)
+        .map_err(|e| CliError::new(format!("error: --shape: {e}")))?;
+    let length = quantity(&a.length, Dimension::Length, "length")?;
+    let dx = quantity(&a.dx, Dimension::Length, "dx")?;
+    if !(length > 0.0 && dx > 0.0 && dx < length) {
+        return Err(CliError::new("error: need 0 < dx < length"));
+    }
+    let (x, z) = shape.sample(length, dx);
+    let rows: Vec<Vec<String>> = x
+        .iter()
+        .zip(&z)
+        .map(|(a, b)| vec![format!("{a}"), format!("{b}")])
+        .collect();
+    let text = csv_string(&["x_m".into(), "z_m".into()], &rows)?;
+    write_output(a.out.as_deref(), &text, None)
 }
 
 pub fn run(cmd: &RoadCommand) -> Result<(), CliError> {
@@ -121,6 +194,7 @@ pub fn run(cmd: &RoadCommand) -> Result<(), CliError> {
         RoadCommand::Psd(a) => psd(a),
         RoadCommand::Classify(a) => classify_cmd(a),
         RoadCommand::Iri(a) => iri_cmd(a),
+        RoadCommand::Shape(a) => shape_cmd(a),
     }
 }
 
@@ -448,7 +522,7 @@ pub struct RandomArgs {
 pub fn random(a: &RandomArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
     let model = &loaded.model;
-    let psd = RoadPsd::parse(&a.road).map_err(|e| CliError::new(format!("error: --road: {e}")))?;
+    let psd = psd_arg(&a.road)?;
     let speed = quantity(&a.speed, Dimension::Speed, "speed")?;
     if speed <= 0.0 {
         return Err(CliError::new("error: --speed must be positive"));

@@ -172,3 +172,61 @@ fn iri_json_interface_and_flat_road() {
     let v = json(&["road", "iri", f.to_str().unwrap(), "--format", "json"]);
     assert!(v["iri_m_per_km"].as_f64().unwrap().abs() < 1e-9);
 }
+
+#[test]
+fn shapes_and_tabulated_spectra() {
+    let (ok, out, err) = jounce(&[
+        "road",
+        "shape",
+        "--shape",
+        "bump:half-sine,height=10cm,length=0.5m,at=1m",
+        "--length",
+        "3m",
+        "--dx",
+        "0.25m",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(out.lines().count(), 14);
+    assert!(out.contains("\n1.25,0.1\n"));
+    let (ok, _, err) = jounce(&["road", "shape", "--shape", "wall", "--length", "3m"]);
+    assert!(!ok && err.contains("unknown road shape"), "{err}");
+    // A table sampled from the ISO class C power law interpolates it exactly (log-log), so the
+    // random response must match `iso8608:C`.
+    let f = tmp("c_table.csv");
+    let rows: String = [0.001f64, 0.01, 0.1, 1.0, 10.0, 100.0]
+        .iter()
+        .map(|n| format!("{n},{}\n", 256e-6 * (n / 0.1).powi(-2)))
+        .collect();
+    std::fs::write(&f, format!("n,gd\n{rows}")).unwrap();
+    let args = |road: &str| {
+        json(&[
+            "random",
+            "quarter-car",
+            "--road",
+            road,
+            "--speed",
+            "20",
+            "--output",
+            "body.z.acc",
+            "--format",
+            "json",
+        ])
+    };
+    let a = args(&format!("table:{}", f.display()))["outputs"]["body.z.acc"]["rms"]
+        .as_f64()
+        .unwrap();
+    let b = args("iso8608:C")["outputs"]["body.z.acc"]["rms"]
+        .as_f64()
+        .unwrap();
+    assert!((a / b - 1.0).abs() < 1e-9, "{a} vs {b}");
+    std::fs::write(&f, "n,gd\n0.1,1e-4\n0.05,1e-3\n").unwrap();
+    let (ok, _, err) = jounce(&[
+        "random",
+        "quarter-car",
+        "--road",
+        &format!("table:{}", f.display()),
+        "--speed",
+        "20",
+    ]);
+    assert!(!ok && err.contains("increasing"), "{err}");
+}

@@ -17,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod excitation;
 pub mod frequency;
 pub mod linalg;
 pub mod modal;

@@ -40,6 +40,8 @@ pub enum Dimension {
     Frequency,
     /// m/s²
     Acceleration,
+    /// s
+    Time,
 }
 
 impl Dimension {
@@ -55,6 +57,7 @@ impl Dimension {
             Dimension::Speed => "m/s",
             Dimension::Frequency => "Hz",
             Dimension::Acceleration => "m/s²",
+            Dimension::Time => "s",
         }
     }
 
@@ -70,6 +73,7 @@ impl Dimension {
             Dimension::Speed => "speed",
             Dimension::Frequency => "frequency",
             Dimension::Acceleration => "acceleration",
+            Dimension::Time => "time",
         }
     }
 
@@ -142,6 +146,7 @@ impl Dimension {
                 ("ft/s²", FOOT),
                 ("in/s²", INCH),
             ],
+            Dimension::Time => &[("s", 1.0), ("ms", 1e-3), ("min", 60.0), ("h", 3600.0)],
         }
     }
 
@@ -213,7 +218,7 @@ impl fmt::Display for UnitError {
 
 impl std::error::Error for UnitError {}
 
-const ALL_DIMENSIONS: [Dimension; 9] = [
+const ALL_DIMENSIONS: [Dimension; 10] = [
     Dimension::Mass,
     Dimension::Length,
     Dimension::Stiffness,
@@ -223,6 +228,7 @@ const ALL_DIMENSIONS: [Dimension; 9] = [
     Dimension::Speed,
     Dimension::Frequency,
     Dimension::Acceleration,
+    Dimension::Time,
 ];
 
 /// Normalise a unit spelling: drop spaces and product signs, write powers as plain digits.

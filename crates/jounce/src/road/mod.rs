@@ -6,6 +6,7 @@ pub mod analysis;
 pub mod iri;
 pub mod profile;
 pub mod psd;
+pub mod shapes;
 pub mod synth;
 
 pub use psd::RoadPsd;

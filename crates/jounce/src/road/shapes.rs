@@ -1,0 +1,286 @@
+//! Deterministic road shapes `z(x)` (metres).
+//!
+//! Text form (used on the command line): `sine:wavelength=4.5m,amplitude=50mm`,
+//! `bump:half-sine,height=0.1m,length=0.5m,at=5m` (also `haversine`, `rectangular`),
+//! `step:height=0.1m,at=1m`, `ramp:height=0.1m,length=2m,at=1m`,
+//! `pothole:depth=50mm,length=0.6m,at=8m` (haversine dip); several joined by `+` add up.
+//! Force pulses are in [`crate::excitation::pulses`].
+
+use std::f64::consts::PI;
+
+use serde::Serialize;
+
+use crate::units::{parse_quantity, Dimension};
+
+/// Profile of a single bump.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BumpKind {
+    /// `h·sin(π·s/L)`, s ∈ [0, L].
+    HalfSine,
+    /// `h·(1 − cos(2π·s/L))/2`, s ∈ [0, L] (smooth at both ends).
+    Haversine,
+    /// `h` on [0, L].
+    Rectangular,
+}
+
+/// A road shape.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// `A·sin(2π·x/λ)`.
+    Sine {
+        /// λ, m.
+        wavelength: f64,
+        /// A, m.
+        amplitude: f64,
+    },
+    /// A bump of height h and length L starting at `at` (a negative height is a dip).
+    Bump {
+        /// Bump profile.
+        kind: BumpKind,
+        /// m.
+        height: f64,
+        /// m.
+        length: f64,
+        /// Start, m.
+        at: f64,
+    },
+    /// Rise by `height` over `length` starting at `at`, then stay (length 0: a step).
+    Ramp {
+        /// m.
+        height: f64,
+        /// m.
+        length: f64,
+        /// m.
+        at: f64,
+    },
+    /// Sum of shapes.
+    Sum(Vec<Shape>),
+}
+
+/// Why a shape or pulse description is invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ShapeError(pub String);
+
+pub(crate) fn params(args: &str) -> Vec<(String, String)> {
+    args.split(',')
+        .filter_map(|p| {
+            p.split_once('=')
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        })
+        .collect()
+}
+
+pub(crate) fn get(
+    text: &str,
+    kv: &[(String, String)],
+    key: &str,
+    dim: Dimension,
+    default: Option<f64>,
+) -> Result<f64, ShapeError> {
+    match kv.iter().find(|(k, _)| k == key) {
+        Some((_, v)) => {
+            parse_quantity(v, dim).map_err(|e| ShapeError(format!("`{text}`: {key}: {e}")))
+        }
+        None => default.ok_or_else(|| ShapeError(format!("`{text}` needs {key}=…"))),
+    }
+}
+
+pub(crate) fn check_keys(
+    text: &str,
+    kv: &[(String, String)],
+    allowed: &[&str],
+) -> Result<(), ShapeError> {
+    for (k, _) in kv {
+        if !allowed.contains(&k.as_str()) {
+            return Err(ShapeError(format!(
+                "`{text}`: unknown parameter `{k}`; expected {}",
+                allowed.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+impl Shape {
+    /// Parse the text form (see the module docs).
+    pub fn parse(text: &str) -> Result<Shape, ShapeError> {
+        let parts: Vec<&str> = text.split('+').map(str::trim).collect();
+        if parts.len() > 1 {
+            return Ok(Shape::Sum(
+                parts
+                    .iter()
+                    .map(|p| Shape::parse(p))
+                    .collect::<Result<_, _>>()?,
+            ));
+        }
+        let (kind, args) = text.split_once(':').unwrap_or((text, ""));
+        let len = Dimension::Length;
+        let shape = match kind {
+            "sine" => {
+                let kv = params(args);
+                check_keys(text, &kv, &["wavelength", "amplitude"])?;
+                Shape::Sine {
+                    wavelength: get(text, &kv, "wavelength", len, None)?,
+                    amplitude: get(text, &kv, "amplitude", len, None)?,
+                }
+            }
+            "bump" | "pothole" => {
+                let (profile, rest) = match args.split_once(',') {
+                    Some((p, r)) if !p.contains('=') => (p, r),
+                    _ if !args.contains('=') => (args, ""),
+                    _ => ("", args),
+                };
+                let kind_b = match (kind, profile) {
+                    ("bump", "half-sine") => BumpKind::HalfSine,
+                    (_, "haversine") | ("pothole", "") => BumpKind::Haversine,
+                    ("bump", "rectangular") | ("pothole", "rectangular") => BumpKind::Rectangular,
+                    ("pothole", "half-sine") => BumpKind::HalfSine,
+                    ("bump", "") => {
+                        return Err(ShapeError(format!(
+                            "`{text}`: give the profile: bump:half-sine, bump:haversine or bump:rectangular"
+                        )))
+                    }
+                    (_, p) => return Err(ShapeError(format!("`{text}`: unknown bump profile `{p}`"))),
+                };
+                let kv = params(rest);
+                let hkey = if kind == "bump" { "height" } else { "depth" };
+                check_keys(text, &kv, &[hkey, "length", "at"])?;
+                let h = get(text, &kv, hkey, len, None)?;
+                Shape::Bump {
+                    kind: kind_b,
+                    height: if kind == "bump" { h } else { -h },
+                    length: get(text, &kv, "length", len, None)?,
+                    at: get(text, &kv, "at", len, Some(0.0))?,
+                }
+            }
+            "step" | "ramp" => {
+                let kv = params(args);
+                let allowed: &[&str] = if kind == "step" { &["height", "at"] } else { &["height", "length", "at"] };
+                check_keys(text, &kv, allowed)?;
+                Shape::Ramp {
+                    height: get(text, &kv, "height", len, None)?,
+                    length: if kind == "step" { 0.0 } else { get(text, &kv, "length", len, None)? },
+                    at: get(text, &kv, "at", len, Some(0.0))?,
+                }
+            }
+            _ => {
+                return Err(ShapeError(format!(
+                    "unknown road shape `{text}`; use sine:, bump:, pothole:, step:, ramp: (join with +)"
+                )))
+            }
+        };
+        shape.validate()?;
+        Ok(shape)
+    }
+
+    fn validate(&self) -> Result<(), ShapeError> {
+        match self {
+            Shape::Sine { wavelength, .. } if *wavelength <= 0.0 => {
+                Err(ShapeError("the wavelength must be positive".into()))
+            }
+            Shape::Bump { length, .. } if *length <= 0.0 => {
+                Err(ShapeError("a bump needs a positive length".into()))
+            }
+            Shape::Ramp { length, .. } if *length < 0.0 => {
+                Err(ShapeError("a ramp length cannot be negative".into()))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Elevation at `x`, m.
+    pub fn elevation(&self, x: f64) -> f64 {
+        match self {
+            Shape::Sine {
+                wavelength,
+                amplitude,
+            } => amplitude * (2.0 * PI * x / wavelength).sin(),
+            Shape::Bump {
+                kind,
+                height,
+                length,
+                at,
+            } => {
+                let s = x - at;
+                if !(0.0..=*length).contains(&s) {
+                    return 0.0;
+                }
+                match kind {
+                    BumpKind::HalfSine => height * (PI * s / length).sin(),
+                    BumpKind::Haversine => height * 0.5 * (1.0 - (2.0 * PI * s / length).cos()),
+                    BumpKind::Rectangular => *height,
+                }
+            }
+            Shape::Ramp { height, length, at } => {
+                let s = x - at;
+                if s < 0.0 {
+                    0.0
+                } else if *length == 0.0 || s >= *length {
+                    *height
+                } else {
+                    height * s / length
+                }
+            }
+            Shape::Sum(v) => v.iter().map(|s| s.elevation(x)).sum(),
+        }
+    }
+
+    /// Sample on `x = 0, dx, …, length`.
+    pub fn sample(&self, length: f64, dx: f64) -> (Vec<f64>, Vec<f64>) {
+        let n = (length / dx).round() as usize + 1;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 * dx).collect();
+        let z = x.iter().map(|&xi| self.elevation(xi)).collect();
+        (x, z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn integral(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+        let n = 200_000;
+        let h = (b - a) / n as f64;
+        (0..n).map(|i| f(a + (i as f64 + 0.5) * h) * h).sum()
+    }
+
+    #[test]
+    fn bump_areas_and_values() {
+        let h = 0.1;
+        let l = 0.5;
+        let hs = Shape::parse("bump:half-sine,height=10cm,length=0.5m,at=2m").unwrap();
+        assert!((hs.elevation(2.25) - h).abs() < 1e-15);
+        assert_eq!(hs.elevation(1.99), 0.0);
+        assert!((integral(|x| hs.elevation(x), 0.0, 5.0) - 2.0 * h * l / PI).abs() < 1e-9);
+        let hv = Shape::parse("bump:haversine,height=10cm,length=0.5m,at=2m").unwrap();
+        assert!((integral(|x| hv.elevation(x), 0.0, 5.0) - h * l / 2.0).abs() < 1e-9);
+        let pot = Shape::parse("pothole:depth=50mm,length=0.6m,at=8m").unwrap();
+        assert!((pot.elevation(8.3) + 0.05).abs() < 1e-15);
+        let r = Shape::parse("ramp:height=0.1m,length=2m,at=1m").unwrap();
+        assert!((r.elevation(2.0) - 0.05).abs() < 1e-15 && (r.elevation(9.0) - 0.1).abs() < 1e-15);
+        let st = Shape::parse("step:height=0.1m,at=1m").unwrap();
+        assert_eq!((st.elevation(0.999), st.elevation(1.0)), (0.0, 0.1));
+        let s = Shape::parse("sine:wavelength=4.5m,amplitude=50mm").unwrap();
+        assert!((s.elevation(4.5 / 4.0) - 0.05).abs() < 1e-15);
+        let sum =
+            Shape::parse("step:height=0.1m,at=1m + sine:wavelength=4.5m,amplitude=50mm").unwrap();
+        assert!((sum.elevation(3.0) - (0.1 + s.elevation(3.0))).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_descriptions() {
+        assert!(Shape::parse("bump:height=1m,length=1m")
+            .unwrap_err()
+            .0
+            .contains("profile"));
+        assert!(Shape::parse("sine:wavelength=0m,amplitude=1mm").is_err());
+        assert!(Shape::parse("sine:wavelength=4m,amp=1mm")
+            .unwrap_err()
+            .0
+            .contains("unknown parameter"));
+        assert!(Shape::parse("wall").is_err());
+    }
+}
