@@ -228,6 +228,16 @@ impl RoadPsd {
         self.spatial(f / v) / v
     }
 
+    /// Temporal road *velocity* PSD at speed `v`: `(2πf)²·G(f)`, (m/s)²/Hz.
+    pub fn velocity(&self, f: f64, v: f64) -> f64 {
+        (2.0 * std::f64::consts::PI * f).powi(2) * self.temporal(f, v)
+    }
+
+    /// Temporal road *acceleration* PSD at speed `v`: `(2πf)⁴·G(f)`, (m/s²)²/Hz.
+    pub fn acceleration(&self, f: f64, v: f64) -> f64 {
+        (2.0 * std::f64::consts::PI * f).powi(4) * self.temporal(f, v)
+    }
+
     /// Elevation variance over `[n1, n2]` cycles/m: closed form for power laws, else numerical.
     pub fn variance(&self, n1: f64, n2: f64) -> f64 {
         match self {
@@ -286,8 +296,11 @@ mod tests {
         // w = 2: velocity PSD (2πf)²·G(f) is white, (2π)²·Gd(n0)·n0²·v.
         let white = (2.0 * std::f64::consts::PI).powi(2) * 64e-6 * 0.01 * v;
         for f in [0.5, 3.0, 17.0] {
-            let sv = (2.0 * std::f64::consts::PI * f).powi(2) * c.temporal(f, v);
+            let sv = c.velocity(f, v);
             assert!((sv - white).abs() < 1e-12 * white);
+            // Acceleration PSD rises as f²: (2πf)²·white.
+            let sa = c.acceleration(f, v);
+            assert!((sa - (2.0 * std::f64::consts::PI * f).powi(2) * white).abs() < 1e-12 * sa);
         }
         // ∫ G(f) df over [n1 v, n2 v] equals the spatial variance over [n1, n2].
         let (n1, n2) = (0.05, 2.0);
