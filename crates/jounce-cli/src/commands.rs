@@ -484,3 +484,84 @@ fn bench_roads(workload: &str, points: usize, repeat: usize) -> Result<(), CliEr
     }))?;
     write_output(None, &text, None)
 }
+
+pub fn weighting(
+    name: &str,
+    frequencies: Option<Vec<f64>>,
+    format: Format,
+    plot: Option<&Path>,
+) -> Result<(), CliError> {
+    use jounce::comfort::weighting::{Weighting, THIRD_OCTAVE_NOMINAL};
+    let w = Weighting::parse(name).ok_or_else(|| {
+        CliError::new(format!(
+            "error: unknown weighting `{name}`\n  = help: weightings: {}",
+            Weighting::ALL.map(|w| w.name()).join(", ")
+        ))
+    })?;
+    let f = frequencies.unwrap_or_else(|| THIRD_OCTAVE_NOMINAL.to_vec());
+    if let Some(bad) = f.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+        return Err(CliError::new(format!(
+            "error: frequency {bad} Hz must be positive"
+        )));
+    }
+    let h: Vec<_> = f.iter().map(|x| w.response(*x)).collect();
+    let mag: Vec<f64> = h.iter().map(|z| z.norm()).collect();
+    let ph: Vec<f64> = h.iter().map(|z| z.im.atan2(z.re).to_degrees()).collect();
+    if let Some(p) = plot {
+        let curves = vec![crate::plot::Curve {
+            label: w.name().to_string(),
+            unit: "1".into(),
+            x: f.clone(),
+            y: mag.clone(),
+            phase_deg: Some(ph.clone()),
+        }];
+        let spec = crate::plot::PlotSpec {
+            title: format!("frequency weighting {} (ISO 2631-1 / ISO 8041)", w.name()),
+            x_label: "frequency (Hz)".into(),
+            y_label: "weighting factor (1)".into(),
+            log_x: true,
+            log_y: true,
+            phase_panel: true,
+        };
+        crate::plot::write(p, &spec, &curves, None)?;
+    }
+    let text = match format {
+        Format::Json => json_string(&json!({
+            "weighting": w.name(),
+            "parameters": w.params(),
+            "frequency_hz": f,
+            "magnitude": mag,
+            "phase_deg": ph,
+        }))?,
+        Format::Csv => csv_string(
+            &[
+                "frequency_hz".into(),
+                "magnitude".into(),
+                "phase_deg".into(),
+            ],
+            &(0..f.len())
+                .map(|i| {
+                    vec![
+                        format!("{}", f[i]),
+                        format!("{}", mag[i]),
+                        format!("{}", ph[i]),
+                    ]
+                })
+                .collect::<Vec<_>>(),
+        )?,
+        Format::Table => {
+            let mut t = Table::new(&["f Hz", "factor", "×1000", "dB", "phase deg"], &[]);
+            for i in 0..f.len() {
+                t.row(vec![
+                    format!("{}", f[i]),
+                    format!("{:.4}", mag[i]),
+                    format!("{:.1}", 1000.0 * mag[i]),
+                    format!("{:.2}", 20.0 * mag[i].log10()),
+                    format!("{:.1}", ph[i]),
+                ]);
+            }
+            format!("weighting {} (analog, ISO 8041 parameters)\n\n", w.name()) + &t.render()
+        }
+    };
+    write_output(None, &text, None)
+}

@@ -76,6 +76,19 @@ enum Command {
     Road(road::RoadCommand),
     /// RMS and PSD of channels on a random road at a speed (spectral method, two tracks).
     Random(Box<road::RandomArgs>),
+    /// Frequency weighting of ISO 2631-1 / ISO 8041 (wk, wd, wf, wc, we, wj, wb, wm): magnitude and phase.
+    Weighting {
+        /// Weighting name, e.g. wk.
+        name: String,
+        /// Comma-separated frequencies (Hz); default: nominal one-third-octave centres 0.1–400 Hz.
+        #[arg(long, value_delimiter = ',')]
+        frequencies: Option<Vec<f64>>,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+        /// Plot the magnitude (and phase) to .svg or .png.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Time a library kernel on a standard workload (see BENCHMARKS.md); prints JSON.
     Bench {
         /// Workload: `w1` (frequency response of all DOFs of full-car-10dof, 4.5 m sinusoidal
@@ -115,6 +128,12 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Frf(args) => frf::run(&args),
         Command::SweepSpeed(args) => frf::sweep(&args),
         Command::Road(cmd) => road::run(&cmd),
+        Command::Weighting {
+            name,
+            frequencies,
+            format,
+            plot,
+        } => commands::weighting(&name, frequencies, format, plot.as_deref()),
         Command::Random(args) => road::random(&args),
         Command::Bench {
             workload,

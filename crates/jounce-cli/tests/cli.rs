@@ -145,3 +145,29 @@ fn show_prints_a_file_that_loads_back() {
     assert!(leftovers.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn weighting_json_interface() {
+    let v = json(&[
+        "weighting",
+        "wk",
+        "--frequencies",
+        "1,4,8,16",
+        "--format",
+        "json",
+    ]);
+    let m: Vec<f64> = v["magnitude"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // ISO 2631-1 Table 3: 0.482, 0.967, 1.036, 0.768.
+    for (got, want) in m.iter().zip([0.482, 0.967, 1.036, 0.768]) {
+        assert!((got - want).abs() < 0.0015, "{got} vs {want}");
+    }
+    assert_eq!(v["frequency_hz"].as_array().unwrap().len(), 4);
+    assert_eq!(v["phase_deg"].as_array().unwrap().len(), 4);
+    let (ok, _, err) = jounce(&["weighting", "wz"]);
+    assert!(!ok && err.contains("wk, wd"), "{err}");
+}

@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+pub mod comfort;
 pub mod error;
 pub mod excitation;
 pub mod frequency;
