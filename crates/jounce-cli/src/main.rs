@@ -1,5 +1,6 @@
 //! `jounce`: vehicle ride and vibration analysis from the command line.
 
+mod comfort;
 mod commands;
 mod family;
 mod frf;
@@ -76,6 +77,8 @@ enum Command {
     Road(road::RoadCommand),
     /// RMS and PSD of channels on a random road at a speed (spectral method, two tracks).
     Random(Box<road::RandomArgs>),
+    /// ISO 2631-1 metrics (a_w, VDV, MTVV, crest factor) of a measured acceleration recording, streamed.
+    Comfort(Box<comfort::ComfortArgs>),
     /// Frequency weighting of ISO 2631-1 / ISO 8041 (wk, wd, wf, wc, we, wj, wb, wm): magnitude and phase.
     Weighting {
         /// Weighting name, e.g. wk.
@@ -128,6 +131,7 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Frf(args) => frf::run(&args),
         Command::SweepSpeed(args) => frf::sweep(&args),
         Command::Road(cmd) => road::run(&cmd),
+        Command::Comfort(args) => comfort::run(&args),
         Command::Weighting {
             name,
             frequencies,

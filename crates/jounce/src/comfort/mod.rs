@@ -1,4 +1,6 @@
 //! Ride comfort and human vibration: ISO 2631-1 frequency weightings ([`weighting`]). Metrics,
 //! the 1985 exposure boundaries, Janeway and absorbed power are planned.
 
+pub mod filter;
+pub mod metrics;
 pub mod weighting;

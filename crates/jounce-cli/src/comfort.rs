@@ -1,0 +1,323 @@
+//! `jounce comfort RECORDING.csv`: ISO 2631-1 metrics of measured accelerations, streamed.
+
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+
+use clap::Args;
+use jounce::comfort::filter::WeightingFilter;
+use jounce::comfort::metrics::{vector_sum, Accumulator};
+use jounce::comfort::weighting::Weighting;
+use jounce::units::STANDARD_GRAVITY;
+use serde_json::{json, Map, Value};
+
+use crate::io::{write_output, CliError, Table};
+use crate::Format;
+
+#[derive(Args)]
+pub struct ComfortArgs {
+    /// CSV recording: a header naming the columns (`time_s` optional, one column per axis), or
+    /// no header with the axes in the order of --axes; separators comma, semicolon, space or tab.
+    pub file: PathBuf,
+    /// Sample rate, Hz (else taken from a `time_s` column).
+    #[arg(long)]
+    pub fs: Option<f64>,
+    /// Axes (column names), e.g. x,y,z.
+    #[arg(long, value_delimiter = ',', default_value = "z")]
+    pub axes: Vec<String>,
+    /// Weighting for every axis (default: wk for z, wd for x and y).
+    #[arg(long)]
+    pub weighting: Option<String>,
+    /// Unit of the samples: `m/s2` or `g`.
+    #[arg(long, default_value = "m/s2")]
+    pub unit: String,
+    /// Running-RMS time constant, s.
+    #[arg(long, default_value_t = 1.0)]
+    pub tau: f64,
+    /// Settling time excluded from the metrics, s.
+    #[arg(long, default_value_t = 0.0)]
+    pub skip: f64,
+    /// Posture for the vector sum factors: seated (health/comfort factors 1.4, 1.4, 1 for x, y, z).
+    #[arg(long, default_value = "seated")]
+    pub posture: String,
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn split(l: &str) -> Vec<&str> {
+    l.split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+        .filter(|f| !f.is_empty())
+        .collect()
+}
+
+/// Peak resident memory of this process, KiB (Linux), for the flat-memory check.
+fn peak_rss_kib() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
+    let name = a.file.display().to_string();
+    let scale = match a.unit.as_str() {
+        "m/s2" | "m/s^2" | "m/s²" => 1.0,
+        "g" => STANDARD_GRAVITY,
+        u => return Err(CliError::new(format!("error: --unit `{u}`: use m/s2 or g"))),
+    };
+    if a.posture != "seated" {
+        return Err(CliError::new(
+            "error: --posture: only `seated` is implemented",
+        ));
+    }
+    if a.tau.is_nan() || a.tau <= 0.0 || a.skip < 0.0 {
+        return Err(CliError::new(
+            "error: --tau must be positive and --skip not negative",
+        ));
+    }
+    let f = File::open(&a.file)
+        .map_err(|e| CliError::new(format!("{name}: error: cannot open: {e}")))?;
+    let mut lines = BufReader::new(f).lines().enumerate();
+    // First non-comment line: header or data.
+    let mut first: Option<(usize, String)> = None;
+    for (ln, l) in lines.by_ref() {
+        let l = l.map_err(|e| CliError::new(format!("{name}: error: cannot read: {e}")))?;
+        let t = l.trim();
+        if !t.is_empty() && !t.starts_with('#') {
+            first = Some((ln, t.to_string()));
+            break;
+        }
+    }
+    let (first_ln, first_line) =
+        first.ok_or_else(|| CliError::new(format!("{name}: error: the recording is empty")))?;
+    let cells = split(&first_line);
+    let is_header = cells.iter().any(|c| c.parse::<f64>().is_err());
+    let columns: Vec<String> = if is_header {
+        cells
+            .iter()
+            .map(|c| c.trim_matches('"').to_string())
+            .collect()
+    } else {
+        a.axes.clone()
+    };
+    let time_col = columns
+        .iter()
+        .position(|c| c == "time_s" || c == "t_s" || c == "time");
+    let axis_cols: Vec<usize> = a
+        .axes
+        .iter()
+        .map(|ax| {
+            columns.iter().position(|c| c == ax).ok_or_else(|| {
+                CliError::new(format!(
+                    "{name}: error: no column `{ax}` for axis {ax}\n  = help: columns: {}",
+                    columns.join(", ")
+                ))
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    // Sample rate from --fs, or from the time column (checked to be uniform as we go).
+    let mut pending: Vec<(usize, Vec<f64>)> = Vec::new();
+    let parse_row = |ln: usize, line: &str| -> Result<Vec<f64>, CliError> {
+        let cells = split(line);
+        if cells.len() < columns.len() {
+            return Err(CliError::new(format!(
+                "{name}:{}: error: expected {} columns, found {}",
+                ln + 1,
+                columns.len(),
+                cells.len()
+            )));
+        }
+        cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                c.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        CliError::new(format!(
+                            "{name}:{}: error: `{c}` in column `{}` is not a finite number",
+                            ln + 1,
+                            columns.get(i).map_or("?", |s| s.as_str())
+                        ))
+                    })
+            })
+            .collect()
+    };
+    if !is_header {
+        pending.push((first_ln, parse_row(first_ln, &first_line)?));
+    }
+    let mut next_row =
+        |pending: &mut Vec<(usize, Vec<f64>)>| -> Result<Option<(usize, Vec<f64>)>, CliError> {
+            if let Some(r) = pending.pop() {
+                return Ok(Some(r));
+            }
+            for (ln, l) in lines.by_ref() {
+                let l = l.map_err(|e| CliError::new(format!("{name}: error: cannot read: {e}")))?;
+                let t = l.trim();
+                if t.is_empty() || t.starts_with('#') {
+                    continue;
+                }
+                return parse_row(ln, t).map(|r| Some((ln, r)));
+            }
+            Ok(None)
+        };
+    let fs = match (a.fs, time_col) {
+        (Some(fs), _) => fs,
+        (None, Some(tc)) => {
+            let r0 = next_row(&mut pending)?;
+            let r1 = next_row(&mut pending)?;
+            match (r0, r1) {
+                (Some(x0), Some(x1)) => {
+                    let dt = x1.1[tc] - x0.1[tc];
+                    if dt.is_nan() || dt <= 0.0 {
+                        return Err(CliError::new(format!(
+                            "{name}:{}: error: time does not increase",
+                            x1.0 + 1
+                        )));
+                    }
+                    pending.push(x1);
+                    pending.push(x0);
+                    1.0 / dt
+                }
+                _ => {
+                    return Err(CliError::new(format!(
+                        "{name}: error: fewer than two samples"
+                    )))
+                }
+            }
+        }
+        (None, None) => {
+            return Err(CliError::new(format!(
+                "{name}: error: no sample rate\n  = help: give --fs HZ or a `time_s` column"
+            )))
+        }
+    };
+    if !(fs > 0.0 && fs.is_finite()) {
+        return Err(CliError::new("error: --fs must be positive"));
+    }
+    let weightings: Vec<Weighting> = a
+        .axes
+        .iter()
+        .map(|ax| match &a.weighting {
+            Some(w) => Weighting::parse(w)
+                .ok_or_else(|| CliError::new(format!("error: unknown weighting `{w}`"))),
+            None => Ok(if ax == "z" {
+                Weighting::Wk
+            } else {
+                Weighting::Wd
+            }),
+        })
+        .collect::<Result<_, _>>()?;
+    let mut accs: Vec<Accumulator> = weightings
+        .iter()
+        .map(|w| {
+            WeightingFilter::new(*w, fs)
+                .map(|f| Accumulator::new(f, a.tau, a.skip))
+                .map_err(|e| CliError::new(format!("{name}: error: {e}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let dt = 1.0 / fs;
+    let mut last_t: Option<f64> = None;
+    let mut samples = 0usize;
+    while let Some((ln, row)) = next_row(&mut pending)? {
+        if let (Some(tc), true) = (time_col, a.fs.is_none()) {
+            let t = row[tc];
+            if let Some(prev) = last_t {
+                if ((t - prev) - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9 * t.abs() {
+                    return Err(CliError::new(format!(
+                        "{name}:{}: error: uneven time column: step {} s where {} s is expected\n  = help: resample the recording or give --fs to ignore the time column",
+                        ln + 1,
+                        t - prev,
+                        dt
+                    )));
+                }
+            }
+            last_t = Some(t);
+        }
+        for (acc, &c) in accs.iter_mut().zip(&axis_cols) {
+            acc.push(row[c] * scale);
+        }
+        samples += 1;
+    }
+    if samples == 0 {
+        return Err(CliError::new(format!(
+            "{name}: error: the recording has no data rows"
+        )));
+    }
+    let results: Vec<_> = accs.iter().map(|a| a.finish()).collect();
+    let factor = |ax: &str| if ax == "z" { 1.0 } else { 1.4 };
+    let vsum = vector_sum(
+        &a.axes
+            .iter()
+            .zip(&results)
+            .map(|(ax, r)| (factor(ax), r.a_w))
+            .collect::<Vec<_>>(),
+    );
+    let dominant = a
+        .axes
+        .iter()
+        .zip(&results)
+        .map(|(ax, r)| (ax.clone(), factor(ax) * r.a_w))
+        .fold((String::new(), 0.0), |m, x| if x.1 > m.1 { x } else { m });
+    let text = match a.format {
+        Format::Json => {
+            let mut axes = Map::new();
+            for ((ax, r), w) in a.axes.iter().zip(&results).zip(&weightings) {
+                let mut v = serde_json::to_value(r).map_err(|e| CliError::new(e.to_string()))?;
+                v["weighting"] = json!(w.name());
+                axes.insert(ax.clone(), v);
+            }
+            serde_json::to_string_pretty(&json!({
+                "file": name,
+                "fs_hz": fs,
+                "samples": samples,
+                "duration_s": samples as f64 * dt,
+                "units": {"a_w": "m/s^2", "vdv": "m/s^1.75", "mtvv": "m/s^2"},
+                "axes": Value::Object(axes),
+                "vector_sum_health_seated": vsum,
+                "dominant_axis": {"axis": dominant.0, "value": dominant.1},
+                "peak_rss_kib": peak_rss_kib(),
+            }))
+            .map_err(|e| CliError::new(e.to_string()))?
+                + "\n"
+        }
+        _ => {
+            let mut t = Table::new(
+                &[
+                    "axis",
+                    "weighting",
+                    "a_w m/s²",
+                    "VDV m/s^1.75",
+                    "MTVV m/s²",
+                    "crest",
+                    "MTVV/a_w",
+                    "VDV ratio",
+                ],
+                &[0, 1],
+            );
+            for ((ax, r), w) in a.axes.iter().zip(&results).zip(&weightings) {
+                t.row(vec![
+                    ax.clone(),
+                    w.name().into(),
+                    format!("{:.4}", r.a_w),
+                    format!("{:.4}", r.vdv),
+                    format!("{:.4}", r.mtvv),
+                    format!("{:.2}", r.crest_factor),
+                    format!("{:.2}", r.mtvv_ratio),
+                    format!("{:.2}", r.vdv_ratio),
+                ]);
+            }
+            format!(
+                "{name}: {samples} samples at {fs} Hz ({:.1} s); ISO 2631-1 basic and additional methods\n\n",
+                samples as f64 * dt
+            ) + &t.render()
+                + &format!(
+                    "\nvector sum (health, seated, k = 1.4/1.4/1): {vsum:.4} m/s²; dominant axis {} {:.4} m/s²\n",
+                    dominant.0, dominant.1
+                )
+        }
+    };
+    write_output(a.out.as_deref(), &text, None)
+}

@@ -1,0 +1,99 @@
+//! `jounce comfort RECORDING.csv` on generated recordings.
+
+mod common;
+
+use std::f64::consts::PI;
+use std::io::Write;
+
+use common::{jounce, json};
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("jounce-comfort-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// A 4 Hz sine of amplitude 1 m/s² on z, 1 kHz, with a time column.
+fn sine_file(name: &str, seconds: usize) -> std::path::PathBuf {
+    let p = tmp(name);
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap());
+    writeln!(f, "time_s,z").unwrap();
+    for i in 0..seconds * 1000 {
+        let t = i as f64 / 1000.0;
+        writeln!(f, "{t},{}", (2.0 * PI * 4.0 * t).sin()).unwrap();
+    }
+    p
+}
+
+#[test]
+fn comfort_json_interface_on_a_sine() {
+    let p = sine_file("sine.csv", 40);
+    let v = json(&[
+        "comfort",
+        p.to_str().unwrap(),
+        "--axes",
+        "z",
+        "--weighting",
+        "wk",
+        "--skip",
+        "10",
+        "--format",
+        "json",
+    ]);
+    let z = &v["axes"]["z"];
+    // Wk(4 Hz) = 0.967 (ISO 2631-1 Table 3): a_w = W·A/√2, VDV = W·A·(3T/8)^¼, crest √2.
+    let w = 0.967;
+    let a_w = z["a_w"].as_f64().unwrap();
+    assert!((a_w / (w / 2f64.sqrt()) - 1.0).abs() < 2e-3, "{a_w}");
+    let vdv = z["vdv"].as_f64().unwrap();
+    assert!(
+        (vdv / (w * (3.0 * 30.0f64 / 8.0).powf(0.25)) - 1.0).abs() < 2e-3,
+        "{vdv}"
+    );
+    assert!((z["crest_factor"].as_f64().unwrap() - 2f64.sqrt()).abs() < 2e-3);
+    assert!((v["fs_hz"].as_f64().unwrap() - 1000.0).abs() < 1e-6);
+    let m = z["mtvv"].as_f64().unwrap();
+    assert!(m >= a_w && m < 1.01 * a_w);
+}
+
+#[test]
+fn memory_does_not_grow_with_the_recording() {
+    let small = sine_file("short.csv", 20);
+    let long = sine_file("long.csv", 400);
+    let rss = |p: &std::path::Path| {
+        json(&["comfort", p.to_str().unwrap(), "--format", "json"])["peak_rss_kib"]
+            .as_f64()
+            .unwrap()
+    };
+    let (a, b) = (rss(&small), rss(&long));
+    // 20× the samples (≈ 9 MB of text) may not cost more than 2 MB of extra memory.
+    assert!(b - a < 2048.0, "{a} KiB vs {b} KiB");
+}
+
+#[test]
+fn malformed_recordings_get_clear_errors() {
+    let cases = [
+        (
+            "text.csv",
+            "time_s,z\n0,1\n0.001,abc\n",
+            ":3: error: `abc` in column `z`",
+        ),
+        ("axis.csv", "time_s,z\n0,1\n0.001,2\n", "no column `x`"),
+        (
+            "uneven.csv",
+            "time_s,z\n0,1\n0.001,2\n0.002,1\n0.0035,3\n",
+            ":5: error: uneven time column",
+        ),
+        ("empty.csv", "", "empty"),
+        ("nofs.csv", "z\n1\n2\n", "no sample rate"),
+    ];
+    for (name, body, want) in cases {
+        let p = tmp(name);
+        std::fs::write(&p, body).unwrap();
+        let axes = if name == "axis.csv" { "x,z" } else { "z" };
+        let (ok, _, err) = jounce(&["comfort", p.to_str().unwrap(), "--axes", axes]);
+        assert!(!ok, "{name} accepted");
+        assert!(err.contains(want), "{name}: {err}");
+        assert!(!err.contains("panicked"));
+    }
+}

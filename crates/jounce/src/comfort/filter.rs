@@ -1,0 +1,232 @@
+//! Digital weighting filters: each analog second-order section of a [`Weighting`] mapped to the z
+//! domain by the bilinear transform, pre-warped at the section's own corner frequency so that
+//! corner is exact; run as a cascade of second-order sections (transposed direct form II),
+//! sample by sample, so memory does not grow with the record.
+
+use std::f64::consts::PI;
+
+use faer::c64;
+
+use super::weighting::Weighting;
+
+/// One digital second-order section `(b0 + b1 z⁻¹ + b2 z⁻²)/(1 + a1 z⁻¹ + a2 z⁻²)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Biquad {
+    /// Numerator.
+    pub b: [f64; 3],
+    /// Denominator (a0 = 1).
+    pub a: [f64; 2],
+}
+
+/// An analog section `(n2 s² + n1 s + n0)/(d2 s² + d1 s + d0)` and its pre-warping frequency.
+struct Analog {
+    n: [f64; 3],
+    d: [f64; 3],
+    warp: f64,
+}
+
+fn sections(w: Weighting) -> Vec<Analog> {
+    let p = w.params();
+    let q12 = 1.0 / 2f64.sqrt();
+    let om = |f: f64| 2.0 * PI * f;
+    let mut v = Vec::new();
+    if p.f1.is_finite() {
+        let w1 = om(p.f1);
+        v.push(Analog {
+            n: [0.0, 0.0, 1.0],
+            d: [w1 * w1, w1 / q12, 1.0],
+            warp: w1,
+        });
+    }
+    if p.f2.is_finite() {
+        let w2 = om(p.f2);
+        v.push(Analog {
+            n: [w2 * w2, 0.0, 0.0],
+            d: [w2 * w2, w2 / q12, 1.0],
+            warp: w2,
+        });
+    }
+    if p.f4.is_finite() {
+        let w4 = om(p.f4);
+        // (1 + s/ω3)/(1 + s/(Q4ω4) + s²/ω4²)
+        let n = if p.f3.is_finite() {
+            [1.0, 1.0 / om(p.f3), 0.0]
+        } else {
+            [1.0, 0.0, 0.0]
+        };
+        v.push(Analog {
+            n,
+            d: [1.0, 1.0 / (p.q4 * w4), 1.0 / (w4 * w4)],
+            warp: w4,
+        });
+    }
+    if p.f5.is_finite() && p.f6.is_finite() {
+        let (w5, w6) = (om(p.f5), om(p.f6));
+        v.push(Analog {
+            n: [w5 * w5, w5 / p.q5, 1.0],
+            d: [w6 * w6, w6 / p.q6, 1.0],
+            warp: (w5 * w6).sqrt(),
+        });
+    }
+    if let Some(first) = v.first_mut() {
+        for c in &mut first.n {
+            *c *= p.k;
+        }
+    }
+    v
+}
+
+fn bilinear(s: &Analog, fs: f64) -> Biquad {
+    // s = K (1 − z⁻¹)/(1 + z⁻¹) with K = ω/tan(ω/(2fs)): exact at ω.
+    let k = s.warp / (s.warp / (2.0 * fs)).tan();
+    let map = |c: [f64; 3]| {
+        let (c0, c1, c2) = (c[0], c[1] * k, c[2] * k * k);
+        [c2 + c1 + c0, 2.0 * (c0 - c2), c2 - c1 + c0]
+    };
+    let b = map(s.n);
+    let a = map(s.d);
+    Biquad {
+        b: [b[0] / a[0], b[1] / a[0], b[2] / a[0]],
+        a: [a[1] / a[0], a[2] / a[0]],
+    }
+}
+
+/// A weighting filter at a sample rate, with its state.
+#[derive(Debug, Clone)]
+pub struct WeightingFilter {
+    /// Sections.
+    pub sections: Vec<Biquad>,
+    state: Vec<[f64; 2]>,
+    /// Sample rate, Hz.
+    pub fs: f64,
+}
+
+/// Why a filter cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct FilterError(pub String);
+
+impl WeightingFilter {
+    /// Design `w` for sample rate `fs` (must exceed twice every corner frequency).
+    pub fn new(w: Weighting, fs: f64) -> Result<Self, FilterError> {
+        if !(fs > 0.0 && fs.is_finite()) {
+            return Err(FilterError("the sample rate must be positive".into()));
+        }
+        let secs = sections(w);
+        if let Some(s) = secs.iter().find(|s| s.warp / (2.0 * PI) >= 0.5 * fs) {
+            return Err(FilterError(format!(
+                "sample rate {fs} Hz is too low for {}: a corner at {:.1} Hz needs more than {:.1} Hz",
+                w.name(),
+                s.warp / (2.0 * PI),
+                s.warp / PI
+            )));
+        }
+        let sections: Vec<Biquad> = secs.iter().map(|s| bilinear(s, fs)).collect();
+        let state = vec![[0.0; 2]; sections.len()];
+        Ok(WeightingFilter {
+            sections,
+            state,
+            fs,
+        })
+    }
+
+    /// Filter one sample.
+    #[inline]
+    pub fn process(&mut self, x: f64) -> f64 {
+        let mut y = x;
+        for (s, st) in self.sections.iter().zip(self.state.iter_mut()) {
+            let out = s.b[0] * y + st[0];
+            st[0] = s.b[1] * y - s.a[0] * out + st[1];
+            st[1] = s.b[2] * y - s.a[1] * out;
+            y = out;
+        }
+        y
+    }
+
+    /// Complex response of the digital filter at `f` Hz.
+    pub fn response(&self, f: f64) -> c64 {
+        let w = 2.0 * PI * f / self.fs;
+        let z1 = c64::new(w.cos(), -w.sin()); // z⁻¹
+        let z2 = z1 * z1;
+        self.sections.iter().fold(c64::new(1.0, 0.0), |acc, s| {
+            let num = c64::new(s.b[0], 0.0) + z1 * s.b[1] + z2 * s.b[2];
+            let den = c64::new(1.0, 0.0) + z1 * s.a[0] + z2 * s.a[1];
+            acc * num / den
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ISO 8041 instrument tolerance between the inner transition frequencies: +12 % / −11 %.
+    /// Checked over 0.5–80 Hz, where the weightings for whole-body vibration apply.
+    #[test]
+    fn digital_filters_follow_the_analog_weightings_at_1khz() {
+        for w in [
+            Weighting::Wk,
+            Weighting::Wd,
+            Weighting::Wc,
+            Weighting::We,
+            Weighting::Wj,
+            Weighting::Wb,
+        ] {
+            let filt = WeightingFilter::new(w, 1000.0).unwrap();
+            let mut worst = 0.0f64;
+            for i in 0..=400 {
+                let f = 0.5 * (160.0f64).powf(i as f64 / 400.0);
+                let ratio = filt.response(f).norm() / w.magnitude(f);
+                worst = worst.max((ratio - 1.0).abs());
+                assert!(
+                    ratio < 1.12 && ratio > 0.89,
+                    "{} at {f:.2} Hz: ratio {ratio}",
+                    w.name()
+                );
+            }
+            // In fact within 2 % at 1 kHz (largest near 80 Hz, approaching the 100 Hz corner).
+            assert!(worst < 0.02, "{}: {worst}", w.name());
+        }
+    }
+
+    /// Worst |digital/analog − 1| over 0.5–80 Hz and whether all weightings stay inside ISO 8041.
+    fn worst_and_pass(fs: f64) -> (f64, bool) {
+        let mut worst: f64 = 0.0;
+        let mut ok = true;
+        for w in [
+            Weighting::Wk,
+            Weighting::Wd,
+            Weighting::Wc,
+            Weighting::We,
+            Weighting::Wj,
+            Weighting::Wb,
+        ] {
+            let filt = WeightingFilter::new(w, fs).unwrap();
+            for i in 0..=400 {
+                let f = 0.5 * (160.0f64).powf(i as f64 / 400.0);
+                let r = filt.response(f).norm() / w.magnitude(f);
+                worst = worst.max((r - 1.0).abs());
+                ok &= r < 1.12 && r > 0.89;
+            }
+        }
+        (worst, ok)
+    }
+
+    /// The lowest of the rates 350, 400 Hz that keeps every weighting within tolerance is 400 Hz
+    /// (worst deviation 9 %); at 350 Hz the 80 Hz end leaves the band (documented).
+    #[test]
+    fn lowest_sample_rate_within_iso_8041() {
+        let (w400, ok400) = worst_and_pass(400.0);
+        let (_, ok350) = worst_and_pass(350.0);
+        assert!(ok400 && !ok350, "400 Hz: {w400}");
+        assert!(worst_and_pass(1000.0).0 < 0.015);
+    }
+
+    #[test]
+    fn too_low_a_sample_rate_is_refused() {
+        assert!(WeightingFilter::new(Weighting::Wk, 150.0)
+            .unwrap_err()
+            .0
+            .contains("too low"));
+    }
+}

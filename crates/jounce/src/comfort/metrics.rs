@@ -1,0 +1,226 @@
+//! ISO 2631-1 metrics of a weighted acceleration signal, accumulated sample by sample (memory
+//! independent of the record length):
+//!
+//! - `a_w = √(mean a_w²)` (basic method);
+//! - running RMS over τ (default 1 s): linear, `√(1/τ ∫_{t−τ}^{t} a_w² dt)` (ISO 2631-1 eq. 4),
+//!   and exponential, `√(1/τ ∫ a_w²(ξ)·e^{(ξ−t)/τ} dξ)` (ISO 8041); MTVV = the maximum;
+//! - `VDV = (∫ a_w⁴ dt)^¼` in m/s^1.75;
+//! - crest factor = max |a_w| / a_w, of the *weighted* signal.
+//!
+//! A settling time may be skipped: those samples pass through the filter but are not counted.
+
+use std::collections::VecDeque;
+
+use serde::Serialize;
+
+use super::filter::WeightingFilter;
+
+/// Results for one axis.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct AxisMetrics {
+    /// Weighted RMS, m/s².
+    pub a_w: f64,
+    /// Vibration dose value, m/s^1.75.
+    pub vdv: f64,
+    /// Maximum transient vibration value (linear running RMS), m/s².
+    pub mtvv: f64,
+    /// MTVV with the exponential running RMS, m/s².
+    pub mtvv_exponential: f64,
+    /// Peak |a_w| / a_w.
+    pub crest_factor: f64,
+    /// Peak |a_w|, m/s².
+    pub peak: f64,
+    /// MTVV / a_w (additional method advised above 1.5).
+    pub mtvv_ratio: f64,
+    /// VDV / (a_w·T^¼) (additional method advised above 1.75).
+    pub vdv_ratio: f64,
+    /// Duration counted, s.
+    pub duration_s: f64,
+}
+
+/// Streaming accumulator: filter + metrics for one axis.
+#[derive(Debug, Clone)]
+pub struct Accumulator {
+    filter: WeightingFilter,
+    dt: f64,
+    skip: usize,
+    seen: usize,
+    n: usize,
+    sum2: f64,
+    sum4: f64,
+    peak: f64,
+    window: VecDeque<f64>,
+    window_len: usize,
+    window_sum: f64,
+    mtvv: f64,
+    exp_state: f64,
+    exp_alpha: f64,
+    mtvv_exp: f64,
+}
+
+impl Accumulator {
+    /// A new accumulator; `tau` is the running-RMS time constant (s), `skip` the settling time (s).
+    pub fn new(filter: WeightingFilter, tau: f64, skip: f64) -> Self {
+        let dt = 1.0 / filter.fs;
+        let window_len = ((tau / dt).round() as usize).max(1);
+        Accumulator {
+            filter,
+            dt,
+            skip: (skip / dt).round() as usize,
+            seen: 0,
+            n: 0,
+            sum2: 0.0,
+            sum4: 0.0,
+            peak: 0.0,
+            window: VecDeque::with_capacity(window_len + 1),
+            window_len,
+            window_sum: 0.0,
+            mtvv: 0.0,
+            exp_state: 0.0,
+            exp_alpha: dt / tau,
+            mtvv_exp: 0.0,
+        }
+    }
+
+    /// Push one unweighted acceleration sample (m/s²); returns the weighted value.
+    pub fn push(&mut self, a: f64) -> f64 {
+        let y = self.filter.process(a);
+        self.seen += 1;
+        if self.seen <= self.skip {
+            return y;
+        }
+        let y2 = y * y;
+        self.n += 1;
+        self.sum2 += y2;
+        self.sum4 += y2 * y2;
+        self.peak = self.peak.max(y.abs());
+        // Linear running RMS over the last τ: exact running sum, re-summed periodically to keep
+        // round-off from accumulating over very long records.
+        self.window.push_back(y2);
+        self.window_sum += y2;
+        if self.window.len() > self.window_len {
+            self.window_sum -= self.window.pop_front().unwrap_or(0.0);
+        }
+        if self.n.is_multiple_of(1 << 20) {
+            self.window_sum = self.window.iter().sum();
+        }
+        if self.window.len() == self.window_len {
+            self.mtvv = self
+                .mtvv
+                .max((self.window_sum.max(0.0) / self.window_len as f64).sqrt());
+        }
+        // Exponential: dx/dt = (y² − x)/τ.
+        self.exp_state += self.exp_alpha * (y2 - self.exp_state);
+        self.mtvv_exp = self.mtvv_exp.max(self.exp_state.sqrt());
+        y
+    }
+
+    /// The current exponential running RMS, m/s².
+    pub fn running_rms_exponential(&self) -> f64 {
+        self.exp_state.sqrt()
+    }
+
+    /// Metrics so far.
+    pub fn finish(&self) -> AxisMetrics {
+        let t = self.n as f64 * self.dt;
+        let a_w = (self.sum2 / self.n.max(1) as f64).sqrt();
+        let vdv = (self.sum4 * self.dt).powf(0.25);
+        AxisMetrics {
+            a_w,
+            vdv,
+            mtvv: self.mtvv,
+            mtvv_exponential: self.mtvv_exp,
+            crest_factor: if a_w > 0.0 { self.peak / a_w } else { 0.0 },
+            peak: self.peak,
+            mtvv_ratio: if a_w > 0.0 { self.mtvv / a_w } else { 0.0 },
+            vdv_ratio: if a_w > 0.0 && t > 0.0 {
+                vdv / (a_w * t.powf(0.25))
+            } else {
+                0.0
+            },
+            duration_s: t,
+        }
+    }
+}
+
+/// Vector sum `√(Σ (kᵢ·aᵢ)²)` (ISO 2631-1 eq. 10).
+pub fn vector_sum(values: &[(f64, f64)]) -> f64 {
+    values
+        .iter()
+        .map(|(k, a)| (k * a).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::PI;
+
+    use super::*;
+    use crate::comfort::weighting::Weighting;
+
+    #[test]
+    fn sine_at_a_band_centre() {
+        // 4 Hz, amplitude 1 m/s², 1 kHz, 60 s after 10 s settling.
+        let (fs, f, a) = (1000.0, 4.0, 1.0);
+        let w = Weighting::Wk;
+        let mut acc = Accumulator::new(WeightingFilter::new(w, fs).unwrap(), 1.0, 10.0);
+        let n = (70.0 * fs) as usize;
+        for i in 0..n {
+            acc.push(a * (2.0 * PI * f * i as f64 / fs).sin());
+        }
+        let m = acc.finish();
+        let wd = WeightingFilter::new(w, fs).unwrap().response(f).norm();
+        let amp = wd * a;
+        assert!(
+            (m.a_w / (amp / 2f64.sqrt()) - 1.0).abs() < 1e-4,
+            "{}",
+            m.a_w
+        );
+        let t: f64 = 60.0;
+        assert!(
+            (m.vdv / (amp * (3.0 * t / 8.0).powf(0.25)) - 1.0).abs() < 1e-4,
+            "{}",
+            m.vdv
+        );
+        assert!(
+            (m.crest_factor / 2f64.sqrt() - 1.0).abs() < 1e-4,
+            "{}",
+            m.crest_factor
+        );
+        assert!((m.mtvv / m.a_w - 1.0).abs() < 1e-3);
+        // The digital filter is within 0.2 % of the analog weighting at 4 Hz.
+        assert!((wd / w.magnitude(f) - 1.0).abs() < 2e-3);
+    }
+
+    #[test]
+    fn exponential_running_rms_decays_to_10_percent() {
+        // After switch-off, x(t) = x0·e^{−t/τ}, RMS ∝ e^{−t/(2τ)}: 10 % at t = 2τ·ln 10.
+        let fs = 1000.0;
+        let tau = 1.0;
+        let mut acc = Accumulator::new(WeightingFilter::new(Weighting::Wk, fs).unwrap(), tau, 0.0);
+        for i in 0..(30.0 * fs) as usize {
+            acc.push((2.0 * PI * 6.3 * i as f64 / fs).sin());
+        }
+        let r0 = acc.running_rms_exponential();
+        let t10 = 2.0 * tau * 10f64.ln();
+        let mut t = 0.0;
+        let mut crossed = None;
+        while t < 10.0 {
+            acc.push(0.0);
+            t += 1.0 / fs;
+            if crossed.is_none() && acc.running_rms_exponential() <= 0.1 * r0 {
+                crossed = Some(t);
+            }
+        }
+        let tc = crossed.unwrap();
+        // The filter's own ring-down delays it slightly.
+        assert!((tc - t10).abs() < 0.05, "{tc} vs {t10}");
+    }
+
+    #[test]
+    fn vector_sum_example() {
+        let v = vector_sum(&[(1.4, 0.35), (1.4, 0.28), (1.0, 0.62)]);
+        assert!((v - 0.882).abs() < 5e-4, "{v}");
+    }
+}
