@@ -2,5 +2,6 @@
 //! the 1985 exposure boundaries, Janeway and absorbed power are planned.
 
 pub mod filter;
+pub mod iso2631_1985;
 pub mod metrics;
 pub mod weighting;
