@@ -81,10 +81,25 @@ pub fn write_output(
         let _ = stdout.flush();
         return Ok(());
     };
+    write_atomically(out, input, |tmp| {
+        let mut f = fs::File::create(tmp).map_err(|e| e.to_string())?;
+        f.write_all(content.as_bytes()).map_err(|e| e.to_string())?;
+        f.sync_all().map_err(|e| e.to_string())
+    })
+}
+
+/// Create `out` atomically: `write` fills a temporary file in the same folder (same extension,
+/// so format-sniffing writers work), which is then renamed over `out`. Refuses to overwrite the
+/// model file that was read; removes the temporary file on failure.
+pub fn write_atomically(
+    out: &Path,
+    input: Option<&Path>,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), CliError> {
     if let Some(input) = input {
         if same_file(out, input) {
             return Err(CliError::new(format!(
-                "{}: error: refusing to overwrite the input model file\n  = help: choose another --out path",
+                "{}: error: refusing to overwrite the input model file\n  = help: choose another output path",
                 out.display()
             )));
         }
@@ -96,18 +111,17 @@ pub fn write_output(
     let name = out
         .file_name()
         .ok_or_else(|| CliError::new(format!("{}: error: not a file path", out.display())))?;
+    let ext = out
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
     let tmp = dir.join(format!(
-        ".{}.tmp-{}",
+        ".{}.tmp-{}{ext}",
         name.to_string_lossy(),
         std::process::id()
     ));
-    let write = || -> std::io::Result<()> {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(content.as_bytes())?;
-        f.sync_all()?;
-        fs::rename(&tmp, out)
-    };
-    write().map_err(|e| {
+    let result = write(&tmp).and_then(|()| fs::rename(&tmp, out).map_err(|e| e.to_string()));
+    result.map_err(|e| {
         let _ = fs::remove_file(&tmp);
         CliError::new(format!(
             "{}: error: cannot write output: {e}",

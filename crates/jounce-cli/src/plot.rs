@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use crate::io::{write_output, CliError};
+use crate::io::{write_atomically, write_output, CliError};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -301,32 +301,9 @@ pub fn write(
         }
         Some("png") => {
             register_font();
-            if let Some(i) = input {
-                if std::fs::canonicalize(i).ok() == std::fs::canonicalize(path).ok() {
-                    return Err(CliError::new(
-                        "error: refusing to overwrite the input model file",
-                    ));
-                }
-            }
-            let dir = path
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            let name = path
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let tmp = dir.join(format!(".{name}.tmp-{}.png", std::process::id()));
-            {
-                let root = BitMapBackend::new(&tmp, size(spec)).into_drawing_area();
-                if let Err(m) = draw(root, spec, curves) {
-                    let _ = std::fs::remove_file(&tmp);
-                    return Err(fail(m));
-                }
-            }
-            std::fs::rename(&tmp, path).map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                fail(e.to_string())
+            write_atomically(path, input, |tmp| {
+                let root = BitMapBackend::new(tmp, size(spec)).into_drawing_area();
+                draw(root, spec, curves)
             })
         }
         _ => Err(CliError::new(format!(

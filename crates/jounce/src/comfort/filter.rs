@@ -160,35 +160,6 @@ impl WeightingFilter {
 mod tests {
     use super::*;
 
-    /// ISO 8041 instrument tolerance between the inner transition frequencies: +12 % / −11 %.
-    /// Checked over 0.5–80 Hz, where the weightings for whole-body vibration apply.
-    #[test]
-    fn digital_filters_follow_the_analog_weightings_at_1khz() {
-        for w in [
-            Weighting::Wk,
-            Weighting::Wd,
-            Weighting::Wc,
-            Weighting::We,
-            Weighting::Wj,
-            Weighting::Wb,
-        ] {
-            let filt = WeightingFilter::new(w, 1000.0).unwrap();
-            let mut worst = 0.0f64;
-            for i in 0..=400 {
-                let f = 0.5 * (160.0f64).powf(i as f64 / 400.0);
-                let ratio = filt.response(f).norm() / w.magnitude(f);
-                worst = worst.max((ratio - 1.0).abs());
-                assert!(
-                    ratio < 1.12 && ratio > 0.89,
-                    "{} at {f:.2} Hz: ratio {ratio}",
-                    w.name()
-                );
-            }
-            // In fact within 2 % at 1 kHz (largest near 80 Hz, approaching the 100 Hz corner).
-            assert!(worst < 0.02, "{}: {worst}", w.name());
-        }
-    }
-
     /// Worst |digital/analog − 1| over 0.5–80 Hz and whether all weightings stay inside ISO 8041.
     fn worst_and_pass(fs: f64) -> (f64, bool) {
         let mut worst: f64 = 0.0;
@@ -212,14 +183,17 @@ mod tests {
         (worst, ok)
     }
 
-    /// The lowest of the rates 350, 400 Hz that keeps every weighting within tolerance is 400 Hz
-    /// (worst deviation 9 %); at 350 Hz the 80 Hz end leaves the band (documented).
+    /// ISO 8041 instrument tolerance between the inner transition frequencies is +12 % / −11 %,
+    /// checked over 0.5–80 Hz for Wk, Wd, Wc, We, Wj, Wb. At 1 kHz the digital filters stay
+    /// within 1.5 % of the analog weightings; the lowest of the rates 350, 400 Hz that keeps every
+    /// weighting within tolerance is 400 Hz (worst 9 %); at 350 Hz the 80 Hz end leaves the band.
     #[test]
     fn lowest_sample_rate_within_iso_8041() {
         let (w400, ok400) = worst_and_pass(400.0);
         let (_, ok350) = worst_and_pass(350.0);
         assert!(ok400 && !ok350, "400 Hz: {w400}");
-        assert!(worst_and_pass(1000.0).0 < 0.015);
+        let (w1k, ok1k) = worst_and_pass(1000.0);
+        assert!(ok1k && w1k < 0.015, "1 kHz: {w1k}");
     }
 
     #[test]
