@@ -37,6 +37,10 @@ pub struct ComfortArgs {
     /// Settling time excluded from the metrics, s.
     #[arg(long, default_value_t = 0.0)]
     pub skip: f64,
+    /// Daily exposure duration for A(8) and the health guidance, e.g. 8h (default: the
+    /// recording's duration).
+    #[arg(long)]
+    pub exposure: Option<String>,
     /// Posture for the vector sum factors: seated (health/comfort factors 1.4, 1.4, 1 for x, y, z).
     #[arg(long, default_value = "seated")]
     pub posture: String,
@@ -261,6 +265,36 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         .zip(&results)
         .map(|(ax, r)| (ax.clone(), factor(ax) * r.a_w))
         .fold((String::new(), 0.0), |m, x| if x.1 > m.1 { x } else { m });
+    use jounce::comfort::assessment::{
+        a8, comfort_reactions, directive_a8, directive_vdv, zone, zone_vdv,
+    };
+    let duration = samples as f64 * dt;
+    let hours = match &a.exposure {
+        Some(e) => crate::frf::quantity(e, jounce::units::Dimension::Time, "exposure")? / 3600.0,
+        None => duration / 3600.0,
+    };
+    let daily = a8(dominant.1, hours);
+    // The dominant axis' VDV scaled to the exposure by the fourth-power rule.
+    let dom_i = a.axes.iter().position(|x| *x == dominant.0).unwrap_or(0);
+    let vdv_day = results[dom_i].vdv * factor(&dominant.0) * (hours * 3600.0 / duration).powf(0.25);
+    let comfort_sum = vector_sum(&results.iter().map(|r| (1.0, r.a_w)).collect::<Vec<_>>());
+    let health = json!({
+        "exposure_hours": hours,
+        "dominant_axis": dominant.0,
+        "a8_m_per_s2": daily,
+        "directive_2002_44_a8": directive_a8(daily),
+        "vdv_exposure_m_per_s1_75": vdv_day,
+        "directive_2002_44_vdv": directive_vdv(vdv_day),
+        "caution_zone_b1": zone(dominant.1, hours, false, (0.43, 0.86)),
+        "caution_zone_b1_alternative_0_45_0_90": zone(dominant.1, hours, false, (0.45, 0.90)),
+        "caution_zone_b2": zone(dominant.1, hours, true, (0.43, 0.86)),
+        "vdv_zone": zone_vdv(vdv_day),
+        "status": "zone bounds unverified (0.43/0.86 or 0.45/0.90 m/s² at 8 h)",
+    });
+    let comfort = json!({
+        "vector_sum_seat_m_per_s2": comfort_sum,
+        "reactions": comfort_reactions(comfort_sum),
+    });
     let text = match a.format {
         Format::Json => {
             let mut axes = Map::new();
@@ -278,6 +312,8 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
                 "axes": Value::Object(axes),
                 "vector_sum_health_seated": vsum,
                 "dominant_axis": {"axis": dominant.0, "value": dominant.1},
+                "health": health,
+                "comfort": comfort,
                 "peak_rss_kib": peak_rss_kib(),
             }))
             .map_err(|e| CliError::new(e.to_string()))?
@@ -316,6 +352,12 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
                 + &format!(
                     "\nvector sum (health, seated, k = 1.4/1.4/1): {vsum:.4} m/s²; dominant axis {} {:.4} m/s²\n",
                     dominant.0, dominant.1
+                )
+                + &format!(
+                    "health: A(8) {daily:.3} m/s² for {hours:.2} h ({}), caution zone (B.1, 0.43–0.86 at 8 h): {}\ncomfort: vector sum {comfort_sum:.3} m/s² — {}\n",
+                    serde_json::to_value(directive_a8(daily)).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+                    serde_json::to_value(zone(dominant.1, hours, false, (0.43, 0.86))).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+                    comfort_reactions(comfort_sum).join(" / ")
                 )
         }
     };

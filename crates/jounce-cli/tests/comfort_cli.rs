@@ -54,6 +54,21 @@ fn comfort_json_interface_on_a_sine() {
     assert!((v["fs_hz"].as_f64().unwrap() - 1000.0).abs() < 1e-6);
     let m = z["mtvv"].as_f64().unwrap();
     assert!(m >= a_w && m < 1.01 * a_w);
+    // Health: A(8) = a_w·√(T/8 h) for the given exposure; 0.68 m/s² over 2 h → 0.34, below action.
+    let v = json(&[
+        "comfort",
+        p.to_str().unwrap(),
+        "--skip",
+        "10",
+        "--exposure",
+        "2h",
+        "--format",
+        "json",
+    ]);
+    let h = &v["health"];
+    assert!((h["a8_m_per_s2"].as_f64().unwrap() - a_w * 0.5).abs() < 1e-12);
+    assert_eq!(h["directive_2002_44_a8"], "below-action");
+    assert_eq!(v["comfort"]["reactions"][0], "a little uncomfortable");
 }
 
 #[test]
