@@ -68,7 +68,11 @@ fn comfort_json_interface_on_a_sine() {
     let h = &v["health"];
     assert!((h["a8_m_per_s2"].as_f64().unwrap() - a_w * 0.5).abs() < 1e-12);
     assert_eq!(h["directive_2002_44_a8"], "below-action");
-    assert_eq!(v["comfort"]["reactions"][0], "a little uncomfortable");
+    // 0.684 m/s² lies only in the 0.5–1 m/s² band.
+    assert_eq!(
+        v["comfort"]["reactions"],
+        serde_json::json!(["fairly uncomfortable"])
+    );
 }
 
 #[test]
