@@ -18,7 +18,21 @@ use crate::Format;
 pub struct ComfortArgs {
     /// CSV recording: a header naming the columns (`time_s` optional, one column per axis), or
     /// no header with the axes in the order of --axes; separators comma, semicolon, space or tab.
+    /// With --channel: a model file or preset instead.
     pub file: PathBuf,
+    /// Model mode: acceleration channel(s) to judge, e.g. seat_driver.z.acc.
+    #[arg(long = "channel")]
+    pub channels: Vec<String>,
+    /// Model mode: `sine:wavelength=4.5m,amplitude=50mm` (swept through --speed) or a road
+    /// spectrum such as iso8608:C.
+    #[arg(long)]
+    pub road: Option<String>,
+    /// Model mode: a speed (80km/h) or a range (0km/h..200km/h).
+    #[arg(long)]
+    pub speed: Option<String>,
+    /// Model mode: number of speeds in a range.
+    #[arg(long, default_value_t = 200)]
+    pub points: usize,
     /// Sample rate, Hz (else taken from a `time_s` column).
     #[arg(long)]
     pub fs: Option<f64>,
@@ -64,6 +78,9 @@ fn peak_rss_kib() -> Option<u64> {
 }
 
 pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
+    if !a.channels.is_empty() {
+        return run_model(a);
+    }
     let name = a.file.display().to_string();
     let scale = match a.unit.as_str() {
         "m/s2" | "m/s^2" | "m/s²" => 1.0,
@@ -360,6 +377,224 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
                     comfort_reactions(comfort_sum).join(" / ")
                 )
         }
+    };
+    write_output(a.out.as_deref(), &text, None)
+}
+
+fn speeds(text: &str, points: usize) -> Result<Vec<f64>, CliError> {
+    let q = |t: &str| crate::frf::quantity(t.trim(), jounce::units::Dimension::Speed, "speed");
+    match text.split_once("..") {
+        Some((a, b)) => {
+            let (v0, v1) = (q(a)?, q(b)?);
+            if !(v0 >= 0.0 && v1 > v0 && points >= 2) {
+                return Err(CliError::new(
+                    "error: --speed FROM..TO needs 0 ≤ FROM < TO and --points ≥ 2",
+                ));
+            }
+            Ok((0..points)
+                .map(|i| v0 + (v1 - v0) * i as f64 / (points - 1) as f64)
+                .collect())
+        }
+        None => {
+            let v = q(text)?;
+            if v <= 0.0 {
+                return Err(CliError::new("error: --speed must be positive"));
+            }
+            Ok(vec![v])
+        }
+    }
+}
+
+/// Speed ranges (km/h) where `pred` holds, as "a–b" strings.
+fn ranges(v: &[f64], pred: impl Fn(usize) -> bool) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut start: Option<usize> = None;
+    for i in 0..=v.len() {
+        let on = i < v.len() && pred(i);
+        match (on, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                out.push(format!("{:.0}–{:.0} km/h", v[s] * 3.6, v[i - 1] * 3.6));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
+    use jounce::comfort::iso2631_1985::{Direction, EXPOSURES, STATUS_1985};
+    use jounce::comfort::model::{psd_comfort, sine_sweep};
+    use jounce::frequency::sweep::sinusoidal_road;
+    use jounce::frequency::{FrequencyGrid, FrequencyResponse, TrackCoupling};
+    use jounce::road::shapes::Shape;
+    use jounce::spectral::random::{random_response, RandomRoad};
+
+    let arg = a.file.display().to_string();
+    let loaded = crate::io::load_model(&arg)?;
+    let model = &loaded.model;
+    let road = a
+        .road
+        .as_deref()
+        .ok_or_else(|| CliError::new("error: model mode needs --road"))?;
+    let speed = a
+        .speed
+        .as_deref()
+        .ok_or_else(|| CliError::new("error: model mode needs --speed"))?;
+    let v = speeds(speed, a.points)?;
+    let mut chans = Vec::new();
+    for c in &a.channels {
+        let ch = crate::frf::channel_by_name(model, c)?;
+        let dir = if c.ends_with(".z.acc") {
+            Direction::Vertical
+        } else if c.ends_with(".x.acc") || c.ends_with(".y.acc") {
+            Direction::Horizontal
+        } else {
+            return Err(CliError::new(format!(
+                "error: --channel `{c}`: comfort needs an acceleration channel (…x.acc, …y.acc or …z.acc)"
+            )));
+        };
+        let w = match &a.weighting {
+            Some(w) => Weighting::parse(w)
+                .ok_or_else(|| CliError::new(format!("error: unknown weighting `{w}`")))?,
+            None if dir == Direction::Vertical => Weighting::Wk,
+            None => Weighting::Wd,
+        };
+        chans.push((ch, dir, w));
+    }
+    let frf =
+        FrequencyResponse::new(model).map_err(|e| CliError::new(format!("{arg}: error: {e}")))?;
+    let mut out = Map::new();
+    let mut table = String::new();
+    if let Some(sine) = road.strip_prefix("sine:").map(|_| road) {
+        let (lambda, amp) =
+            match Shape::parse(sine).map_err(|e| CliError::new(format!("error: --road: {e}")))? {
+                Shape::Sine {
+                    wavelength,
+                    amplitude,
+                } => (wavelength, amplitude),
+                _ => unreachable!("a sine: spec parses to a sine"),
+            };
+        let refs: Vec<_> = chans.iter().map(|c| c.0).collect();
+        let r = sinusoidal_road(&frf, lambda, amp, &v, TrackCoupling::InPhase, &refs)
+            .map_err(|e| CliError::new(format!("{arg}: error: {e}")))?;
+        for ((ch, dir, w), o) in chans.iter().zip(&r.outputs) {
+            let pts = sine_sweep(&v, &r.frequency_hz, &o.amplitude, *w, *dir);
+            let imax = (0..pts.len())
+                .max_by(|x, y| pts[*x].a_w.total_cmp(&pts[*y].a_w))
+                .unwrap_or(0);
+            let six = pts
+                .iter()
+                .find(|p| p.absorbed_power_w >= 6.0)
+                .map(|p| p.speed_m_per_s * 3.6);
+            let mut exp_ranges = Map::new();
+            for (label, _) in EXPOSURES {
+                let rr = ranges(&v, |i| pts[i].fdp_exceeded.contains(&label));
+                if !rr.is_empty() {
+                    exp_ranges.insert(label.to_string(), json!(rr));
+                }
+            }
+            let jfail = ranges(&v, |i| pts[i].janeway.is_some_and(|j| j > 1.0));
+            table += &format!(
+                "{}: max a_w {:.3} m/s² ({}) at {:.0} km/h; first 6 W of absorbed power at {}; Janeway exceeded {}\n  ISO 2631:1985 FDP exceeded ({STATUS_1985}):\n",
+                ch.name,
+                pts[imax].a_w,
+                w.name(),
+                pts[imax].speed_m_per_s * 3.6,
+                six.map_or("no speed".into(), |s| format!("{s:.0} km/h")),
+                if jfail.is_empty() { "nowhere".into() } else { jfail.join(", ") }
+            );
+            for (label, _) in EXPOSURES {
+                if let Some(r) = exp_ranges.get(label) {
+                    table += &format!(
+                        "    {label:>6}: {}\n",
+                        r.as_array()
+                            .map(|x| x
+                                .iter()
+                                .filter_map(|s| s.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", "))
+                            .unwrap_or_default()
+                    );
+                }
+            }
+            out.insert(
+                ch.name.clone(),
+                json!({"weighting": w.name(), "points": pts, "fdp_exceeded_speed_ranges": exp_ranges,
+                       "janeway_exceeded_speed_ranges": jfail, "ride_limit_6w_km_per_h": six}),
+            );
+        }
+    } else {
+        let psd = crate::road::psd_arg(road)?;
+        let f = FrequencyGrid::Log {
+            from: 0.5,
+            to: 80.0 * 10f64.powf(0.05),
+            points: 3000,
+        }
+        .frequencies()
+        .map_err(|e| CliError::new(format!("error: {e}")))?;
+        let refs: Vec<_> = chans.iter().map(|c| c.0).collect();
+        let mut per_speed = Vec::new();
+        for &vi in &v {
+            let rd = RandomRoad {
+                psd: psd.clone(),
+                speed: vi,
+                tracks: jounce::road::synth::TrackModel::Independent,
+            };
+            let r = random_response(&frf, &rd, &refs, &f)
+                .map_err(|e| CliError::new(format!("{arg}: error: {e}")))?;
+            per_speed.push(r);
+        }
+        for (k, (ch, dir, w)) in chans.iter().enumerate() {
+            let evals: Vec<_> = per_speed
+                .iter()
+                .map(|r| psd_comfort(&f, &r.outputs[k].psd, *w, *dir))
+                .collect();
+            let six = (1..v.len()).find_map(|i| {
+                let (p0, p1) = (evals[i - 1].absorbed_power_w, evals[i].absorbed_power_w);
+                (p0 < 6.0 && p1 >= 6.0)
+                    .then(|| (v[i - 1] + (6.0 - p0) / (p1 - p0) * (v[i] - v[i - 1])) * 3.6)
+            });
+            let last = evals.last().expect("at least one speed");
+            table += &format!(
+                "{}: a_w {:.3} m/s² ({}), absorbed power {:.2} W at {:.0} km/h{}\n",
+                ch.name,
+                last.a_w,
+                w.name(),
+                last.absorbed_power_w,
+                v[v.len() - 1] * 3.6,
+                six.map_or(String::new(), |s| format!("; 6 W reached at {s:.1} km/h"))
+            );
+            let over: Vec<String> = last
+                .bands
+                .iter()
+                .filter(|b| !b.fdp_exceeded.is_empty())
+                .map(|b| format!("{:.2} Hz: {}", b.centre_hz, b.fdp_exceeded.join(", ")))
+                .collect();
+            table += &format!(
+                "  third-octave bands over the 1985 FDP boundaries ({STATUS_1985}): {}\n",
+                if over.is_empty() {
+                    "none".into()
+                } else {
+                    over.join("; ")
+                }
+            );
+            out.insert(
+                ch.name.clone(),
+                json!({"weighting": w.name(), "speeds_m_per_s": v, "per_speed": evals, "ride_limit_6w_km_per_h": six}),
+            );
+        }
+    }
+    let text = match a.format {
+        Format::Json => {
+            serde_json::to_string(
+                &json!({"model": model.name, "road": road, "channels": Value::Object(out)}),
+            )
+            .map_err(|e| CliError::new(e.to_string()))?
+                + "\n"
+        }
+        _ => format!("{}: comfort on {road}\n\n", model.name) + &table,
     };
     write_output(a.out.as_deref(), &text, None)
 }

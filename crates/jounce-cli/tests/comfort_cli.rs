@@ -116,3 +116,63 @@ fn malformed_recordings_get_clear_errors() {
         assert!(!err.contains("panicked"));
     }
 }
+
+#[test]
+fn model_comfort_on_sinusoidal_and_random_roads() {
+    let v = json(&[
+        "comfort",
+        "full-car-10dof",
+        "--channel",
+        "seat_driver.z.acc",
+        "--road",
+        "sine:wavelength=4.5m,amplitude=50mm",
+        "--speed",
+        "1km/h..200km/h",
+        "--points",
+        "200",
+        "--format",
+        "json",
+    ]);
+    let ch = &v["channels"]["seat_driver.z.acc"];
+    let pts = ch["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 200);
+    // a_w = Wk(f)·RMS at every point; at 34 km/h the 1-minute FDP boundary is exceeded.
+    let p34 = &pts[33];
+    let f = p34["frequency_hz"].as_f64().unwrap();
+    assert!((f - 34.0 / 3.6 / 4.5).abs() < 1e-9);
+    assert!(p34["fdp_exceeded"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|x| x == "1 min"));
+    assert!(ch["fdp_exceeded_speed_ranges"]["24 h"].is_array());
+    let r = json(&[
+        "comfort",
+        "quarter-car",
+        "--channel",
+        "body.z.acc",
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "80km/h",
+        "--format",
+        "json",
+    ]);
+    let e = &r["channels"]["body.z.acc"]["per_speed"][0];
+    assert!(
+        e["a_w"].as_f64().unwrap() > 0.0
+            && e["a_w"].as_f64().unwrap() < e["rms"].as_f64().unwrap() * 1.1
+    );
+    assert_eq!(e["bands"].as_array().unwrap().len(), 20);
+    let (ok, _, err) = jounce(&[
+        "comfort",
+        "quarter-car",
+        "--channel",
+        "body.z",
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "80km/h",
+    ]);
+    assert!(!ok && err.contains("acceleration channel"), "{err}");
+}

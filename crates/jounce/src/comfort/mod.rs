@@ -5,4 +5,5 @@ pub mod assessment;
 pub mod filter;
 pub mod iso2631_1985;
 pub mod metrics;
+pub mod model;
 pub mod weighting;
