@@ -86,6 +86,10 @@ enum Command {
         /// Comma-separated frequencies (Hz); default: nominal one-third-octave centres 0.1–400 Hz.
         #[arg(long, value_delimiter = ',')]
         frequencies: Option<Vec<f64>>,
+        /// Also give the digital filter at this sample rate (second-order sections, scipy `sos`
+        /// layout) and its response.
+        #[arg(long)]
+        fs: Option<f64>,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
         /// Plot the magnitude (and phase) to .svg or .png.
@@ -135,9 +139,10 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Weighting {
             name,
             frequencies,
+            fs,
             format,
             plot,
-        } => commands::weighting(&name, frequencies, format, plot.as_deref()),
+        } => commands::weighting(&name, frequencies, fs, format, plot.as_deref()),
         Command::Random(args) => road::random(&args),
         Command::Bench {
             workload,

@@ -168,6 +168,22 @@ fn weighting_json_interface() {
     }
     assert_eq!(v["frequency_hz"].as_array().unwrap().len(), 4);
     assert_eq!(v["phase_deg"].as_array().unwrap().len(), 4);
+    // The digital filter at 1 kHz is within 1.5 % of the analog weighting.
+    let v = json(&[
+        "weighting",
+        "wk",
+        "--frequencies",
+        "1,4,8,16",
+        "--fs",
+        "1000",
+        "--format",
+        "json",
+    ]);
+    let d = v["digital"]["magnitude"].as_array().unwrap();
+    for (a, b) in m.iter().zip(d) {
+        assert!((b.as_f64().unwrap() / a - 1.0).abs() < 0.015);
+    }
+    assert_eq!(v["digital"]["sos"][0].as_array().unwrap().len(), 6);
     let (ok, _, err) = jounce(&["weighting", "wz"]);
     assert!(!ok && err.contains("wk, wd"), "{err}");
 }
