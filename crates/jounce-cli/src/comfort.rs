@@ -62,6 +62,10 @@ pub struct ComfortArgs {
     pub format: Format,
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Plot the one-third-octave band RMS (unweighted and weighted) against the ISO 2631:1985
+    /// boundaries to .svg or .png.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 fn split(l: &str) -> Vec<&str> {
@@ -239,6 +243,24 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
                 .map_err(|e| CliError::new(format!("{name}: error: {e}")))
         })
         .collect::<Result<_, _>>()?;
+    // One-third-octave spectra: a streaming Welch estimate per axis (16 s segments, so the 1 Hz
+    // band holds several bins), and Wf on z for the motion-sickness dose.
+    let nper = ((16.0 * fs) as usize).next_power_of_two();
+    let mut welches: Vec<jounce::spectral::welch::StreamingWelch> = a
+        .axes
+        .iter()
+        .map(|_| jounce::spectral::welch::StreamingWelch::new(fs, nper))
+        .collect();
+    let z_axis = a.axes.iter().position(|x| x == "z");
+    let mut wf = match z_axis {
+        Some(_) => Some(Accumulator::new(
+            WeightingFilter::new(Weighting::Wf, fs)
+                .map_err(|e| CliError::new(format!("{name}: error: {e}")))?,
+            a.tau,
+            a.skip,
+        )),
+        None => None,
+    };
     let dt = 1.0 / fs;
     let mut last_t: Option<f64> = None;
     let mut samples = 0usize;
@@ -257,8 +279,13 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
             }
             last_t = Some(t);
         }
-        for (acc, &c) in accs.iter_mut().zip(&axis_cols) {
-            acc.push(row[c] * scale);
+        for ((acc, wl), &c) in accs.iter_mut().zip(welches.iter_mut()).zip(&axis_cols) {
+            let v = row[c] * scale;
+            acc.push(v);
+            wl.push(v);
+        }
+        if let (Some(w), Some(zi)) = (wf.as_mut(), z_axis) {
+            w.push(row[axis_cols[zi]] * scale);
         }
         samples += 1;
     }
@@ -268,6 +295,28 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         )));
     }
     let results: Vec<_> = accs.iter().map(|a| a.finish()).collect();
+    use jounce::comfort::iso2631_1985::Direction;
+    let spectra: Vec<Option<jounce::comfort::model::PsdComfort>> = welches
+        .iter()
+        .zip(&a.axes)
+        .zip(&weightings)
+        .map(|((wl, ax), w)| {
+            let (f, p) = wl.finish();
+            let dir = if ax == "z" {
+                Direction::Vertical
+            } else {
+                Direction::Horizontal
+            };
+            (!f.is_empty()).then(|| jounce::comfort::model::psd_comfort(&f, &p, *w, dir))
+        })
+        .collect();
+    let msdv = wf.as_ref().map(|w| {
+        let m = w.finish();
+        jounce::comfort::assessment::msdv(m.a_w, m.duration_s)
+    });
+    if let Some(p) = &a.plot {
+        plot_bands(p, &name, &a.axes, &spectra)?;
+    }
     let factor = |ax: &str| if ax == "z" { 1.0 } else { 1.4 };
     let vsum = vector_sum(
         &a.axes
@@ -331,6 +380,8 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
                 "dominant_axis": {"axis": dominant.0, "value": dominant.1},
                 "health": health,
                 "comfort": comfort,
+                "motion_sickness": msdv.map(|(m, pct)| json!({"msdv_m_per_s1_5": m, "vomiting_percent_estimate": pct, "status": "percentage unverified"})),
+                "third_octave": a.axes.iter().zip(&spectra).map(|(ax, s)| (ax.clone(), json!(s.as_ref().map(|s| &s.bands)))).collect::<Map<String, Value>>(),
                 "peak_rss_kib": peak_rss_kib(),
             }))
             .map_err(|e| CliError::new(e.to_string()))?
@@ -597,4 +648,67 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
         _ => format!("{}: comfort on {road}\n\n", model.name) + &table,
     };
     write_output(a.out.as_deref(), &text, None)
+}
+
+fn plot_bands(
+    path: &std::path::Path,
+    name: &str,
+    axes: &[String],
+    spectra: &[Option<jounce::comfort::model::PsdComfort>],
+) -> Result<(), CliError> {
+    use jounce::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES};
+    let mut curves = Vec::new();
+    for (ax, s) in axes.iter().zip(spectra) {
+        let Some(s) = s else { continue };
+        let x: Vec<f64> = s.bands.iter().map(|b| b.centre_hz).collect();
+        curves.push(crate::plot::Curve {
+            label: format!("{ax} band RMS (unweighted)"),
+            unit: "m/s²".into(),
+            x: x.clone(),
+            y: s.bands.iter().map(|b| b.rms).collect(),
+            phase_deg: None,
+        });
+        curves.push(crate::plot::Curve {
+            label: format!("{ax} band RMS (weighted)"),
+            unit: "m/s²".into(),
+            x,
+            y: s.bands.iter().map(|b| b.a_w).collect(),
+            phase_deg: None,
+        });
+    }
+    if curves.is_empty() {
+        return Err(CliError::new(format!(
+            "{name}: error: the recording is shorter than one 16 s spectrum segment; no band spectrum to plot"
+        )));
+    }
+    let dir = if axes.iter().any(|a| a == "z") {
+        Direction::Vertical
+    } else {
+        Direction::Horizontal
+    };
+    let fx: Vec<f64> = (0..=19).map(|k| 10f64.powf(k as f64 / 10.0)).collect();
+    for (e, (label, _)) in EXPOSURES.iter().enumerate() {
+        if !matches!(*label, "24 h" | "8 h" | "1 h" | "1 min") {
+            continue;
+        }
+        curves.push(crate::plot::Curve {
+            label: format!("ISO 2631:1985 FDP {label} (unverified)"),
+            unit: "m/s²".into(),
+            x: fx.clone(),
+            y: fx
+                .iter()
+                .map(|f| boundary(Boundary::Fdp, dir, e, *f).unwrap_or(f64::NAN))
+                .collect(),
+            phase_deg: None,
+        });
+    }
+    let spec = crate::plot::PlotSpec {
+        title: format!("{name}: one-third-octave band RMS"),
+        x_label: "band centre frequency (Hz)".into(),
+        y_label: "acceleration RMS (m/s²)".into(),
+        log_x: true,
+        log_y: true,
+        phase_panel: false,
+    };
+    crate::plot::write(path, &spec, &curves, None)
 }

@@ -68,6 +68,26 @@ fn comfort_json_interface_on_a_sine() {
     let h = &v["health"];
     assert!((h["a8_m_per_s2"].as_f64().unwrap() - a_w * 0.5).abs() < 1e-12);
     assert_eq!(h["directive_2002_44_a8"], "below-action");
+    // One-third-octave spectrum: the 4 Hz band carries the whole sine, RMS 1/√2 (unweighted).
+    let bands = v["third_octave"]["z"].as_array().unwrap();
+    let b4 = bands
+        .iter()
+        .find(|b| (b["centre_hz"].as_f64().unwrap() - 3.981).abs() < 1e-3)
+        .unwrap();
+    assert!(
+        (b4["rms"].as_f64().unwrap() - 0.5f64.sqrt()).abs() < 0.01,
+        "{b4}"
+    );
+    assert!(v["motion_sickness"]["msdv_m_per_s1_5"].as_f64().unwrap() > 0.0);
+    let plot = tmp("bands.svg");
+    let (ok, _, err) = jounce(&[
+        "comfort",
+        p.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(std::fs::read_to_string(&plot).unwrap().contains("FDP 24 h"));
     // 0.684 m/s² lies only in the 0.5–1 m/s² band.
     assert_eq!(
         v["comfort"]["reactions"],

@@ -204,3 +204,115 @@ mod tests {
         assert_eq!(r.segments, 31);
     }
 }
+
+/// Welch's estimate accumulated sample by sample (memory: one segment), for records too long to
+/// hold. Hann window, 50 % overlap, mean removed per segment, density scaling as [`welch`].
+pub struct StreamingWelch {
+    fs: f64,
+    nperseg: usize,
+    window: Vec<f64>,
+    s2: f64,
+    buf: Vec<f64>,
+    filled: usize,
+    acc: Vec<f64>,
+    segments: usize,
+    fft: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
+    scratch_in: Vec<f64>,
+    scratch_out: Vec<realfft::num_complex::Complex<f64>>,
+}
+
+impl StreamingWelch {
+    /// A new estimator at sample rate `fs` with segments of `nperseg` samples.
+    pub fn new(fs: f64, nperseg: usize) -> Self {
+        let window = hann(nperseg);
+        let s2 = window.iter().map(|v| v * v).sum();
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fft = planner.plan_fft_forward(nperseg);
+        let scratch_in = fft.make_input_vec();
+        let scratch_out = fft.make_output_vec();
+        StreamingWelch {
+            fs,
+            nperseg,
+            window,
+            s2,
+            buf: vec![0.0; nperseg],
+            filled: 0,
+            acc: vec![0.0; nperseg / 2 + 1],
+            segments: 0,
+            fft,
+            scratch_in,
+            scratch_out,
+        }
+    }
+
+    /// Add one sample.
+    pub fn push(&mut self, x: f64) {
+        self.buf[self.filled] = x;
+        self.filled += 1;
+        if self.filled == self.nperseg {
+            let mean = self.buf.iter().sum::<f64>() / self.nperseg as f64;
+            for ((d, s), w) in self.scratch_in.iter_mut().zip(&self.buf).zip(&self.window) {
+                *d = (s - mean) * w;
+            }
+            self.fft
+                .process(&mut self.scratch_in, &mut self.scratch_out)
+                .expect("sizes from the plan");
+            for (a, z) in self.acc.iter_mut().zip(&self.scratch_out) {
+                *a += z.norm_sqr();
+            }
+            self.segments += 1;
+            // Keep the second half for the 50 % overlap.
+            let half = self.nperseg / 2;
+            self.buf.copy_within(half.., 0);
+            self.filled = self.nperseg - half;
+        }
+    }
+
+    /// `(frequencies, one-sided PSD)` so far (empty before the first full segment).
+    pub fn finish(&self) -> (Vec<f64>, Vec<f64>) {
+        if self.segments == 0 {
+            return (Vec::new(), Vec::new());
+        }
+        let nb = self.acc.len();
+        let scale = 1.0 / (self.fs * self.s2 * self.segments as f64);
+        let psd = self
+            .acc
+            .iter()
+            .enumerate()
+            .map(|(k, a)| {
+                let one = if k == 0 || (self.nperseg.is_multiple_of(2) && k == nb - 1) {
+                    1.0
+                } else {
+                    2.0
+                };
+                a * scale * one
+            })
+            .collect();
+        let f = (0..nb)
+            .map(|k| k as f64 * self.fs / self.nperseg as f64)
+            .collect();
+        (f, psd)
+    }
+}
+
+#[cfg(test)]
+mod streaming_tests {
+    use super::*;
+
+    #[test]
+    fn streaming_equals_batch_with_constant_detrend() {
+        let x: Vec<f64> = (0..20_000)
+            .map(|i| (i as f64 * 0.37).sin() + 0.3 * ((i * 7919 % 1013) as f64 / 1013.0))
+            .collect();
+        let batch = welch(&x, 50.0, 1024, Detrend::Constant).unwrap();
+        let mut s = StreamingWelch::new(50.0, 1024);
+        for v in &x {
+            s.push(*v);
+        }
+        let (f, p) = s.finish();
+        assert_eq!(f.len(), batch.frequency.len());
+        for (a, b) in p.iter().zip(&batch.psd) {
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-12));
+        }
+    }
+}
