@@ -402,7 +402,6 @@ impl Default for ModalScratch {
     fn default() -> Self {
         ModalScratch {
             eta: Mat::new(),
-            y: Mat::new(),
             tmp: Mat::new(),
             w: Vec::new(),
             ph_re: Vec::new(),
@@ -416,7 +415,6 @@ impl Default for ModalScratch {
 /// Per-thread buffers of the modal kernel, reused from chunk to chunk.
 struct ModalScratch {
     eta: Mat<c64>,
-    y: Mat<c64>,
     tmp: Mat<c64>,
     w: Vec<f64>,
     ph_re: Vec<Vec<f64>>,
@@ -512,15 +510,18 @@ fn modal_kernel(
         }
     }
     let one = c64::new(1.0, 0.0);
-    s.y.resize_with(len, no, |_, _| c64::new(0.0, 0.0));
-    matmul(
-        s.y.as_mut(),
-        Accum::Replace,
-        s.eta.as_ref(),
-        prep.p.as_ref(),
-        one,
-        Par::Seq,
-    );
+    // Each output column is written straight into its destination slice (no staging copy).
+    for (o, dst) in out.iter_mut().enumerate() {
+        let d = faer::MatMut::from_column_major_slice_mut(&mut dst[..len], len, 1);
+        matmul(
+            d,
+            Accum::Replace,
+            s.eta.as_ref(),
+            prep.p.as_ref().subcols(o, 1),
+            one,
+            Par::Seq,
+        );
+    }
     for (mat, power) in [(&prep.pv, 1), (&prep.pa, 2)] {
         let Some(mat) = mat else { continue };
         s.tmp.resize_with(len, no, |_, _| c64::new(0.0, 0.0));
@@ -532,10 +533,10 @@ fn modal_kernel(
             one,
             Par::Seq,
         );
-        for o in 0..no {
-            for b in 0..len {
+        for (o, dst) in out.iter_mut().enumerate() {
+            for (b, d) in dst.iter_mut().enumerate().take(len) {
                 let z = s.tmp[(b, o)];
-                s.y[(b, o)] += if power == 1 {
+                *d += if power == 1 {
                     c64::new(-w[b] * z.im, w[b] * z.re)
                 } else {
                     z * (-w[b] * w[b])
@@ -545,10 +546,6 @@ fn modal_kernel(
     }
     for (o, om) in prep.outs.iter().enumerate() {
         let dst = &mut out[o];
-        let col = s.y.col(o);
-        for b in 0..len {
-            dst[b] = col[b];
-        }
         for (t, &(d, e)) in om.feed.iter().enumerate() {
             if d != 0.0 || e != 0.0 {
                 for b in 0..len {
