@@ -25,6 +25,7 @@ pub mod modal;
 pub mod model;
 pub mod road;
 pub mod spectral;
+pub mod time;
 pub mod units;
 
 pub use error::ModelError;

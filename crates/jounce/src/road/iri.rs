@@ -7,13 +7,12 @@
 //! i.e. the standard's constant slope per interval) with the state-transition matrix of the
 //! model's state space; the suspension rate |ż_s − ż_u| is averaged per step.
 
-use faer::Mat;
 use serde::Serialize;
 
-use crate::linalg::expm;
 use crate::modal::corners::find_corners;
 use crate::model::state_space::StateSpace;
 use crate::model::{presets, Dof, Model};
+use crate::time::{Discretization, Hold};
 
 /// IRI reference speed, m/s (80 km/h).
 pub const IRI_SPEED: f64 = 80.0 / 3.6;
@@ -108,27 +107,18 @@ pub fn iri_with_model(
     let nc = model.contacts.len();
     let v = IRI_SPEED;
     let t = dx / v;
-    // exp([[A, B, 0], [0, 0, I], [0, 0, 0]]·T) for the inputs (w, ẇ) of the contact.
-    let m = n2 + 4;
-    let mut big = Mat::<f64>::zeros(m, m);
-    for i in 0..n2 {
-        for j in 0..n2 {
-            big[(i, j)] = ss.a[(i, j)] * t;
-        }
-        big[(i, n2)] = ss.b[(i, contact)] * t;
-        big[(i, n2 + 1)] = ss.b[(i, nc + contact)] * t;
-    }
-    big[(n2, n2 + 2)] = t;
-    big[(n2 + 1, n2 + 3)] = t;
-    let e = expm(&big);
-    let phi = |i: usize, j: usize| e[(i, j)];
-    // x⁺ = Φx + Γw·w₀ + (E13/T)·Δw + Γẇ·(Δw/T)
-    let step = |x: &mut Vec<f64>, w0: f64, w1: f64, scratch: &mut Vec<f64>| {
-        let dw = w1 - w0;
-        for (i, out) in scratch.iter_mut().enumerate() {
-            let free: f64 = x.iter().enumerate().map(|(j, xj)| phi(i, j) * xj).sum();
-            *out = free + phi(i, n2) * w0 + phi(i, n2 + 2) / t * dw + phi(i, n2 + 1) * dw / t;
-        }
+    // Exact for a profile linear between samples: first-order hold on (w, ẇ) of the contact.
+    let disc = Discretization::from_state_space(&ss, t, Hold::First);
+    let mut u0 = vec![0.0; 2 * nc];
+    let mut u1 = vec![0.0; 2 * nc];
+    let mut step = |x: &mut Vec<f64>, w0: f64, w1: f64, scratch: &mut Vec<f64>| {
+        // ẇ is constant over the step (the slope times V), so it is the same at both ends.
+        let wd = (w1 - w0) / t;
+        u0[contact] = w0;
+        u1[contact] = w1;
+        u0[nc + contact] = wd;
+        u1[nc + contact] = wd;
+        disc.step(x, &u0, &u1, scratch);
         std::mem::swap(x, scratch);
     };
     // Steady state on the initial slope: every vertical DOF at the road, moving with it.
