@@ -164,21 +164,20 @@ mod tests {
     #[test]
     fn rk4_converges_at_fourth_order() {
         let (w, z) = (2.0 * std::f64::consts::PI, 0.05);
-        let mut f = |_t: f64, x: &[f64], dx: &mut [f64]| {
-            dx[0] = x[1];
-            dx[1] = -w * w * x[0] - 2.0 * z * w * x[1];
-        };
-        let err = |dt: f64, f: &mut dyn FnMut(f64, &[f64], &mut [f64])| {
+        let err = |dt: f64| {
+            let mut f = |_t: f64, x: &[f64], dx: &mut [f64]| {
+                dx[0] = x[1];
+                dx[1] = -w * w * x[0] - 2.0 * z * w * x[1];
+            };
             let n = (2.0 / dt).round() as usize;
             let mut x = vec![1.0, 0.0];
             let mut k: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; 2]);
-            let mut g = |t: f64, a: &[f64], b: &mut [f64]| f(t, a, b);
             for i in 0..n {
-                rk4_step(&mut g, i as f64 * dt, &mut x, dt, &mut k);
+                rk4_step(&mut f, i as f64 * dt, &mut x, dt, &mut k);
             }
             (x[0] - exact(2.0, w, z)).abs()
         };
-        let (e1, e2) = (err(0.01, &mut f), err(0.005, &mut f));
+        let (e1, e2) = (err(0.01), err(0.005));
         let slope = (e1 / e2).log2();
         assert!((slope - 4.0).abs() < 0.3, "slope {slope}");
     }
