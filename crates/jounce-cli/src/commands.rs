@@ -340,9 +340,7 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
             )))
         }
     };
-    let model = presets::load("full-car-10dof")
-        .expect("preset")
-        .map_err(|e| CliError::new(e.message))?;
+    let model = bench_model()?;
     let chans: Vec<_> = model
         .dof_names()
         .iter()
@@ -451,9 +449,7 @@ fn bench_roads(workload: &str, points: usize, repeat: usize) -> Result<(), CliEr
             std::hint::black_box(welch(&z, 100.0, 4096, Detrend::Linear).expect("valid"));
         })
     } else {
-        let model = presets::load("full-car-10dof")
-            .expect("preset")
-            .map_err(|e| CliError::new(e.message))?;
+        let model = bench_model()?;
         let chans: Vec<_> = model
             .dof_names()
             .iter()
@@ -657,4 +653,11 @@ fn bench_w5(points: usize) -> Result<(), CliError> {
         "crest_factor": metrics.iter().map(|m| m.crest_factor).collect::<Vec<_>>(),
     }))?;
     write_output(None, &text, None)
+}
+
+/// The model of the W1/R2 workloads.
+fn bench_model() -> Result<Model, CliError> {
+    presets::load("full-car-10dof")
+        .expect("the full-car-10dof preset is built in")
+        .map_err(|e| CliError::new(e.message))
 }

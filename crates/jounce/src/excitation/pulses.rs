@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 
 use serde::Serialize;
 
-use crate::road::shapes::{check_keys, get, params, ShapeError};
+use crate::road::shapes::{check_keys, get, params, parse_sum, ShapeError};
 use crate::units::Dimension;
 
 /// A force pulse.
@@ -56,14 +56,8 @@ pub enum Pulse {
 impl Pulse {
     /// Parse the text form (see the module docs).
     pub fn parse(text: &str) -> Result<Pulse, ShapeError> {
-        let parts: Vec<&str> = text.split('+').map(str::trim).collect();
-        if parts.len() > 1 {
-            return Ok(Pulse::Sum(
-                parts
-                    .iter()
-                    .map(|p| Pulse::parse(p))
-                    .collect::<Result<_, _>>()?,
-            ));
+        if let Some(parts) = parse_sum(text, Pulse::parse) {
+            return parts.map(Pulse::Sum);
         }
         let (kind, args) = text.split_once(':').unwrap_or((text, ""));
         let kv = params(args);

@@ -104,17 +104,20 @@ pub(crate) fn check_keys(
     Ok(())
 }
 
+/// `a + b + …` → the parsed parts, or `None` for a single term.
+pub(crate) fn parse_sum<T>(
+    text: &str,
+    parse: fn(&str) -> Result<T, ShapeError>,
+) -> Option<Result<Vec<T>, ShapeError>> {
+    let parts: Vec<&str> = text.split('+').map(str::trim).collect();
+    (parts.len() > 1).then(|| parts.iter().map(|p| parse(p)).collect())
+}
+
 impl Shape {
     /// Parse the text form (see the module docs).
     pub fn parse(text: &str) -> Result<Shape, ShapeError> {
-        let parts: Vec<&str> = text.split('+').map(str::trim).collect();
-        if parts.len() > 1 {
-            return Ok(Shape::Sum(
-                parts
-                    .iter()
-                    .map(|p| Shape::parse(p))
-                    .collect::<Result<_, _>>()?,
-            ));
+        if let Some(parts) = parse_sum(text, Shape::parse) {
+            return parts.map(Shape::Sum);
         }
         let (kind, args) = text.split_once(':').unwrap_or((text, ""));
         let len = Dimension::Length;
