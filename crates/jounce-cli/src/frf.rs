@@ -125,6 +125,51 @@ pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError>
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
 }
 
+/// `BODY[.POINT][:x|y|z]` → (body index, position, direction, axis name) of a point force.
+pub fn force_point(
+    model: &Model,
+    spec: &str,
+    what: &str,
+) -> Result<(usize, [f64; 3], [f64; 3], String), CliError> {
+    let (target, axis) = match spec.rsplit_once(':') {
+        Some((t, a)) => (t, a),
+        None => (spec, "z"),
+    };
+    let dir = match axis {
+        "x" => [1.0, 0.0, 0.0],
+        "y" => [0.0, 1.0, 0.0],
+        "z" => [0.0, 0.0, 1.0],
+        _ => {
+            return Err(CliError::new(format!(
+                "error: {what}: unknown direction `{axis}`; use x, y or z"
+            )))
+        }
+    };
+    let (bname, point) = match target.split_once('.') {
+        Some((b, p)) => (b, Some(p)),
+        None => (target, None),
+    };
+    let bi = model.body_index(bname).ok_or_else(|| {
+        CliError::new(format!(
+            "error: {what}: no body `{bname}`\n  = help: bodies: {}",
+            name_list(model.bodies.iter().map(|b| b.name.as_str()))
+        ))
+    })?;
+    let body = &model.bodies[bi];
+    let pos = match point {
+        None => body.cg,
+        Some(p) => body
+            .points
+            .iter()
+            .find(|(n, _)| n == p)
+            .map(|(_, x)| *x)
+            .ok_or_else(|| {
+                CliError::new(format!("error: {what}: body `{bname}` has no point `{p}`"))
+            })?,
+    };
+    Ok((bi, pos, dir, axis.to_string()))
+}
+
 pub fn parse_excitation(
     model: &Model,
     input: &str,
@@ -196,44 +241,8 @@ pub fn parse_excitation(
         return Ok((Excitation::Contact(j), format!("road contact {c}")));
     }
     if let Some(spec) = input.strip_prefix("force:") {
-        let (target, axis) = match spec.rsplit_once(':') {
-            Some((t, a)) => (t, a),
-            None => (spec, "z"),
-        };
-        let dir = match axis {
-            "x" => [1.0, 0.0, 0.0],
-            "y" => [0.0, 1.0, 0.0],
-            "z" => [0.0, 0.0, 1.0],
-            _ => {
-                return Err(CliError::new(format!(
-                    "error: --input force: unknown direction `{axis}`; use x, y or z"
-                )))
-            }
-        };
-        let (bname, point) = match target.split_once('.') {
-            Some((b, p)) => (b, Some(p)),
-            None => (target, None),
-        };
-        let bi = model.body_index(bname).ok_or_else(|| {
-            CliError::new(format!(
-                "error: --input force: no body `{bname}`\n  = help: bodies: {}",
-                name_list(model.bodies.iter().map(|b| b.name.as_str()))
-            ))
-        })?;
-        let body = &model.bodies[bi];
-        let pos = match point {
-            None => body.cg,
-            Some(p) => body
-                .points
-                .iter()
-                .find(|(n, _)| n == p)
-                .map(|(_, x)| *x)
-                .ok_or_else(|| {
-                    CliError::new(format!(
-                        "error: --input force: body `{bname}` has no point `{p}`"
-                    ))
-                })?,
-        };
+        let (bi, pos, dir, axis) = force_point(model, spec, "--input force")?;
+        let target = spec.rsplit_once(':').map_or(spec, |(t, _)| t);
         return Ok((
             Excitation::force_at(model, bi, pos, dir),
             format!("unit force at {target} along {axis}"),

@@ -7,6 +7,7 @@ mod frf;
 mod io;
 mod plot;
 mod road;
+mod simulate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -79,6 +80,8 @@ enum Command {
     Random(Box<road::RandomArgs>),
     /// ISO 2631-1 metrics (a_w, VDV, MTVV, crest factor) of a measured acceleration recording, streamed.
     Comfort(Box<comfort::ComfortArgs>),
+    /// Time-domain simulation over a road at speed and/or force inputs (linear or nonlinear).
+    Simulate(Box<simulate::SimulateArgs>),
     /// Frequency weighting of ISO 2631-1 / ISO 8041 (wk, wd, wf, wc, we, wj, wb, wm): magnitude and phase.
     Weighting {
         /// Weighting name, e.g. wk.
@@ -136,6 +139,7 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::SweepSpeed(args) => frf::sweep(&args),
         Command::Road(cmd) => road::run(&cmd),
         Command::Comfort(args) => comfort::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Weighting {
             name,
             frequencies,

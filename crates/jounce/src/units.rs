@@ -42,6 +42,8 @@ pub enum Dimension {
     Acceleration,
     /// s
     Time,
+    /// 1/m² (the coefficient ε of a cubic spring k·(δ + ε·δ³))
+    InverseArea,
 }
 
 impl Dimension {
@@ -58,6 +60,7 @@ impl Dimension {
             Dimension::Frequency => "Hz",
             Dimension::Acceleration => "m/s²",
             Dimension::Time => "s",
+            Dimension::InverseArea => "1/m²",
         }
     }
 
@@ -74,6 +77,7 @@ impl Dimension {
             Dimension::Frequency => "frequency",
             Dimension::Acceleration => "acceleration",
             Dimension::Time => "time",
+            Dimension::InverseArea => "inverse area",
         }
     }
 
@@ -147,6 +151,13 @@ impl Dimension {
                 ("in/s²", INCH),
             ],
             Dimension::Time => &[("s", 1.0), ("ms", 1e-3), ("min", 60.0), ("h", 3600.0)],
+            Dimension::InverseArea => &[
+                ("1/m²", 1.0),
+                ("1/cm²", 1e4),
+                ("1/mm²", 1e6),
+                ("1/in²", 1.0 / (INCH * INCH)),
+                ("1/ft²", 1.0 / (FOOT * FOOT)),
+            ],
         }
     }
 
@@ -218,7 +229,7 @@ impl fmt::Display for UnitError {
 
 impl std::error::Error for UnitError {}
 
-const ALL_DIMENSIONS: [Dimension; 10] = [
+const ALL_DIMENSIONS: [Dimension; 11] = [
     Dimension::Mass,
     Dimension::Length,
     Dimension::Stiffness,
@@ -229,6 +240,7 @@ const ALL_DIMENSIONS: [Dimension; 10] = [
     Dimension::Frequency,
     Dimension::Acceleration,
     Dimension::Time,
+    Dimension::InverseArea,
 ];
 
 /// Normalise a unit spelling: drop spaces and product signs, write powers as plain digits.
@@ -325,6 +337,12 @@ macro_rules! quantity_type {
         #[derive(Debug, Clone, Copy, PartialEq, Default)]
         pub struct $name(pub f64);
 
+        impl From<$name> for f64 {
+            fn from(q: $name) -> f64 {
+                q.0
+            }
+        }
+
         impl $name {
             /// The dimension of this quantity.
             pub const DIMENSION: Dimension = $dim;
@@ -411,6 +429,9 @@ quantity_type!(
 quantity_type!(
     /// A linear acceleration, m/s².
     Acceleration, Dimension::Acceleration);
+quantity_type!(
+    /// An inverse area, 1/m² (cubic spring coefficient).
+    InverseArea, Dimension::InverseArea);
 
 #[cfg(test)]
 mod tests {

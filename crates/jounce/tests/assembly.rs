@@ -105,23 +105,48 @@ fn statics_balance_gravity() {
             (on_road - total).abs() < 1e-9 * total,
             "{name}: {on_road} vs {total}"
         );
-        // Residual of K q = F_g.
+        // Force balance with the element laws (nonlinear presets included): F_g − Σ g·F(g·q) = 0
+        // to 1e-9 N, evaluated here from the laws, not from the solver's own residual.
         let n = m.n_dofs();
         for i in 0..n {
-            let kq: f64 = (0..n)
-                .map(|j| m.stiffness[(i, j)] * s.displacement[j])
-                .sum();
             let d = &m.dofs[i];
-            let f = if d.dof == jounce::model::Dof::Z {
+            let mut r = if d.dof == jounce::model::Dof::Z {
                 -m.bodies[d.body].mass * m.gravity
             } else {
                 0.0
             };
-            assert!(
-                (kq - f).abs() < 1e-9 * total,
-                "{name}: residual at {}",
-                d.name
-            );
+            for e in &m.elements {
+                let delta: f64 = e
+                    .dof_gradient
+                    .iter()
+                    .zip(&s.displacement)
+                    .map(|(g, q)| g * q)
+                    .sum();
+                r -= e.dof_gradient[i] * e.law.force(delta, 0.0);
+            }
+            assert!(r.abs() < 1e-9, "{name}: imbalance {r} N at {}", d.name);
+        }
+        // Linear presets without preload: also K q = F_g.
+        if m.elements
+            .iter()
+            .all(|e| e.law.is_linear() && e.law.preload == 0.0)
+        {
+            for i in 0..n {
+                let kq: f64 = (0..n)
+                    .map(|j| m.stiffness[(i, j)] * s.displacement[j])
+                    .sum();
+                let d = &m.dofs[i];
+                let f = if d.dof == jounce::model::Dof::Z {
+                    -m.bodies[d.body].mass * m.gravity
+                } else {
+                    0.0
+                };
+                assert!(
+                    (kq - f).abs() < 1e-9 * total,
+                    "{name}: residual at {}",
+                    d.name
+                );
+            }
         }
     }
 }

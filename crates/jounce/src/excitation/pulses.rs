@@ -2,7 +2,9 @@
 //! exponential decay, step, and sums of them.
 //!
 //! Text form: `sine:force=1kN,duration=0.2s` (half sine), `cosine:…` (quarter cosine from F to
-//! 0), `exp:force=1kN,tau=0.1s`, `step:force=1kN` (each with optional `at=`), joined by `+`.
+//! 0), `exp:force=1kN,tau=0.1s`, `step:force=1kN`, `harmonic:force=200N,frequency=12Hz` (a
+//! steady sinusoid `F·sin(2πf·s)`, e.g. a wheel imbalance) (each with optional `at=`), joined by
+//! `+`.
 
 use std::f64::consts::PI;
 
@@ -46,6 +48,15 @@ pub enum Pulse {
     Step {
         /// N.
         force: f64,
+        /// Start, s.
+        at: f64,
+    },
+    /// `F·sin(2π·f·s)` for s ≥ 0 (a harmonic excitation such as an imbalance).
+    Harmonic {
+        /// Amplitude, N.
+        force: f64,
+        /// Frequency, Hz.
+        frequency: f64,
         /// Start, s.
         at: f64,
     },
@@ -106,10 +117,22 @@ impl Pulse {
                     at: get(text, &kv, "at", ti, Some(0.0))?,
                 }
             }
+            "harmonic" => {
+                check_keys(text, &kv, &["force", "frequency", "at"])?;
+                let frequency = get(text, &kv, "frequency", Dimension::Frequency, None)?;
+                if frequency <= 0.0 {
+                    return Err(ShapeError(format!("`{text}`: frequency must be positive")));
+                }
+                Pulse::Harmonic {
+                    force: get(text, &kv, "force", fo, None)?,
+                    frequency,
+                    at: get(text, &kv, "at", ti, Some(0.0))?,
+                }
+            }
             _ => {
                 return Err(ShapeError(format!(
-                    "unknown pulse `{text}`; use sine:, cosine:, exp:, step: (join with +)"
-                )))
+                "unknown pulse `{text}`; use sine:, cosine:, exp:, step:, harmonic: (join with +)"
+            )))
             }
         };
         Ok(pulse)
@@ -153,6 +176,17 @@ impl Pulse {
             Pulse::Step { force, at } => {
                 if t >= *at {
                     *force
+                } else {
+                    0.0
+                }
+            }
+            Pulse::Harmonic {
+                force,
+                frequency,
+                at,
+            } => {
+                if t >= *at {
+                    force * (2.0 * PI * frequency * (t - at)).sin()
                 } else {
                     0.0
                 }

@@ -7,11 +7,12 @@ use faer::Mat;
 use toml::Spanned;
 
 use super::channels::{build_channels, point_gradient};
-use super::spec::{BodySpec, ElementSpec, Position, VehicleSpec};
+use super::laws::{Curve, DamperLaw, ElementLaw, Interpolation, SpringLaw, Stop};
+use super::spec::{BodySpec, ElementSpec, Position, StopSpec, VehicleSpec};
 use super::{Body, Contact, Dof, DofRef, Element, ElementKind, Endpoint, Model, Track};
 use crate::error::ModelError;
 use crate::modal::undamped;
-use crate::units::STANDARD_GRAVITY;
+use crate::units::{parse_quantity, Dimension, STANDARD_GRAVITY};
 
 fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
     Some(s.span())
@@ -322,77 +323,291 @@ fn list_or_none(it: impl Iterator<Item = String>) -> String {
     }
 }
 
-fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Element, ModelError> {
-    let name = e.name.get_ref().clone();
-    let kind = *e.kind.get_ref();
-    if let Some(law) = &e.law {
-        if law.get_ref() != "linear" {
-            return Err(ModelError::at(
-                span(law),
-                format!("force law `{}` is not supported yet", law.get_ref()),
-            )
-            .with_help("only law = \"linear\" is available in this version; nonlinear laws (cubic, tabulated, bump stops) are planned"));
+fn quantity_of(v: &toml::Value, dim: Dimension) -> Result<f64, String> {
+    match v {
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::Float(f) if f.is_finite() => Ok(*f),
+        toml::Value::String(s) => parse_quantity(s, dim).map_err(|e| e.to_string()),
+        other => Err(format!(
+            "expected a number or a string with a unit, got {}",
+            other.type_str()
+        )),
+    }
+}
+
+fn points_of(v: &toml::Value, xdim: Dimension) -> Result<Vec<(f64, f64)>, String> {
+    let Some(arr) = v.as_array() else {
+        return Err("expected an array of [x, force] pairs".into());
+    };
+    arr.iter()
+        .enumerate()
+        .map(|(i, p)| match p.as_array().map(|a| a.as_slice()) {
+            Some([x, f]) => Ok((
+                quantity_of(x, xdim).map_err(|e| format!("point {}: {e}", i + 1))?,
+                quantity_of(f, Dimension::Force).map_err(|e| format!("point {}: {e}", i + 1))?,
+            )),
+            _ => Err(format!("point {} is not a pair [x, force]", i + 1)),
+        })
+        .collect()
+}
+
+/// A force table: `[[x, F], …]` across zero or `{ bump = […], rebound = […] }` (magnitudes).
+fn curve_from_spec(
+    v: &Spanned<toml::Value>,
+    key: &str,
+    xdim: Dimension,
+    interpolation: Interpolation,
+    name: &str,
+) -> Result<Curve, ModelError> {
+    let err = |msg: String| {
+        ModelError::at(span(v), format!("`{key}` of element `{name}`: {msg}")).with_help(format!(
+            "write {key} = [[x, F], …] with x increasing through zero, or {key} = {{ bump = [[x, F], …], rebound = [[x, F], …] }} with positive x and F; x in {}, F in N (units allowed)",
+            xdim.si_unit()
+        ))
+    };
+    let points = match v.get_ref() {
+        toml::Value::Table(t) => {
+            for k in t.keys() {
+                if k != "bump" && k != "rebound" {
+                    return Err(err(format!("unknown key `{k}` (expected bump, rebound)")));
+                }
+            }
+            let branch = |b: &str| -> Result<Vec<(f64, f64)>, ModelError> {
+                let Some(pv) = t.get(b) else {
+                    return Err(err(format!("the `{b}` branch is missing")));
+                };
+                let p = points_of(pv, xdim).map_err(|e| err(format!("{b}: {e}")))?;
+                if p.iter().any(|(x, f)| *x < 0.0 || *f < 0.0) {
+                    return Err(err(format!(
+                        "{b}: give magnitudes (x ≥ 0, F ≥ 0); the sign comes from the branch"
+                    )));
+                }
+                Ok(p)
+            };
+            let bump = branch("bump")?;
+            let rebound = branch("rebound")?;
+            let mut pts: Vec<(f64, f64)> = rebound.iter().rev().map(|(x, f)| (-x, -f)).collect();
+            let has_zero = bump.iter().chain(&rebound).any(|(x, _)| *x == 0.0);
+            if !has_zero {
+                pts.push((0.0, 0.0));
+            }
+            for p in bump {
+                if p.0 == 0.0 && pts.last().is_some_and(|l| l.0 == 0.0) {
+                    if pts.last().unwrap().1 != -p.1 && !(p.1 == 0.0) {
+                        return Err(err("bump and rebound disagree at x = 0".into()));
+                    }
+                    continue;
+                }
+                pts.push(p);
+            }
+            pts
+        }
+        other => points_of(other, xdim).map_err(err)?,
+    };
+    if points.len() < 2 {
+        return Err(err("a table needs at least two points".into()));
+    }
+    for w in points.windows(2) {
+        if w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater) {
+            return Err(err(format!(
+                "x must increase strictly, but {} follows {}",
+                w[1].0, w[0].0
+            )));
         }
     }
-    let needs_k = matches!(
+    let (x, y) = points.into_iter().unzip();
+    Ok(Curve::new(x, y, interpolation))
+}
+
+fn positive(
+    v: &Option<Spanned<impl Copy + Into<f64>>>,
+    what: &str,
+    unit: &str,
+    name: &str,
+    allow_zero: bool,
+) -> Result<Option<f64>, ModelError> {
+    let Some(s) = v else { return Ok(None) };
+    let x: f64 = (*s.get_ref()).into();
+    let ok = if allow_zero { x >= 0.0 } else { x > 0.0 };
+    if !ok {
+        return Err(ModelError::at(
+            span(s),
+            format!(
+                "{what} of element `{name}` must {}, got {x} {unit}",
+                if allow_zero {
+                    "not be negative"
+                } else {
+                    "be positive"
+                }
+            ),
+        )
+        .with_help(if allow_zero {
+            "a negative damper adds energy and makes the model unstable; use 0 or more"
+        } else {
+            "give it in SI or with a unit, e.g. \"22 kN/m\" or \"143 lbf/in\""
+        }));
+    }
+    Ok(Some(x))
+}
+
+fn law_from_spec(e: &ElementSpec) -> Result<ElementLaw, ModelError> {
+    let name = e.name.get_ref().as_str();
+    let kind = *e.kind.get_ref();
+    let interpolation = e
+        .interpolation
+        .as_ref()
+        .map_or(Interpolation::Monotone, |i| *i.get_ref());
+    let spring_kind = matches!(
         kind,
         ElementKind::Spring | ElementKind::SpringDamper | ElementKind::Tire
     );
     let needs_c = matches!(kind, ElementKind::Damper | ElementKind::SpringDamper);
-    let stiffness = match &e.stiffness {
-        Some(k) if !needs_k => {
-            return Err(
-                ModelError::at(span(k), format!("a {} has no stiffness", kind.name()))
-                    .with_help("use type = \"spring-damper\" for a spring and damper in parallel"),
+    let not_for = |what: &str, s: Option<Range<usize>>| {
+        ModelError::at(s, format!("a {} has no {what}", kind.name()))
+            .with_help("use type = \"spring-damper\" for a spring and damper in parallel")
+    };
+
+    // Spring part.
+    let k = positive(&e.stiffness, "stiffness", "N/m", name, false)?;
+    let spring = match (&e.spring_table, k) {
+        (Some(t), _) if !spring_kind => return Err(not_for("spring", span(t))),
+        (_, Some(_)) if !spring_kind => {
+            return Err(not_for("stiffness", span(e.stiffness.as_ref().unwrap())))
+        }
+        (Some(t), Some(_)) => {
+            return Err(ModelError::at(
+                span(t),
+                format!("element `{name}` gives both `stiffness` and `spring_table`"),
             )
+            .with_help("the table defines the spring; remove `stiffness`"))
         }
-        Some(k) => {
-            let v = k.get_ref().0;
-            if v <= 0.0 {
+        (Some(t), None) => {
+            if let Some(c) = &e.cubic {
                 return Err(ModelError::at(
-                    span(k),
-                    format!("stiffness of element `{name}` must be positive, got {v} N/m"),
+                    span(c),
+                    "`cubic` applies to a linear `stiffness`, not to a table",
                 )
-                .with_help("give it in N/m or with a unit, e.g. \"22 kN/m\" or \"143 lbf/in\""));
+                .with_help("put the progression into the table, or use stiffness + cubic"));
             }
-            v
+            SpringLaw::Table(curve_from_spec(
+                t,
+                "spring_table",
+                Dimension::Length,
+                interpolation,
+                name,
+            )?)
         }
-        None if needs_k => {
+        (None, Some(k)) => match &e.cubic {
+            Some(c) => SpringLaw::Cubic {
+                k,
+                epsilon: c.get_ref().0,
+            },
+            None => SpringLaw::Linear { k },
+        },
+        (None, None) if spring_kind => {
             return Err(ModelError::at(
                 span(&e.name),
                 format!("{} `{name}` needs a `stiffness`", kind.name()),
             )
-            .with_help("add stiffness = \"... N/m\""))
+            .with_help("add stiffness = \"... N/m\" (or a spring_table)"))
         }
-        None => 0.0,
-    };
-    let damping = match &e.damping {
-        Some(c) if kind == ElementKind::Spring => {
-            return Err(ModelError::at(span(c), "a spring has no damping")
-                .with_help("use type = \"spring-damper\" for a spring and damper in parallel"))
-        }
-        Some(c) => {
-            let v = c.get_ref().0;
-            if v < 0.0 {
-                return Err(ModelError::at(
-                    span(c),
-                    format!("damping of element `{name}` must not be negative, got {v} N·s/m"),
-                )
-                .with_help(
-                    "a negative damper adds energy and makes the model unstable; use 0 or more",
-                ));
+        (None, None) => {
+            if let Some(c) = &e.cubic {
+                return Err(not_for("spring (`cubic`)", span(c)));
             }
-            v
+            SpringLaw::None
         }
-        None if needs_c => {
+    };
+
+    // Damper part.
+    let c = positive(&e.damping, "damping", "N·s/m", name, true)?;
+    let cr = positive(&e.rebound_damping, "rebound damping", "N·s/m", name, true)?;
+    if kind == ElementKind::Spring {
+        let given = [
+            e.damping.as_ref().map(|s| s.span()),
+            e.rebound_damping.as_ref().map(|s| s.span()),
+            e.damper_table.as_ref().map(|s| s.span()),
+        ]
+        .into_iter()
+        .flatten()
+        .next();
+        if let Some(s) = given {
+            return Err(ModelError::at(Some(s), "a spring has no damping")
+                .with_help("use type = \"spring-damper\" for a spring and damper in parallel"));
+        }
+    }
+    let damper = match (&e.damper_table, c, cr) {
+        (Some(t), None, None) => DamperLaw::Table(curve_from_spec(
+            t,
+            "damper_table",
+            Dimension::Speed,
+            interpolation,
+            name,
+        )?),
+        (Some(t), _, _) => {
+            return Err(ModelError::at(
+                span(t),
+                format!("element `{name}` gives both `damping` and `damper_table`"),
+            )
+            .with_help("the table defines the damper; remove `damping` / `rebound_damping`"))
+        }
+        (None, Some(c), None) => DamperLaw::Linear { c },
+        (None, Some(c), Some(r)) => DamperLaw::TwoRate {
+            bump: c,
+            rebound: r,
+        },
+        (None, None, Some(_)) => {
+            return Err(ModelError::at(
+                span(e.rebound_damping.as_ref().unwrap()),
+                format!("element `{name}` has `rebound_damping` but no `damping` (the bump rate)"),
+            )
+            .with_help("add damping = \"... N·s/m\" for compression"))
+        }
+        (None, None, None) if needs_c => {
             return Err(ModelError::at(
                 span(&e.name),
                 format!("{} `{name}` needs a `damping`", kind.name()),
             )
-            .with_help("add damping = \"... N·s/m\" (0 is allowed)"))
+            .with_help("add damping = \"... N·s/m\" (0 is allowed) or a damper_table"))
         }
-        None => 0.0,
+        (None, None, None) => DamperLaw::None,
     };
+    let damper = match damper {
+        DamperLaw::Linear { c: 0.0 } => DamperLaw::None,
+        d => d,
+    };
+
+    let stop = |s: &Option<Spanned<StopSpec>>| -> Result<Option<Stop>, ModelError> {
+        let Some(st) = s else { return Ok(None) };
+        let v = st.get_ref();
+        let valid = v.gap.0 >= 0.0 && v.stiffness.0 > 0.0;
+        if !valid {
+            return Err(ModelError::at(
+                span(st),
+                format!("stop of element `{name}` needs gap ≥ 0 and stiffness > 0"),
+            )
+            .with_help("e.g. bump_stop = { gap = \"40 mm\", stiffness = \"250 kN/m\" }"));
+        }
+        Ok(Some(Stop {
+            gap: v.gap.0,
+            stiffness: v.stiffness.0,
+        }))
+    };
+    Ok(ElementLaw {
+        preload: e.preload.as_ref().map_or(0.0, |p| p.get_ref().0),
+        spring,
+        damper,
+        bump_stop: stop(&e.bump_stop)?,
+        rebound_stop: stop(&e.rebound_stop)?,
+        lift_off: e.lift_off,
+    })
+}
+
+fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Element, ModelError> {
+    let name = e.name.get_ref().clone();
+    let kind = *e.kind.get_ref();
+    let law = law_from_spec(e)?;
+    let (stiffness, damping) = law.linearized(0.0);
     if e.from.get_ref() == e.to.get_ref() {
         return Err(ModelError::at(
             span(&e.to),
@@ -462,6 +677,9 @@ fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Elemen
         axis,
         stiffness,
         damping,
+        law,
+        static_deflection: 0.0,
+        static_force: 0.0,
         dof_gradient: g,
         road_gradient: h,
     })
@@ -548,6 +766,25 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         elements.push(element_from_spec(e, &resolver, n)?);
     }
 
+    // Static equilibrium under gravity (Newton on the element laws); K and C are the
+    // linearisation about it.
+    let mut fg = vec![0.0; n];
+    for (i, d) in dofs.iter().enumerate() {
+        if d.dof == Dof::Z {
+            fg[i] = -bodies[d.body].mass * gravity;
+        }
+    }
+    let equilibrium = super::statics::solve(&elements, &fg).ok();
+    if let Some(eq) = &equilibrium {
+        for (k, e) in elements.iter_mut().enumerate() {
+            let (ks, cs) = e.law.linearized(eq.element_deflection[k]);
+            e.stiffness = ks;
+            e.damping = cs;
+            e.static_deflection = eq.element_deflection[k];
+            e.static_force = eq.element_force[k];
+        }
+    }
+
     // Mass matrix: per body, translations m·I at the CG, rotations the inertia tensor.
     let mut mass = Mat::<f64>::zeros(n, n);
     for b in &bodies {
@@ -629,6 +866,7 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         road_stiffness,
         road_damping,
         channels,
+        equilibrium,
     };
 
     if !spec.model.allow_rigid_body_modes {

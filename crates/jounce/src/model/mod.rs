@@ -6,6 +6,7 @@
 
 mod assemble;
 pub mod channels;
+pub mod laws;
 pub mod presets;
 pub mod spec;
 pub mod state_space;
@@ -71,11 +72,12 @@ pub enum Endpoint {
     },
 }
 
-/// A force element after validation, with its kinematics.
+/// A force element after validation, with its kinematics and force law.
 ///
 /// Deflection is **compression** along the axis: `δ = axis·(u_from − u_to) = g·q + h·w`, positive
-/// when the ends approach; force `F = k·δ + c·δ̇` is positive in compression (pushes the ends
-/// apart).
+/// when the ends approach; the force `F = law(δ, δ̇)` is positive in compression (pushes the ends
+/// apart). `stiffness` and `damping` are the linearisation about the static equilibrium (the law's
+/// own rates for a linear element); they build K and C.
 #[derive(Debug, Clone, Serialize)]
 pub struct Element {
     /// Unique name.
@@ -92,10 +94,16 @@ pub struct Element {
     pub to: Endpoint,
     /// Unit direction of action.
     pub axis: [f64; 3],
-    /// Stiffness, N/m (0 for a damper).
+    /// Stiffness (tangent at the static equilibrium), N/m (0 for a damper).
     pub stiffness: f64,
-    /// Damping, N·s/m.
+    /// Damping (linearised at rest), N·s/m.
     pub damping: f64,
+    /// The force law.
+    pub law: laws::ElementLaw,
+    /// Compression at the static equilibrium, m.
+    pub static_deflection: f64,
+    /// Force at the static equilibrium, N.
+    pub static_force: f64,
     /// `∂δ/∂q`, one entry per DOF.
     pub dof_gradient: Vec<f64>,
     /// `∂δ/∂w`, one entry per road contact.
@@ -147,6 +155,9 @@ pub struct Model {
     pub road_damping: Mat<f64>,
     /// Every output channel.
     pub channels: Vec<Channel>,
+    /// Static equilibrium under gravity (None if there is none, e.g. with rigid-body modes; the
+    /// linearisation is then about the file's geometry).
+    pub equilibrium: Option<statics::StaticState>,
 }
 
 impl Model {
@@ -184,6 +195,12 @@ impl Model {
     /// A channel by name.
     pub fn channel(&self, name: &str) -> Option<&Channel> {
         self.channels.iter().find(|c| c.name == name)
+    }
+
+    /// True if some element has a nonlinear law; M, C and K are then the linearisation about
+    /// the static equilibrium.
+    pub fn is_nonlinear(&self) -> bool {
+        self.elements.iter().any(|e| !e.law.is_linear())
     }
 
     /// Index of an element by name.

@@ -16,6 +16,12 @@ pub const PRESETS: &[(&str, &str)] = &[
         include_str!("presets/full-car-10dof.toml"),
     ),
     ("golden-car", include_str!("presets/golden-car.toml")),
+    ("mkbg", include_str!("presets/mkbg.toml")),
+    ("s3-half-car", include_str!("presets/s3-half-car.toml")),
+    (
+        "full-car-7dof-nonlinear",
+        include_str!("presets/full-car-7dof-nonlinear.toml"),
+    ),
 ];
 
 /// Name and one-line description of a preset.

@@ -12,8 +12,9 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
+pub use super::laws::Interpolation;
 use crate::error::ModelError;
-use crate::units::{Acceleration, Damping, Force, Inertia, Length, Mass, Stiffness};
+use crate::units::{Acceleration, Damping, Force, Inertia, InverseArea, Length, Mass, Stiffness};
 
 /// A whole model file.
 #[derive(Debug, Clone, Deserialize)]
@@ -132,10 +133,39 @@ pub struct ElementSpec {
     pub stiffness: Option<Spanned<Stiffness>>,
     /// Viscous damping (damper, spring-damper; optional for a tire).
     pub damping: Option<Spanned<Damping>>,
-    /// Force law; only `"linear"` for now (nonlinear laws are reserved for a later release).
-    pub law: Option<Spanned<String>>,
+    /// Rebound damping for a two-rate damper (`damping` is then the bump rate).
+    pub rebound_damping: Option<Spanned<Damping>>,
+    /// Force at zero deflection (compression positive), e.g. the static load so that the file's
+    /// geometry is the static ride position.
+    pub preload: Option<Spanned<Force>>,
+    /// Cubic coefficient ε of the spring: `F = k·(δ + ε·δ³)`, 1/m² (e.g. `"50 1/m²"`).
+    pub cubic: Option<Spanned<InverseArea>>,
+    /// Tabulated force–deflection: `[[δ, F], …]` across zero, or `{ bump = [[δ, F], …],
+    /// rebound = [[δ, F], …] }` with positive magnitudes. Replaces `stiffness`.
+    pub spring_table: Option<Spanned<toml::Value>>,
+    /// Tabulated force–velocity, same two forms as `spring_table`. Replaces `damping`.
+    pub damper_table: Option<Spanned<toml::Value>>,
+    /// Interpolation of the tables: `"monotone"` (default) or `"linear"`.
+    pub interpolation: Option<Spanned<Interpolation>>,
+    /// A stop that engages when the compression exceeds `gap`.
+    pub bump_stop: Option<Spanned<StopSpec>>,
+    /// A stop that engages when the extension exceeds `gap`.
+    pub rebound_stop: Option<Spanned<StopSpec>>,
+    /// Unilateral contact: the element pushes but never pulls (a tire lifting off the road).
+    #[serde(default)]
+    pub lift_off: bool,
     /// Free text.
     pub description: Option<String>,
+}
+
+/// `bump_stop = { gap = "40 mm", stiffness = "250 kN/m" }`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopSpec {
+    /// Free travel before the stop engages.
+    pub gap: Length,
+    /// Stiffness of the stop once engaged.
+    pub stiffness: Stiffness,
 }
 
 /// A degree of freedom of a rigid body.

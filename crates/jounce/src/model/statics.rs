@@ -1,68 +1,164 @@
-//! Static equilibrium of the linear model under gravity.
+//! Static equilibrium under gravity, for linear and nonlinear element laws.
 //!
 //! Gravity acts at each body's CG, so its generalised force is `−m·g` on the body's z DOF (if it has
-//! one) and nothing else. The static deflections solve `K q = F_g`; each element's static force is
-//! `k·δ` (positive in compression), i.e. the load it carries.
+//! one) and nothing else. An element with compression `δ = g·q` (road at rest) and force `F(δ, 0)`
+//! contributes `−g·F` to the generalised forces, so equilibrium is
+//!
+//! ```text
+//! r(q) = F_g − Σₑ gₑ·Fₑ(gₑ·q, 0) = 0
+//! ```
+//!
+//! solved by Newton's method with the tangent stiffness `Σₑ kₑ(δₑ)·gₑ·gₑᵀ` and a backtracking line
+//! search (lift-off and stops make `r` only piecewise smooth). For linear laws the first Newton
+//! step is the exact solution of `K q = F_g` (plus preloads).
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use serde::Serialize;
 
-use super::{Dof, Model};
+use super::{Dof, Element, Model};
 
 /// Static displacements and element loads.
 #[derive(Debug, Clone, Serialize)]
 pub struct StaticState {
-    /// Displacement of each DOF from the unloaded geometry (m or rad).
+    /// Displacement of each DOF from the geometry in the model file (m or rad).
     pub displacement: Vec<f64>,
-    /// Compression of each element, m.
+    /// Compression of each element, m (the sag of a suspension spring or tire).
     pub element_deflection: Vec<f64>,
     /// Force in each element, N (positive in compression: the load it carries).
     pub element_force: Vec<f64>,
+    /// Largest remaining generalised force imbalance, N (or N·m).
+    pub residual: f64,
+    /// Newton iterations used.
+    pub iterations: usize,
 }
 
 /// Why there is no static equilibrium.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error(
-    "the model has no static equilibrium: the stiffness matrix is singular (a rigid-body mode)"
-)]
-pub struct NoEquilibrium;
+#[error("the model has no static equilibrium: {0}")]
+pub struct NoEquilibrium(pub String);
 
-/// Solve `K q = F_g`.
+/// Generalised gravity force: `−m·g` on every body's z DOF.
+pub fn gravity_force(model: &Model) -> Vec<f64> {
+    model
+        .dofs
+        .iter()
+        .map(|d| {
+            if d.dof == Dof::Z {
+                -model.bodies[d.body].mass * model.gravity
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The static equilibrium of the model (as stored when it was assembled, or solved now if the
+/// model has none, e.g. because of rigid-body modes).
 pub fn static_state(model: &Model) -> Result<StaticState, NoEquilibrium> {
-    let n = model.n_dofs();
-    let mut f = Mat::<f64>::zeros(n, 1);
-    for (i, d) in model.dofs.iter().enumerate() {
-        if d.dof == Dof::Z {
-            f[(i, 0)] = -model.bodies[d.body].mass * model.gravity;
+    match &model.equilibrium {
+        Some(s) => Ok(s.clone()),
+        None => solve(&model.elements, &gravity_force(model)),
+    }
+}
+
+/// `r(q)` into `r`; returns max |r|.
+fn residual(elements: &[Element], fg: &[f64], q: &[f64], r: &mut [f64]) -> f64 {
+    r.copy_from_slice(fg);
+    for e in elements {
+        let d: f64 = e.dof_gradient.iter().zip(q).map(|(g, x)| g * x).sum();
+        let f = e.law.force(d, 0.0);
+        for (ri, gi) in r.iter_mut().zip(&e.dof_gradient) {
+            *ri -= gi * f;
         }
     }
-    let llt = model
-        .stiffness
-        .llt(Side::Lower)
-        .map_err(|_| NoEquilibrium)?;
-    let q = llt.solve(&f);
-    let displacement: Vec<f64> = (0..n).map(|i| q[(i, 0)]).collect();
-    let element_deflection: Vec<f64> = model
-        .elements
+    r.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Newton's method on `r(q) = 0` from `q = 0`.
+pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoEquilibrium> {
+    let n = fg.len();
+    let scale = fg.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+        + elements.iter().map(|e| e.law.preload.abs()).sum::<f64>();
+    let tol = 1e-13 * scale.max(1.0);
+    let mut q = vec![0.0; n];
+    let mut r = vec![0.0; n];
+    let mut trial = vec![0.0; n];
+    let mut r_trial = vec![0.0; n];
+    let mut norm = residual(elements, fg, &q, &mut r);
+    let mut iterations = 0;
+    while norm > tol && iterations < 200 {
+        iterations += 1;
+        let mut j = Mat::<f64>::zeros(n, n);
+        for e in elements {
+            let d: f64 = e.dof_gradient.iter().zip(&q).map(|(g, x)| g * x).sum();
+            let k = e.law.tangent(d, 0.0).1;
+            if k == 0.0 {
+                continue;
+            }
+            let g = &e.dof_gradient;
+            for a in 0..n {
+                if g[a] == 0.0 {
+                    continue;
+                }
+                for b in 0..n {
+                    j[(a, b)] += k * g[a] * g[b];
+                }
+            }
+        }
+        let Ok(llt) = j.llt(Side::Lower) else {
+            return Err(NoEquilibrium(
+                "the tangent stiffness is singular (a rigid-body mode, or every element holding a \
+                 body has lifted off or has no stiffness)"
+                    .into(),
+            ));
+        };
+        let rhs = Mat::<f64>::from_fn(n, 1, |i, _| r[i]);
+        let step = llt.solve(&rhs);
+        let mut alpha = 1.0;
+        let improved = loop {
+            for i in 0..n {
+                trial[i] = q[i] + alpha * step[(i, 0)];
+            }
+            let nt = residual(elements, fg, &trial, &mut r_trial);
+            if nt < norm {
+                q.copy_from_slice(&trial);
+                r.copy_from_slice(&r_trial);
+                norm = nt;
+                break true;
+            }
+            if alpha < 1e-8 {
+                break false;
+            }
+            alpha *= 0.5;
+        };
+        if !improved {
+            // No further progress possible at this precision.
+            break;
+        }
+    }
+    let balanced = norm <= 1e-9 * scale.max(1.0);
+    if !balanced {
+        return Err(NoEquilibrium(format!(
+            "Newton's method stopped with a force imbalance of {norm:.3e} N after {iterations} \
+             iterations (a spring too soft to carry its load, or stops and lift-off that leave no \
+             equilibrium)"
+        )));
+    }
+    let element_deflection: Vec<f64> = elements
         .iter()
-        .map(|e| {
-            e.dof_gradient
-                .iter()
-                .zip(&displacement)
-                .map(|(g, x)| g * x)
-                .sum()
-        })
+        .map(|e| e.dof_gradient.iter().zip(&q).map(|(g, x)| g * x).sum())
         .collect();
-    let element_force = model
-        .elements
+    let element_force = elements
         .iter()
         .zip(&element_deflection)
-        .map(|(e, d)| e.stiffness * d)
+        .map(|(e, d)| e.law.force(*d, 0.0))
         .collect();
     Ok(StaticState {
-        displacement,
+        displacement: q,
         element_deflection,
         element_force,
+        residual: norm,
+        iterations,
     })
 }

@@ -55,6 +55,21 @@ pub enum Shape {
         /// m.
         at: f64,
     },
+    /// Linear chirp in spatial frequency: `A·sin(2π(n₀·s + (n₁ − n₀)·s²/(2L)))` for
+    /// `0 ≤ s = x − at ≤ L`, zero outside. At constant speed V this is the time chirp from
+    /// `V·n₀` to `V·n₁` Hz over `L/V` seconds.
+    Chirp {
+        /// A, m.
+        amplitude: f64,
+        /// Start spatial frequency n₀, cycles/m.
+        from: f64,
+        /// End spatial frequency n₁, cycles/m.
+        to: f64,
+        /// L, m.
+        length: f64,
+        /// Start, m.
+        at: f64,
+    },
     /// Sum of shapes.
     Sum(Vec<Shape>),
 }
@@ -169,9 +184,27 @@ impl Shape {
                     at: get(text, &kv, "at", len, Some(0.0))?,
                 }
             }
+            "chirp" => {
+                let kv = params(args);
+                check_keys(text, &kv, &["amplitude", "from", "to", "length", "at"])?;
+                let from = get(text, &kv, "from", len, None)?;
+                let to = get(text, &kv, "to", len, None)?;
+                if !(from > 0.0 && to > 0.0) {
+                    return Err(ShapeError(format!(
+                        "`{text}`: from and to are wavelengths and must be positive"
+                    )));
+                }
+                Shape::Chirp {
+                    amplitude: get(text, &kv, "amplitude", len, None)?,
+                    from: 1.0 / from,
+                    to: 1.0 / to,
+                    length: get(text, &kv, "length", len, None)?,
+                    at: get(text, &kv, "at", len, Some(0.0))?,
+                }
+            }
             _ => {
                 return Err(ShapeError(format!(
-                    "unknown road shape `{text}`; use sine:, bump:, pothole:, step:, ramp: (join with +)"
+                    "unknown road shape `{text}`; use sine:, bump:, pothole:, step:, ramp:, chirp: (join with +)"
                 )))
             }
         };
@@ -189,6 +222,9 @@ impl Shape {
             }
             Shape::Ramp { length, .. } if *length < 0.0 => {
                 Err(ShapeError("a ramp length cannot be negative".into()))
+            }
+            Shape::Chirp { length, .. } if *length <= 0.0 => {
+                Err(ShapeError("a chirp needs a positive length".into()))
             }
             _ => Ok(()),
         }
@@ -227,7 +263,74 @@ impl Shape {
                     height * s / length
                 }
             }
+            Shape::Chirp {
+                amplitude,
+                from,
+                to,
+                length,
+                at,
+            } => {
+                let s = x - at;
+                if !(0.0..=*length).contains(&s) {
+                    return 0.0;
+                }
+                amplitude * (2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))).sin()
+            }
             Shape::Sum(v) => v.iter().map(|s| s.elevation(x)).sum(),
+        }
+    }
+
+    /// Slope `dz/dx` at `x` (one-sided at the corners of bumps and ramps: the value just after;
+    /// a step has slope 0 and a jump).
+    pub fn slope(&self, x: f64) -> f64 {
+        match self {
+            Shape::Sine {
+                wavelength,
+                amplitude,
+            } => amplitude * 2.0 * PI / wavelength * (2.0 * PI * x / wavelength).cos(),
+            Shape::Bump {
+                kind,
+                height,
+                length,
+                at,
+            } => {
+                let s = x - at;
+                if !(0.0..*length).contains(&s) {
+                    return 0.0;
+                }
+                match kind {
+                    BumpKind::HalfSine => height * PI / length * (PI * s / length).cos(),
+                    BumpKind::Haversine => height * PI / length * (2.0 * PI * s / length).sin(),
+                    BumpKind::Rectangular => 0.0,
+                }
+            }
+            Shape::Ramp { height, length, at } => {
+                let s = x - at;
+                if *length > 0.0 && (0.0..*length).contains(&s) {
+                    height / length
+                } else {
+                    0.0
+                }
+            }
+            Shape::Chirp {
+                amplitude,
+                from,
+                to,
+                length,
+                at,
+            } => {
+                let s = x - at;
+                if !(0.0..*length).contains(&s) {
+                    return 0.0;
+                }
+                let n = from + (to - from) * s / length;
+                amplitude
+                    * 2.0
+                    * PI
+                    * n
+                    * (2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))).cos()
+            }
+            Shape::Sum(v) => v.iter().map(|s| s.slope(x)).sum(),
         }
     }
 

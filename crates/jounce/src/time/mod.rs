@@ -1,8 +1,12 @@
-//! Time-domain integration (first pieces): exact discretisation of the linear state space with a
-//! zero- or first-order hold on the inputs, and the classical fixed-step Runge–Kutta 4 step.
-//!
-//! The simulation driver, nonlinear elements and the other integrators of the time-domain issue
-//! build on these.
+//! Time-domain simulation: the equations of motion with nonlinear element laws ([`system`]),
+//! road and force inputs ([`inputs`]), integrators behind one trait ([`integrators`]: exact
+//! discretisation, RK4, Dormand–Prince 5(4) with events, central difference) and the driver
+//! with outputs and statistics ([`simulate`]).
+
+pub mod inputs;
+pub mod integrators;
+pub mod simulate;
+pub mod system;
 
 use faer::Mat;
 

@@ -1,0 +1,189 @@
+//! Time-domain inputs: a road driven at a speed (each contact delayed by its position, two
+//! tracks) and force inputs (pulses, harmonics) at points of the bodies.
+
+use serde::Serialize;
+
+use crate::excitation::pulses::Pulse;
+use crate::model::{Model, Track};
+use crate::road::shapes::Shape;
+
+/// Elevation along one wheel track as a function of distance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Profile {
+    /// Level road.
+    Flat,
+    /// An analytic shape (sine, bumps, ramps, chirp, sums).
+    Shape(Shape),
+    /// Samples `z[i]` at `x0 + i·dx`, linearly interpolated, level (at the end values) outside.
+    Sampled {
+        /// Position of the first sample, m.
+        x0: f64,
+        /// Spacing, m.
+        dx: f64,
+        /// Elevations, m.
+        z: Vec<f64>,
+    },
+    /// Another profile times a factor (e.g. the right track 0.8× the left).
+    Scaled(Box<Profile>, f64),
+}
+
+impl Profile {
+    /// Elevation (m) and slope (m/m) at distance `x`.
+    pub fn at(&self, x: f64) -> (f64, f64) {
+        match self {
+            Profile::Flat => (0.0, 0.0),
+            Profile::Shape(s) => (s.elevation(x), s.slope(x)),
+            Profile::Sampled { x0, dx, z } => {
+                let u = (x - x0) / dx;
+                if z.is_empty() {
+                    return (0.0, 0.0);
+                }
+                if u <= 0.0 {
+                    return (z[0], 0.0);
+                }
+                let i = u.floor() as usize;
+                if i + 1 >= z.len() {
+                    return (z[z.len() - 1], 0.0);
+                }
+                let f = u - i as f64;
+                let s = (z[i + 1] - z[i]) / dx;
+                (z[i] + f * (z[i + 1] - z[i]), s)
+            }
+            Profile::Scaled(p, k) => {
+                let (z, s) = p.at(x);
+                (k * z, k * s)
+            }
+        }
+    }
+}
+
+/// How fast the vehicle travels.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedProfile {
+    /// Constant speed, m/s.
+    Constant(f64),
+    /// `V(t) = v0 + a·t` (never below zero: the vehicle stops and stays).
+    Accelerating {
+        /// Initial speed, m/s.
+        v0: f64,
+        /// Acceleration, m/s².
+        accel: f64,
+    },
+}
+
+impl SpeedProfile {
+    /// Distance travelled and speed at time `t`.
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        match *self {
+            SpeedProfile::Constant(v) => (v * t, v),
+            SpeedProfile::Accelerating { v0, accel } => {
+                let v = v0 + accel * t;
+                if v >= 0.0 || accel >= 0.0 {
+                    (v0 * t + 0.5 * accel * t * t, v.max(0.0))
+                } else {
+                    let t_stop = -v0 / accel;
+                    (v0 * t_stop + 0.5 * accel * t_stop * t_stop, 0.0)
+                }
+            }
+        }
+    }
+}
+
+/// A road under the moving vehicle.
+///
+/// At time `t` the leading contact (largest x) is at road distance `start + s(t)`; a contact
+/// `Δ = x_lead − x_c` behind it is at `start + s(t) − Δ`, so it meets every feature `Δ/V` later.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoadInput {
+    /// Left track (also used for centre-line contacts).
+    pub left: Profile,
+    /// Right track.
+    pub right: Profile,
+    /// Speed.
+    pub speed: SpeedProfile,
+    /// Road distance of the leading contact at t = 0, m.
+    pub start: f64,
+}
+
+/// A force `F(t)·direction` at a point of a body, as a generalised force vector.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ForceInput {
+    /// Label for outputs (`force:BODY.POINT:z`).
+    pub label: String,
+    /// Generalised force per unit force, one entry per DOF.
+    pub generalized: Vec<f64>,
+    /// Time history of the force, N.
+    pub pulse: Pulse,
+}
+
+/// All external inputs of a simulation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Inputs {
+    /// Road (None: the contacts stay at zero).
+    pub road: Option<RoadInput>,
+    /// Force inputs.
+    pub forces: Vec<ForceInput>,
+}
+
+/// Inputs resolved for one model: per-contact profile and lag.
+#[derive(Debug, Clone)]
+pub(crate) struct BoundInputs {
+    contacts: Vec<(Profile, f64)>,
+    road: Option<RoadInput>,
+    pub(crate) forces: Vec<ForceInput>,
+}
+
+impl BoundInputs {
+    pub(crate) fn new(model: &Model, inputs: &Inputs) -> BoundInputs {
+        let lead = model
+            .contacts
+            .iter()
+            .map(|c| c.x)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let contacts = match &inputs.road {
+            None => Vec::new(),
+            Some(r) => model
+                .contacts
+                .iter()
+                .map(|c| {
+                    let p = match c.track {
+                        Track::Right => r.right.clone(),
+                        _ => r.left.clone(),
+                    };
+                    (p, lead - c.x)
+                })
+                .collect(),
+        };
+        BoundInputs {
+            contacts,
+            road: inputs.road.clone(),
+            forces: inputs.forces.clone(),
+        }
+    }
+
+    /// Road displacement and velocity at every contact.
+    #[inline]
+    pub(crate) fn road(&self, t: f64, w: &mut [f64], wd: &mut [f64]) {
+        let Some(r) = &self.road else {
+            w.fill(0.0);
+            wd.fill(0.0);
+            return;
+        };
+        let (s, v) = r.speed.at(t);
+        for (j, (p, lag)) in self.contacts.iter().enumerate() {
+            let (z, slope) = p.at(r.start + s - lag);
+            w[j] = z;
+            wd[j] = slope * v;
+        }
+    }
+
+    /// Force amplitudes at `t`.
+    #[inline]
+    pub(crate) fn force_values(&self, t: f64, out: &mut [f64]) {
+        for (o, f) in out.iter_mut().zip(&self.forces) {
+            *o = f.pulse.force(t);
+        }
+    }
+}

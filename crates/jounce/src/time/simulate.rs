@@ -1,0 +1,464 @@
+//! The simulation driver: start from the static equilibrium (or given initial conditions),
+//! integrate with the chosen method, evaluate the requested channels at the output rate, and
+//! summarise each channel (min, max, mean, RMS, peak-to-peak, overshoot, settling time).
+//!
+//! Channel values follow the frequency-domain convention: every channel is the **deviation from
+//! the static equilibrium** (so a linear simulation compares directly with the FRF), except
+//! `ELEMENT.load`, the total element force (static load included, N, compression positive).
+//! Element forces of nonlinear elements come from their law, not from the linearisation.
+
+use serde::Serialize;
+
+use super::inputs::Inputs;
+use super::integrators::{
+    central_limit, rk4_limit, CentralDifference, DormandPrince, Event, Exact, Integrator, Rk4,
+    SimError, Stats, Tolerance,
+};
+use super::system::System;
+use crate::model::state_space::StateSpace;
+use crate::model::{Model, Quantity};
+
+/// Integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Exact discretisation (linear models only), first-order hold on the inputs.
+    Exact,
+    /// Fixed-step classical Runge–Kutta 4.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) with dense output and event location.
+    Dopri5(Tolerance),
+    /// Explicit central difference.
+    Central,
+}
+
+impl Method {
+    /// Name as on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::Rk4 => "rk4",
+            Method::Dopri5(_) => "dopri5",
+            Method::Central => "central",
+        }
+    }
+}
+
+/// What to simulate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimSpec {
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Integration step of the fixed-step methods (and of the exact discretisation), s.
+    pub dt: f64,
+    /// Output interval, s (a multiple of `dt` for the fixed-step methods).
+    pub output_dt: f64,
+    /// Method.
+    pub method: Method,
+    /// Channels to record (model channel names, or `ELEMENT.load`).
+    pub outputs: Vec<String>,
+    /// Initial state `[q; q̇]` in file coordinates (None: the static equilibrium at rest).
+    pub initial: Option<Vec<f64>>,
+    /// Band for the settling time, as a fraction of the change (default 0.02 = 2 %).
+    pub settling_band: f64,
+}
+
+/// Summary of one channel.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelStats {
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Mean.
+    pub mean: f64,
+    /// Root mean square (about zero, i.e. about the static equilibrium).
+    pub rms: f64,
+    /// max − min.
+    pub peak_to_peak: f64,
+    /// Value at the end.
+    pub final_value: f64,
+    /// Time of the largest |value|, s.
+    pub peak_time: f64,
+    /// Overshoot beyond the final value as a percentage of the change from the initial value
+    /// (None when the channel returns to its initial value, e.g. after a bump, or has not
+    /// settled by the end of the run).
+    pub overshoot_percent: Option<f64>,
+    /// Last time the channel is outside the settling band around its final value, s (the band is
+    /// `settling_band` × the change, or × the peak excursion when there is no net change); None
+    /// if it is still outside the band in the last 5 % of the run (not settled).
+    pub settling_time: Option<f64>,
+}
+
+/// A recorded simulation.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimResult {
+    /// Output times, s.
+    pub time: Vec<f64>,
+    /// Channel names in order.
+    pub names: Vec<String>,
+    /// Channel units.
+    pub units: Vec<String>,
+    /// `values[c][k]`: channel c at time k.
+    pub values: Vec<Vec<f64>>,
+    /// Per-channel summaries.
+    pub stats: Vec<ChannelStats>,
+    /// Located kinks (lift-off, stop contact, …).
+    pub events: Vec<Event>,
+    /// Step counts.
+    pub integrator: Stats,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Stability limit of the explicit method used (s), if it has one.
+    pub stability_limit: Option<f64>,
+    /// Method name.
+    pub method: &'static str,
+}
+
+#[derive(Debug, Clone)]
+enum Probe {
+    /// `c0 + Σ q·(q) + qd·(v) + qdd·(a) + w·(w) + wd·(ẇ)`, sparse.
+    Linear {
+        c0: f64,
+        q: Vec<(usize, f64)>,
+        qd: Vec<(usize, f64)>,
+        qdd: Vec<(usize, f64)>,
+        w: Vec<(usize, f64)>,
+        wd: Vec<(usize, f64)>,
+    },
+    /// Force of element `e` from its law, minus `offset`.
+    Force { e: usize, offset: f64 },
+}
+
+fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
+    v.iter()
+        .enumerate()
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(i, x)| (i, *x))
+        .collect()
+}
+
+/// Channel names a simulation can record: the model's channels plus `ELEMENT.load`.
+pub fn channel_names(model: &Model) -> Vec<String> {
+    let mut v: Vec<String> = model.channels.iter().map(|c| c.name.clone()).collect();
+    v.extend(model.elements.iter().map(|e| format!("{}.load", e.name)));
+    v
+}
+
+fn probes(
+    model: &Model,
+    names: &[String],
+    qs: &[f64],
+) -> Result<(Vec<Probe>, Vec<String>), SimError> {
+    let mut out = Vec::new();
+    let mut units = Vec::new();
+    for name in names {
+        if let Some(e) = name
+            .strip_suffix(".load")
+            .and_then(|b| model.element_index(b))
+        {
+            out.push(Probe::Force { e, offset: 0.0 });
+            units.push("N".to_string());
+            continue;
+        }
+        let Some(ch) = model.channel(name) else {
+            return Err(SimError::Invalid(format!(
+                "no channel `{name}`; list them with `jounce channels MODEL` (plus ELEMENT.load for total element forces)"
+            )));
+        };
+        units.push(ch.unit.to_string());
+        if ch.quantity == Quantity::Force {
+            let e = model
+                .element_index(name.strip_suffix(".force").unwrap_or(name))
+                .ok_or_else(|| SimError::Invalid(format!("channel `{name}` names no element")))?;
+            out.push(Probe::Force {
+                e,
+                offset: model.elements[e].static_force,
+            });
+            continue;
+        }
+        let f = &ch.form;
+        let c0 = -f.q.iter().zip(qs).map(|(a, b)| a * b).sum::<f64>();
+        out.push(Probe::Linear {
+            c0,
+            q: sparse(&f.q),
+            qd: sparse(&f.qd),
+            qdd: sparse(&f.qdd),
+            w: sparse(&f.w),
+            wd: sparse(&f.wd),
+        });
+    }
+    Ok((out, units))
+}
+
+/// The largest stable step of an explicit method for this model: from the linearisation about
+/// the static equilibrium with every bump and rebound stop engaged.
+pub fn stability_limit(model: &Model, method: &Method) -> Option<f64> {
+    let limit_fn: fn(&faer::Mat<f64>) -> f64 = match method {
+        Method::Rk4 => rk4_limit,
+        Method::Central => central_limit,
+        _ => return None,
+    };
+    let mut m = model.clone();
+    let mut any_stop = false;
+    for e in &mut m.elements {
+        for s in [e.law.bump_stop, e.law.rebound_stop].into_iter().flatten() {
+            e.stiffness += s.stiffness;
+            any_stop = true;
+        }
+    }
+    if any_stop {
+        rebuild_matrices(&mut m);
+    }
+    let ss = StateSpace::from_model(&m).ok()?;
+    Some(limit_fn(&ss.a))
+}
+
+fn rebuild_matrices(m: &mut Model) {
+    let n = m.n_dofs();
+    let mut k = faer::Mat::<f64>::zeros(n, n);
+    let mut c = faer::Mat::<f64>::zeros(n, n);
+    for e in &m.elements {
+        let g = &e.dof_gradient;
+        for i in 0..n {
+            for j in 0..n {
+                k[(i, j)] += e.stiffness * g[i] * g[j];
+                c[(i, j)] += e.damping * g[i] * g[j];
+            }
+        }
+    }
+    m.stiffness = k;
+    m.damping = c;
+}
+
+fn has_stops(model: &Model) -> bool {
+    model
+        .elements
+        .iter()
+        .any(|e| e.law.bump_stop.is_some() || e.law.rebound_stop.is_some())
+}
+
+/// Summary statistics of a sampled channel.
+pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
+    let n = y.len().max(1) as f64;
+    let (mut min, mut max, mut sum, mut sq) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
+    let (mut peak, mut peak_time) = (0.0f64, 0.0);
+    for (t, v) in time.iter().zip(y) {
+        min = min.min(*v);
+        max = max.max(*v);
+        sum += v;
+        sq += v * v;
+        if v.abs() > peak {
+            peak = v.abs();
+            peak_time = *t;
+        }
+    }
+    let y0 = y.first().copied().unwrap_or(0.0);
+    let yf = y.last().copied().unwrap_or(0.0);
+    let change = yf - y0;
+    let excursion = y.iter().fold(0.0f64, |m, v| m.max((v - yf).abs()));
+    let net = change.abs() > 1e-6 * excursion.max(f64::MIN_POSITIVE);
+    let width = band * if net { change.abs() } else { excursion };
+    let t_first = time.first().copied().unwrap_or(0.0);
+    let t_last = time.last().copied().unwrap_or(0.0);
+    let last_out = time
+        .iter()
+        .zip(y)
+        .rev()
+        .find(|(_, v)| (*v - yf).abs() > width)
+        .map_or(t_first, |(t, _)| *t);
+    let settled = last_out <= t_last - 0.05 * (t_last - t_first);
+    let settling_time = settled.then_some(last_out);
+    let overshoot_percent = (net && settled).then(|| {
+        let beyond = if change > 0.0 { max - yf } else { yf - min };
+        100.0 * beyond.max(0.0) / change.abs()
+    });
+    ChannelStats {
+        min,
+        max,
+        mean: sum / n,
+        rms: (sq / n).sqrt(),
+        peak_to_peak: max - min,
+        final_value: yf,
+        peak_time,
+        overshoot_percent,
+        settling_time,
+    }
+}
+
+/// Run a simulation, calling `progress(fraction)` now and then (every ~1 % of the run).
+pub fn simulate(
+    model: &Model,
+    inputs: &Inputs,
+    spec: &SimSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
+    if !(spec.duration > 0.0 && spec.duration.is_finite()) {
+        return Err(SimError::Invalid(format!(
+            "the duration must be positive, got {} s",
+            spec.duration
+        )));
+    }
+    if !(spec.output_dt > 0.0 && spec.output_dt <= spec.duration) {
+        return Err(SimError::Invalid(format!(
+            "the output interval must be positive and at most the duration, got {} s",
+            spec.output_dt
+        )));
+    }
+    let fixed = !matches!(spec.method, Method::Dopri5(_));
+    if fixed {
+        if !(spec.dt > 0.0 && spec.dt <= spec.output_dt * (1.0 + 1e-12)) {
+            return Err(SimError::Invalid(format!(
+                "the step must be positive and at most the output interval ({} s), got {} s",
+                spec.output_dt, spec.dt
+            )));
+        }
+        let ratio = spec.output_dt / spec.dt;
+        if (ratio - ratio.round()).abs() > 1e-6 {
+            return Err(SimError::Invalid(format!(
+                "the output interval ({} s) must be a multiple of the step ({} s)",
+                spec.output_dt, spec.dt
+            )));
+        }
+    }
+    let n = model.n_dofs();
+    let mut sys = System::new(model, inputs).map_err(SimError::Invalid)?;
+    let nonlinear: Vec<String> = model
+        .elements
+        .iter()
+        .filter(|e| !e.law.is_linear())
+        .map(|e| e.name.clone())
+        .collect();
+    let stability = stability_limit(model, &spec.method);
+    if let Some(limit) = stability {
+        if spec.dt > limit {
+            return Err(SimError::StepTooLarge {
+                method: spec.method.name(),
+                dt: spec.dt,
+                limit,
+                suggest: 0.5 * limit,
+                stops: if has_stops(model) {
+                    " with the stops engaged"
+                } else {
+                    ""
+                },
+            });
+        }
+    }
+    let mut integ: Box<dyn Integrator> = match spec.method {
+        Method::Exact => Box::new(Exact::new(&sys, spec.dt, &nonlinear)?),
+        Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
+        Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
+        Method::Dopri5(tol) => Box::new(DormandPrince::new(tol, 2 * n)),
+    };
+
+    let qs: Vec<f64> = match &model.equilibrium {
+        Some(eq) => eq.displacement.clone(),
+        None => vec![0.0; n],
+    };
+    let x0 = match &spec.initial {
+        Some(x) if x.len() == 2 * n => x.clone(),
+        Some(x) => {
+            return Err(SimError::Invalid(format!(
+            "the initial state has {} values; the model needs {} (displacements then velocities)",
+            x.len(),
+            2 * n
+        )))
+        }
+        None => {
+            let mut x = vec![0.0; 2 * n];
+            x[..n].copy_from_slice(&qs);
+            x
+        }
+    };
+    let (probes, units) = probes(model, &spec.outputs, &qs)?;
+    let needs_acc = probes
+        .iter()
+        .any(|p| matches!(p, Probe::Linear { qdd, .. } if !qdd.is_empty()));
+
+    let steps = (spec.duration / spec.output_dt + 1e-9).floor() as usize;
+    let mut time = Vec::with_capacity(steps + 1);
+    let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(steps + 1); probes.len()];
+    let mut events = Vec::new();
+    let mut x = x0.clone();
+    let mut acc = vec![0.0; n];
+    integ.start(&mut sys, 0.0, &x0);
+    let every = (steps / 100).max(1);
+    for k in 0..=steps {
+        let t = k as f64 * spec.output_dt;
+        if k > 0 {
+            integ.advance_to(&mut sys, t, &mut x, &mut events)?;
+        }
+        if needs_acc {
+            let (q, v) = x.split_at(n);
+            sys.accel(t, q, v, &mut acc);
+        }
+        let (w, wd) = sys.road(t);
+        for (p, out) in probes.iter().zip(values.iter_mut()) {
+            let y = match p {
+                Probe::Linear {
+                    c0,
+                    q,
+                    qd,
+                    qdd,
+                    w: cw,
+                    wd: cwd,
+                } => {
+                    let mut s = *c0;
+                    for &(i, a) in q {
+                        s += a * x[i];
+                    }
+                    for &(i, a) in qd {
+                        s += a * x[n + i];
+                    }
+                    for &(i, a) in qdd {
+                        s += a * acc[i];
+                    }
+                    for &(j, a) in cw {
+                        s += a * w[j];
+                    }
+                    for &(j, a) in cwd {
+                        s += a * wd[j];
+                    }
+                    s
+                }
+                Probe::Force { e, offset } => {
+                    let el = &model.elements[*e];
+                    let mut d = 0.0;
+                    let mut r = 0.0;
+                    for (i, g) in el.dof_gradient.iter().enumerate() {
+                        d += g * x[i];
+                        r += g * x[n + i];
+                    }
+                    for (j, h) in el.road_gradient.iter().enumerate() {
+                        d += h * w[j];
+                        r += h * wd[j];
+                    }
+                    el.law.force(d, r) - offset
+                }
+            };
+            out.push(y);
+        }
+        time.push(t);
+        if k % every == 0 {
+            progress(k as f64 / steps.max(1) as f64);
+        }
+    }
+    progress(1.0);
+    let stats = values
+        .iter()
+        .map(|v| channel_stats(&time, v, spec.settling_band))
+        .collect();
+    Ok(SimResult {
+        time,
+        names: spec.outputs.clone(),
+        units,
+        values,
+        stats,
+        events,
+        integrator: integ.stats(),
+        evaluations: sys.evaluations(),
+        stability_limit: stability,
+        method: spec.method.name(),
+    })
+}

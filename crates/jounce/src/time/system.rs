@@ -1,0 +1,323 @@
+//! The equations of motion compiled for fast evaluation, linear and nonlinear.
+//!
+//! State `x = [q; q̇]` with `q` measured from the geometry in the model file (so element laws see
+//! their true compression). With `w`, `ẇ` the road at the contacts and `p(t)` the force inputs:
+//!
+//! ```text
+//! M q̈ = F_g + Σ_f G_f·p_f(t) − Σ_linear gₑ·(pₑ + kₑ·δₑ + cₑ·δ̇ₑ) − Σ_nonlinear gₑ·Fₑ(δₑ, δ̇ₑ)
+//! ```
+//!
+//! The linear elements are folded into `M⁻¹K_L`, `M⁻¹C_L` and the road matrices once; nonlinear
+//! elements keep sparse gradients and their `M⁻¹gₑ`. Nothing allocates per evaluation.
+
+// Numerical kernels over small dense vectors read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
+
+use super::inputs::{BoundInputs, Inputs};
+use crate::model::laws::ElementLaw;
+use crate::model::{statics, Model};
+
+#[derive(Debug, Clone)]
+struct Nonlinear {
+    element: usize,
+    g: Vec<(usize, f64)>,
+    h: Vec<(usize, f64)>,
+    minv_g: Vec<f64>,
+    law: ElementLaw,
+    first_switch: usize,
+}
+
+/// Compiled dynamics of a model with its inputs.
+#[derive(Debug, Clone)]
+pub struct System {
+    n: usize,
+    nc: usize,
+    /// Row-major n×n: M⁻¹K_L, M⁻¹C_L.
+    ak: Vec<f64>,
+    ac: Vec<f64>,
+    /// Row-major n×nc: M⁻¹Kᵤ_L, M⁻¹Cᵤ_L (only contacts with a nonzero column are kept).
+    bw: Vec<f64>,
+    bwd: Vec<f64>,
+    /// M⁻¹(F_g − Σ_linear gₑ·pₑ).
+    f0: Vec<f64>,
+    /// M⁻¹G_f per force input.
+    minv_forces: Vec<Vec<f64>>,
+    nonlinear: Vec<Nonlinear>,
+    n_switches: usize,
+    pub(crate) inputs: BoundInputs,
+    w: Vec<f64>,
+    wd: Vec<f64>,
+    p: Vec<f64>,
+    evaluations: u64,
+}
+
+fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
+    v.iter()
+        .enumerate()
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(i, x)| (i, *x))
+        .collect()
+}
+
+impl System {
+    /// Compile a model with its inputs. Elements with linear laws go into matrices; the rest are
+    /// evaluated by their law.
+    pub fn new(model: &Model, inputs: &Inputs) -> Result<System, String> {
+        let n = model.n_dofs();
+        let nc = model.contacts.len();
+        let llt = model
+            .mass
+            .llt(Side::Lower)
+            .map_err(|_| "the mass matrix is not positive definite".to_string())?;
+        let mut k = Mat::<f64>::zeros(n, n);
+        let mut c = Mat::<f64>::zeros(n, n);
+        let mut ku = Mat::<f64>::zeros(n, nc);
+        let mut cu = Mat::<f64>::zeros(n, nc);
+        let mut f = Mat::<f64>::zeros(n, 1);
+        for (i, v) in statics::gravity_force(model).into_iter().enumerate() {
+            f[(i, 0)] = v;
+        }
+        let mut nonlinear = Vec::new();
+        let mut n_switches = 0;
+        for (ei, e) in model.elements.iter().enumerate() {
+            let g = &e.dof_gradient;
+            let h = &e.road_gradient;
+            if e.law.is_linear() {
+                let (ke, ce) = e.law.linearized(0.0);
+                for a in 0..n {
+                    if g[a] == 0.0 {
+                        continue;
+                    }
+                    f[(a, 0)] -= g[a] * e.law.preload;
+                    for b in 0..n {
+                        k[(a, b)] += ke * g[a] * g[b];
+                        c[(a, b)] += ce * g[a] * g[b];
+                    }
+                    for j in 0..nc {
+                        ku[(a, j)] -= ke * g[a] * h[j];
+                        cu[(a, j)] -= ce * g[a] * h[j];
+                    }
+                }
+            } else {
+                let gm = Mat::<f64>::from_fn(n, 1, |i, _| g[i]);
+                let mg = llt.solve(&gm);
+                nonlinear.push(Nonlinear {
+                    element: ei,
+                    g: sparse(g),
+                    h: sparse(h),
+                    minv_g: (0..n).map(|i| mg[(i, 0)]).collect(),
+                    law: e.law.clone(),
+                    first_switch: n_switches,
+                });
+                n_switches += e.law.n_switches();
+            }
+        }
+        let row_major = |m: &Mat<f64>| -> Vec<f64> {
+            let s = llt.solve(m);
+            let mut v = Vec::with_capacity(s.nrows() * s.ncols());
+            for i in 0..s.nrows() {
+                for j in 0..s.ncols() {
+                    v.push(s[(i, j)]);
+                }
+            }
+            v
+        };
+        let bound = BoundInputs::new(model, inputs);
+        let mut minv_forces = Vec::new();
+        for fi in &bound.forces {
+            if fi.generalized.len() != n {
+                return Err(format!(
+                    "force input `{}` has {} generalised components for a model with {n} DOFs",
+                    fi.label,
+                    fi.generalized.len()
+                ));
+            }
+            let gm = Mat::<f64>::from_fn(n, 1, |i, _| fi.generalized[i]);
+            let s = llt.solve(&gm);
+            minv_forces.push((0..n).map(|i| s[(i, 0)]).collect());
+        }
+        let nf = bound.forces.len();
+        Ok(System {
+            n,
+            nc,
+            ak: row_major(&k),
+            ac: row_major(&c),
+            bw: row_major(&ku),
+            bwd: row_major(&cu),
+            f0: row_major(&f),
+            minv_forces,
+            nonlinear,
+            n_switches,
+            inputs: bound,
+            w: vec![0.0; nc],
+            wd: vec![0.0; nc],
+            p: vec![0.0; nf],
+            evaluations: 0,
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.n
+    }
+
+    /// Number of right-hand-side evaluations so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+
+    /// Number of switching functions (kinks of the nonlinear laws).
+    pub fn n_switches(&self) -> usize {
+        self.n_switches
+    }
+
+    /// Road displacement and velocity at the contacts at `t` (into internal buffers, returned).
+    pub fn road(&mut self, t: f64) -> (&[f64], &[f64]) {
+        self.inputs.road(t, &mut self.w, &mut self.wd);
+        (&self.w, &self.wd)
+    }
+
+    /// Accelerations `q̈` at time `t` for displacements `q` and velocities `v`.
+    #[inline]
+    pub fn accel(&mut self, t: f64, q: &[f64], v: &[f64], a: &mut [f64]) {
+        self.evaluations += 1;
+        let (n, nc) = (self.n, self.nc);
+        self.inputs.road(t, &mut self.w, &mut self.wd);
+        self.inputs.force_values(t, &mut self.p);
+        for i in 0..n {
+            let rk = &self.ak[i * n..(i + 1) * n];
+            let rc = &self.ac[i * n..(i + 1) * n];
+            let mut s = self.f0[i];
+            for j in 0..n {
+                s -= rk[j] * q[j] + rc[j] * v[j];
+            }
+            let rw = &self.bw[i * nc..(i + 1) * nc];
+            let rwd = &self.bwd[i * nc..(i + 1) * nc];
+            for j in 0..nc {
+                s += rw[j] * self.w[j] + rwd[j] * self.wd[j];
+            }
+            a[i] = s;
+        }
+        for (mf, p) in self.minv_forces.iter().zip(&self.p) {
+            for i in 0..n {
+                a[i] += mf[i] * p;
+            }
+        }
+        for e in &self.nonlinear {
+            let (mut d, mut r) = (0.0, 0.0);
+            for &(i, g) in &e.g {
+                d += g * q[i];
+                r += g * v[i];
+            }
+            for &(j, h) in &e.h {
+                d += h * self.w[j];
+                r += h * self.wd[j];
+            }
+            let f = e.law.force(d, r);
+            if f != 0.0 {
+                for i in 0..n {
+                    a[i] -= f * e.minv_g[i];
+                }
+            }
+        }
+    }
+
+    /// `ẋ = f(t, x)` for the first-order form `x = [q; q̇]`.
+    #[inline]
+    pub fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let n = self.n;
+        let (q, v) = x.split_at(n);
+        let (dq, dv) = dx.split_at_mut(n);
+        dq.copy_from_slice(v);
+        self.accel(t, q, v, dv);
+    }
+
+    /// Switching functions of the nonlinear laws at `(t, x)` into `out` (length
+    /// [`Self::n_switches`]).
+    pub fn switches(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        self.inputs.road(t, &mut self.w, &mut self.wd);
+        for e in &self.nonlinear {
+            let (mut d, mut r) = (0.0, 0.0);
+            for &(i, g) in &e.g {
+                d += g * x[i];
+                r += g * x[n + i];
+            }
+            for &(j, h) in &e.h {
+                d += h * self.w[j];
+                r += h * self.wd[j];
+            }
+            let k = e.law.n_switches();
+            e.law
+                .switches(d, r, &mut out[e.first_switch..e.first_switch + k]);
+        }
+    }
+
+    /// True if every element is linear (the exact discretisation applies).
+    pub fn is_linear(&self) -> bool {
+        self.nonlinear.is_empty()
+    }
+
+    /// `ẋ = A x + B u` of a linear system, with `u = [w; ẇ; p; 1]` (road displacements and
+    /// velocities, force inputs, and a constant 1 carrying gravity and preloads).
+    pub fn linear_state_space(&self) -> Option<(Mat<f64>, Mat<f64>)> {
+        if !self.is_linear() {
+            return None;
+        }
+        let (n, nc, nf) = (self.n, self.nc, self.minv_forces.len());
+        let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
+            if i < n {
+                (j == n + i) as u8 as f64
+            } else if j < n {
+                -self.ak[(i - n) * n + j]
+            } else {
+                -self.ac[(i - n) * n + j - n]
+            }
+        });
+        let m = 2 * nc + nf + 1;
+        let b = Mat::<f64>::from_fn(2 * n, m, |i, j| {
+            if i < n {
+                return 0.0;
+            }
+            let r = i - n;
+            if j < nc {
+                self.bw[r * nc + j]
+            } else if j < 2 * nc {
+                self.bwd[r * nc + j - nc]
+            } else if j < 2 * nc + nf {
+                self.minv_forces[j - 2 * nc][r]
+            } else {
+                self.f0[r]
+            }
+        });
+        Some((a, b))
+    }
+
+    /// The input vector `u = [w; ẇ; p; 1]` of [`Self::linear_state_space`] at `t`.
+    pub fn linear_inputs(&mut self, t: f64, u: &mut [f64]) {
+        let nc = self.nc;
+        let nf = self.p.len();
+        self.inputs.road(t, &mut self.w, &mut self.wd);
+        self.inputs.force_values(t, &mut self.p);
+        u[..nc].copy_from_slice(&self.w);
+        u[nc..2 * nc].copy_from_slice(&self.wd);
+        u[2 * nc..2 * nc + nf].copy_from_slice(&self.p);
+        u[2 * nc + nf] = 1.0;
+    }
+
+    /// Element index and event name for switching function `k` going up (`rising`) or down.
+    pub fn switch_meaning(&self, k: usize, rising: bool) -> (usize, &'static str) {
+        for e in &self.nonlinear {
+            let m = e.law.n_switches();
+            if k >= e.first_switch && k < e.first_switch + m {
+                let kinds = e.law.switch_kinds();
+                let (up, down) = kinds[k - e.first_switch];
+                return (e.element, if rising { up } else { down });
+            }
+        }
+        (usize::MAX, "?")
+    }
+}
