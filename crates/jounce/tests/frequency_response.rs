@@ -167,7 +167,9 @@ fn sprung_displacement_follows_the_road_at_low_frequency() {
             speed: RoadSpeed::Fixed(20.0),
             tracks: TrackCoupling::InPhase,
         };
-        let chans = [m.channel("body.z").unwrap()];
+        // The sprung body is the first body of every preset.
+        let sprung = format!("{}.z", m.bodies[0].name);
+        let chans = [m.channel(&sprung).unwrap()];
         let r = frf.response(&exc, &chans, &[1e-5], Method::Auto).unwrap();
         assert!(
             (r.magnitude(0)[0] - 1.0).abs() < 1e-6,
