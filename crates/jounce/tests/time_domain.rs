@@ -1,54 +1,81 @@
-//! Time-domain pieces against the frequency domain: the steady state of an exact (first-order
-//! hold) simulation under a sinusoidal road equals the FRF amplitude on every preset.
+//! Time-domain simulation against independent answers: the FRF (amplitude and phase of the steady
+//! state on every preset, for every method), closed-form solutions (S0 `mkbg` from rest, free
+//! vibration, free fall onto a tire), convergence orders, energy conservation, nonlinear statics
+//! and the stability limits of the explicit methods.
 
 use std::f64::consts::PI;
 
-use jounce::frequency::{Excitation, FrequencyResponse, Method, RoadSpeed, TrackCoupling};
+use jounce::frequency::{
+    Excitation, FrequencyResponse, Method as FrfMethod, RoadSpeed, TrackCoupling,
+};
 use jounce::model::presets;
-use jounce::model::state_space::StateSpace;
-use jounce::time::{Discretization, Hold};
+use jounce::road::shapes::Shape;
+use jounce::time::inputs::{Inputs, Profile, RoadInput, SpeedProfile};
+use jounce::time::integrators::{SimError, Tolerance};
+use jounce::time::simulate::{simulate, Method, SimResult, SimSpec};
+use jounce::Model;
 
+fn preset(name: &str) -> Model {
+    presets::load(name).unwrap().unwrap()
+}
+
+fn sine_road(wavelength: f64, amplitude: f64, speed: f64) -> Inputs {
+    let shape = Shape::Sine {
+        wavelength,
+        amplitude,
+    };
+    Inputs {
+        road: Some(RoadInput {
+            left: Profile::Shape(shape.clone()),
+            right: Profile::Shape(shape),
+            speed: SpeedProfile::Constant(speed),
+            start: 0.0,
+        }),
+        forces: vec![],
+    }
+}
+
+fn no_inputs() -> Inputs {
+    Inputs {
+        road: None,
+        forces: vec![],
+    }
+}
+
+fn spec(method: Method, dt: f64, duration: f64, outputs: Vec<String>) -> SimSpec {
+    SimSpec {
+        duration,
+        dt,
+        output_dt: dt,
+        method,
+        outputs,
+        initial: None,
+        settling_band: 0.02,
+    }
+}
+
+fn run(m: &Model, inputs: &Inputs, s: &SimSpec) -> SimResult {
+    simulate(m, inputs, s, &mut |_| {}).unwrap()
+}
+
+const TIGHT: Tolerance = Tolerance {
+    rtol: 1e-10,
+    atol: 1e-13,
+    max_step: f64::INFINITY,
+};
+
+/// Start every preset exactly on the steady state the FRF predicts for a sine road; each method
+/// must then follow `Im(H·A·e^{iωt})` (amplitude and phase) on every DOF within 0.1 % of the
+/// largest DOF amplitude. Nonlinear presets run at 0.1 mm, where their laws equal the
+/// linearisation to ~1e-6, with the methods that accept them.
 #[test]
-fn steady_state_under_a_sine_road_equals_the_frf_on_every_preset() {
-    let (f, amp, v, dt, duration) = (1.7, 0.01, 15.0, 1e-3, 40.0);
+fn steady_state_under_a_sine_road_equals_the_frf_on_every_preset_and_method() {
+    let (f, v) = (1.7, 15.0);
     let w = 2.0 * PI * f;
     for name in presets::names() {
-        let m = presets::load(name).unwrap().unwrap();
-        let ss = StateSpace::from_model(&m).unwrap();
-        let disc = Discretization::from_state_space(&ss, dt, Hold::First);
-        let nc = m.contacts.len();
-        let front = m
-            .contacts
-            .iter()
-            .map(|c| c.x)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let tau: Vec<f64> = m.contacts.iter().map(|c| (front - c.x) / v).collect();
-        let road = |t: f64| -> Vec<f64> {
-            let mut u = vec![0.0; 2 * nc];
-            for j in 0..nc {
-                u[j] = amp * (w * (t - tau[j])).sin();
-                u[nc + j] = amp * w * (w * (t - tau[j])).cos();
-            }
-            u
-        };
+        let m = preset(name);
+        let amp = if m.is_nonlinear() { 1e-4 } else { 0.01 };
         let n = m.n_dofs();
-        let steps = (duration / dt) as usize;
-        let last = (2.0 / f / dt) as usize; // two periods
-        let mut x = vec![0.0; 2 * n];
-        let mut y = vec![0.0; 2 * n];
-        let mut peak = vec![0.0f64; n];
-        let mut u0 = road(0.0);
-        for k in 0..steps {
-            let u1 = road((k + 1) as f64 * dt);
-            disc.step(&x, &u0, &u1, &mut y);
-            std::mem::swap(&mut x, &mut y);
-            u0 = u1;
-            if k >= steps - last {
-                for i in 0..n {
-                    peak[i] = peak[i].max(x[i].abs());
-                }
-            }
-        }
         let frf = FrequencyResponse::new(&m).unwrap();
         let chans: Vec<_> = m
             .dof_names()
@@ -59,25 +86,367 @@ fn steady_state_under_a_sine_road_equals_the_frf_on_every_preset() {
             speed: RoadSpeed::Fixed(v),
             tracks: TrackCoupling::InPhase,
         };
-        let h = frf.response(&exc, &chans, &[f], Method::Auto).unwrap();
-        let scale = (0..n).map(|i| h.values[i][0].norm()).fold(0.0, f64::max);
+        let h = frf.response(&exc, &chans, &[f], FrfMethod::Auto).unwrap();
+        let qs = m.equilibrium.as_ref().unwrap().displacement.clone();
+        let mut x0 = vec![0.0; 2 * n];
         for i in 0..n {
-            let want = h.values[i][0].norm() * amp;
-            if want < 1e-6 * scale * amp {
-                assert!(
-                    peak[i] < 1e-6 * scale * amp,
-                    "{name} {}: {}",
-                    chans[i].name,
-                    peak[i]
-                );
-                continue;
+            let hi = h.values[i][0];
+            x0[i] = qs[i] + amp * hi.im;
+            x0[n + i] = amp * w * hi.re;
+        }
+        let scale = (0..n).map(|i| h.values[i][0].norm()).fold(0.0, f64::max) * amp;
+        let inputs = sine_road(v / f, amp, v);
+        let mut methods = vec![Method::Rk4, Method::Dopri5(TIGHT), Method::Central];
+        if !m.is_nonlinear() {
+            methods.push(Method::Exact);
+        }
+        for method in methods {
+            let dt = if method == Method::Central {
+                2e-4
+            } else {
+                1e-3
+            };
+            let mut s = spec(method, dt, 2.0, m.dof_names());
+            s.initial = Some(x0.clone());
+            s.output_dt = 1e-2;
+            let r = run(&m, &inputs, &s);
+            for (k, t) in r.time.iter().enumerate() {
+                for i in 0..n {
+                    let want = (h.values[i][0] * amp * faer::c64::cis(w * t)).im;
+                    let got = r.values[i][k];
+                    assert!(
+                        (got - want).abs() < 1e-3 * scale,
+                        "{name} {} {}: t = {t}: {got} vs FRF {want}",
+                        method.name(),
+                        chans[i].name
+                    );
+                }
             }
+        }
+    }
+}
+
+/// Seed S0 `mkbg` (m 10 kg, k 20 N/m, b 0.1 N·s/m, 1 inch sine ground of 2 inch wavelength at
+/// 2 inch/s, from rest at the static position, RK4 at 1 ms for 8 s) against its closed-form
+/// solution; the contact force stays between 97 and 99 N as the course slides show.
+#[test]
+fn mkbg_from_rest_matches_the_closed_form() {
+    let m = preset("mkbg");
+    let inch = 0.0254;
+    let (mass, k, b, g) = (10.0, 20.0, 0.1, m.gravity);
+    let (lg, zgo, vx) = (2.0 * inch, 1.0 * inch, 2.0 * inch);
+    let inputs = Inputs {
+        road: Some(RoadInput {
+            left: Profile::Shape(Shape::Sine {
+                wavelength: lg,
+                amplitude: zgo,
+            }),
+            right: Profile::Flat,
+            speed: SpeedProfile::Constant(vx),
+            start: 0.0,
+        }),
+        forces: vec![],
+    };
+    let s = spec(
+        Method::Rk4,
+        1e-3,
+        8.0,
+        vec!["mass.z".into(), "support.load".into()],
+    );
+    let r = run(&m, &inputs, &s);
+    // Closed form: x'' + (b/m)x' + (k/m)x = (k zg + b zg')/m, x(0) = x'(0) = 0 (deviation).
+    let om = 2.0 * PI * vx / lg;
+    let h = faer::c64::new(k, b * om) / faer::c64::new(k - mass * om * om, b * om);
+    let sigma = b / (2.0 * mass);
+    let wd = (k / mass - sigma * sigma).sqrt();
+    let xp = |t: f64| (h * zgo * faer::c64::cis(om * t)).im;
+    let vp = |t: f64| (h * zgo * faer::c64::new(0.0, om) * faer::c64::cis(om * t)).im;
+    let c1 = -xp(0.0);
+    let c2 = (sigma * c1 - vp(0.0)) / wd;
+    let x = |t: f64| xp(t) + (-sigma * t).exp() * (c1 * (wd * t).cos() + c2 * (wd * t).sin());
+    let v = |t: f64| {
+        let e = (-sigma * t).exp();
+        vp(t)
+            + e * (-sigma * (c1 * (wd * t).cos() + c2 * (wd * t).sin())
+                + wd * (-c1 * (wd * t).sin() + c2 * (wd * t).cos()))
+    };
+    let (mut fmin, mut fmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (kk, t) in r.time.iter().enumerate() {
+        let zg = zgo * (om * t).sin();
+        let zgd = zgo * om * (om * t).cos();
+        let force = mass * g + k * (zg - x(*t)) + b * (zgd - v(*t));
+        assert!((r.values[0][kk] - x(*t)).abs() < 1e-9, "x at {t}");
+        assert!((r.values[1][kk] - force).abs() < 1e-7, "force at {t}");
+        fmin = fmin.min(force);
+        fmax = fmax.max(force);
+    }
+    assert!(fmin > 97.0 && fmax < 99.0, "{fmin} … {fmax}");
+    assert!((r.stats[1].min - fmin).abs() < 1e-7 && (r.stats[1].max - fmax).abs() < 1e-7);
+}
+
+fn free_vibration_error(m: &Model, method: Method, dt: f64, reference: &SimResult) -> f64 {
+    let mut s = spec(method, dt, 2.0, m.dof_names());
+    s.output_dt = 0.04;
+    s.initial = reference_initial(m);
+    let r = run(m, &no_inputs(), &s);
+    let mut e: f64 = 0.0;
+    for c in 0..r.values.len() {
+        for k in 0..r.time.len() {
+            e = e.max((r.values[c][k] - reference.values[c][k]).abs());
+        }
+    }
+    e
+}
+
+fn reference_initial(m: &Model) -> Option<Vec<f64>> {
+    let n = m.n_dofs();
+    let mut x = vec![0.0; 2 * n];
+    x[..n].copy_from_slice(&m.equilibrium.as_ref().unwrap().displacement);
+    x[0] += 0.05; // body 5 cm up
+    x[n + 1] = -0.3; // wheel moving down
+    Some(x)
+}
+
+#[test]
+fn rk4_is_fourth_order_and_central_difference_second_order() {
+    let m = preset("quarter-car");
+    let mut s = spec(Method::Exact, 1e-4, 2.0, m.dof_names());
+    s.output_dt = 0.04;
+    s.initial = reference_initial(&m);
+    let exact = run(&m, &no_inputs(), &s);
+    let e1 = free_vibration_error(&m, Method::Rk4, 0.004, &exact);
+    let e2 = free_vibration_error(&m, Method::Rk4, 0.002, &exact);
+    let slope = (e1 / e2).log2();
+    assert!((slope - 4.0).abs() < 0.3, "rk4 slope {slope} ({e1}, {e2})");
+    let c1 = free_vibration_error(&m, Method::Central, 0.002, &exact);
+    let c2 = free_vibration_error(&m, Method::Central, 0.001, &exact);
+    let slope = (c1 / c2).log2();
+    assert!(
+        (slope - 2.0).abs() < 0.3,
+        "central slope {slope} ({c1}, {c2})"
+    );
+    // Dormand–Prince meets its tolerance against the exact solution.
+    for rtol in [1e-6, 1e-9] {
+        let tol = Tolerance {
+            rtol,
+            atol: rtol * 1e-3,
+            max_step: f64::INFINITY,
+        };
+        let e = free_vibration_error(&m, Method::Dopri5(tol), 1e-3, &exact);
+        assert!(e < 50.0 * rtol * 0.05, "dopri5 rtol {rtol}: error {e}");
+    }
+}
+
+/// Undamped quarter car, no road: the exact method conserves ½q̇ᵀMq̇ + ½qᵀKq to 1e-8 relative
+/// over 100 periods of the body mode.
+#[test]
+fn exact_method_conserves_energy_of_an_undamped_model() {
+    let src = presets::source("quarter-car")
+        .unwrap()
+        .replace("damping = 1897.2717253993956", "damping = 0.0");
+    let m = Model::from_toml(&src).unwrap();
+    assert_eq!(m.damping[(0, 0)], 0.0);
+    let n = m.n_dofs();
+    let f1 = jounce::modal::undamped(&m.mass, &m.stiffness)
+        .unwrap()
+        .omega2[0]
+        .sqrt()
+        / (2.0 * PI);
+    let mut s = spec(Method::Exact, 1e-3, 100.0 / f1, vec![]);
+    s.outputs = m.dof_names();
+    s.outputs
+        .extend(m.dofs.iter().map(|d| format!("{}.vel", d.name)));
+    s.output_dt = 1e-3;
+    s.duration = (s.duration / 1e-3).round() * 1e-3;
+    s.initial = reference_initial(&m);
+    let r = run(&m, &no_inputs(), &s);
+    let energy = |k: usize| {
+        let mut e = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                e += 0.5 * m.mass[(i, j)] * r.values[n + i][k] * r.values[n + j][k]
+                    + 0.5 * m.stiffness[(i, j)] * r.values[i][k] * r.values[j][k];
+            }
+        }
+        e
+    };
+    let e0 = energy(0);
+    let worst = (0..r.time.len())
+        .map(|k| (energy(k) / e0 - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-8, "energy drift {worst}");
+}
+
+fn drop_model(h0: f64) -> (Model, f64, f64) {
+    let src = r#"
+[[body]]
+name = "mass"
+mass = "50 kg"
+dofs = ["z"]
+[[contact]]
+name = "patch"
+x = 0.0
+[[element]]
+name = "tire"
+type = "tire"
+from = "road.patch"
+to = "mass"
+stiffness = "200 kN/m"
+lift_off = true
+"#;
+    let m = Model::from_toml(src).unwrap();
+    let sag = 50.0 * m.gravity / 200e3;
+    assert!((m.equilibrium.as_ref().unwrap().displacement[0] + sag).abs() < 1e-12);
+    (m, sag, h0)
+}
+
+/// Free fall from h0 above first contact onto a tire that lifts off: contact at √(2h₀/g), then
+/// half a period of the mass on the tire minus the arc spent above the static point; the event
+/// location finds both to 1e-9 s.
+#[test]
+fn drop_test_locates_contact_and_lift_off() {
+    let (m, sag, h0) = drop_model(0.02);
+    let g = m.gravity;
+    let mut s = spec(
+        Method::Dopri5(Tolerance {
+            rtol: 1e-10,
+            atol: 1e-12,
+            max_step: f64::INFINITY,
+        }),
+        1e-3,
+        0.25,
+        vec!["mass.z".into(), "tire.load".into()],
+    );
+    s.initial = Some(vec![h0, 0.0]); // tire extended by h0: in the air, at rest
+    let r = run(&m, &no_inputs(), &s);
+    let tc = (2.0 * h0 / g).sqrt();
+    let vc = g * tc;
+    let om = (200e3f64 / 50.0).sqrt();
+    let t_contact = 2.0 * (PI - (vc / (om * sag)).atan()) / om;
+    let kinds: Vec<(&str, f64)> = r.events.iter().map(|e| (e.kind, e.time)).collect();
+    assert!(kinds.len() >= 2, "{kinds:?}");
+    assert_eq!(kinds[0].0, "contact");
+    assert!(
+        (kinds[0].1 - tc).abs() < 1e-9,
+        "contact {} vs {tc}",
+        kinds[0].1
+    );
+    assert_eq!(kinds[1].0, "lift-off");
+    assert!(
+        (kinds[1].1 - (tc + t_contact)).abs() < 1e-9,
+        "lift-off {} vs {}",
+        kinds[1].1,
+        tc + t_contact
+    );
+    // No tension while in the air, and the peak load is mg + k·(rebound amplitude).
+    assert!(r.stats[1].min >= 0.0);
+    let amp = (sag * sag + (vc / om).powi(2)).sqrt();
+    assert!((r.stats[1].max - 200e3 * (sag + amp)).abs() < 1e-3 * 200e3 * amp);
+}
+
+/// Static equilibrium of nonlinear laws against roots found independently.
+#[test]
+fn nonlinear_statics_balance_to_a_nanonewton() {
+    let base = r#"
+[[body]]
+name = "mass"
+mass = "400 kg"
+dofs = ["z"]
+[[contact]]
+name = "patch"
+x = 0.0
+[[element]]
+name = "spring"
+type = "spring"
+from = "road.patch"
+to = "mass"
+"#;
+    let g = 9.80665;
+    let w = 400.0 * g;
+    let root = |f: &dyn Fn(f64) -> f64| {
+        let (mut a, mut b) = (0.0, 1.0);
+        for _ in 0..200 {
+            let c = 0.5 * (a + b);
+            if f(c) < w {
+                a = c
+            } else {
+                b = c
+            }
+        }
+        0.5 * (a + b)
+    };
+    let cases: Vec<(&str, Box<dyn Fn(f64) -> f64>)> = vec![
+        (
+            "stiffness = \"20 kN/m\"\ncubic = \"50 1/m^2\"",
+            Box::new(|d: f64| 20e3 * (d + 50.0 * d * d * d)),
+        ),
+        (
+            "stiffness = \"20 kN/m\"\nbump_stop = { gap = \"0.1 m\", stiffness = \"200 kN/m\" }",
+            Box::new(|d: f64| 20e3 * d + if d > 0.1 { 200e3 * (d - 0.1) } else { 0.0 }),
+        ),
+        (
+            "spring_table = { bump = [[0.1, 1000], [0.2, 3000], [0.3, 9000]], rebound = [[0.1, 1000]] }\ninterpolation = \"linear\"",
+            Box::new(|d: f64| {
+                if d < 0.1 {
+                    1e4 * d
+                } else if d < 0.2 {
+                    1000.0 + 2e4 * (d - 0.1)
+                } else {
+                    3000.0 + 6e4 * (d - 0.2)
+                }
+            }),
+        ),
+        (
+            "stiffness = \"20 kN/m\"\npreload = \"1 kN\"\nlift_off = true",
+            Box::new(|d: f64| 1000.0 + 20e3 * d),
+        ),
+    ];
+    for (extra, law) in cases {
+        let m = Model::from_toml(&format!("{base}{extra}\n")).unwrap();
+        let s = m.equilibrium.as_ref().expect("equilibrium");
+        let d = s.element_deflection[0];
+        let want = root(&*law);
+        assert!((d - want).abs() < 1e-10, "{extra}: {d} vs {want}");
+        let imbalance = w - m.elements[0].law.force(-s.displacement[0], 0.0);
+        assert!(imbalance.abs() < 1e-9, "{extra}: {imbalance} N");
+        // The linearisation is the tangent there.
+        let h = 1e-6;
+        let kt = (law(want + h) - law(want - h)) / (2.0 * h);
+        assert!((m.stiffness[(0, 0)] - kt).abs() < 1e-4 * kt, "{extra}");
+    }
+}
+
+/// RK4 and central difference refuse a step beyond their limit; the limits of an undamped
+/// oscillator are 2√2/ω (RK4 on the imaginary axis) and 2/ω (central difference).
+#[test]
+fn explicit_methods_refuse_unstable_steps() {
+    let src = presets::source("sdof-base").unwrap();
+    let undamped = src.replace("damping = 471.23889803846896", "damping = 0.0");
+    let m = Model::from_toml(&undamped).unwrap();
+    let om = (m.stiffness[(0, 0)] / m.mass[(0, 0)]).sqrt();
+    let zeta = m.damping[(0, 0)] / (2.0 * (m.stiffness[(0, 0)] * m.mass[(0, 0)]).sqrt());
+    for (method, limit) in [
+        (Method::Rk4, 2.0 * 2f64.sqrt() / om),
+        (Method::Central, 2.0 / om),
+    ] {
+        let got = jounce::time::simulate::stability_limit(&m, &method).unwrap();
+        if zeta == 0.0 {
             assert!(
-                (peak[i] / want - 1.0).abs() < 1e-3,
-                "{name} {}: time {} vs FRF {want}",
-                chans[i].name,
-                peak[i]
+                (got / limit - 1.0).abs() < 1e-6,
+                "{}: {got} vs {limit}",
+                method.name()
             );
         }
+        let s = spec(method, got * 1.01, 10.0 * got, m.dof_names());
+        match simulate(&m, &no_inputs(), &s, &mut |_| {}) {
+            Err(SimError::StepTooLarge { limit: l, .. }) => assert_eq!(l, got),
+            other => panic!(
+                "{}: expected a refusal, got {:?}",
+                method.name(),
+                other.err()
+            ),
+        }
+        let s = spec(method, got * 0.5, 100.0 * got, m.dof_names());
+        assert!(simulate(&m, &no_inputs(), &s, &mut |_| {}).is_ok());
     }
 }
