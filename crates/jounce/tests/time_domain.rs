@@ -3,6 +3,8 @@
 //! vibration, free fall onto a tire), convergence orders, energy conservation, nonlinear statics
 //! and the stability limits of the explicit methods.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::f64::consts::PI;
 
 use jounce::frequency::{
@@ -375,7 +377,8 @@ to = "mass"
         }
         0.5 * (a + b)
     };
-    let cases: Vec<(&str, Box<dyn Fn(f64) -> f64>)> = vec![
+    type Law = Box<dyn Fn(f64) -> f64>;
+    let cases: Vec<(&str, Law)> = vec![
         (
             "stiffness = \"20 kN/m\"\ncubic = \"50 1/m^2\"",
             Box::new(|d: f64| 20e3 * (d + 50.0 * d * d * d)),
