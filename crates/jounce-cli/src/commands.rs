@@ -325,9 +325,10 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
         "w1" => {}
         "welch" | "random" => return bench_roads(workload, points, repeat),
         "w5" => return bench_w5(points),
+        "w2" | "w3" => return crate::bench_time::run(workload, repeat, method),
         _ => {
             return Err(CliError::new(format!(
-                "error: unknown workload `{workload}`\n  = help: workloads: w1, welch, random, w5"
+                "error: unknown workload `{workload}`\n  = help: workloads: w1, w2, w3, welch, random, w5"
             )))
         }
     }
@@ -409,7 +410,7 @@ fn rayon_threads() -> usize {
 }
 
 /// Time `f` (after one warm-up): (min, median) seconds.
-fn time_it(repeat: usize, mut f: impl FnMut()) -> (f64, f64) {
+pub(crate) fn time_it(repeat: usize, mut f: impl FnMut()) -> (f64, f64) {
     f();
     let mut t: Vec<f64> = (0..repeat.max(1))
         .map(|_| {

@@ -87,41 +87,9 @@ pub fn variants(arg: &str, model: &Model, vary: &str) -> Result<Vec<(String, Mod
                 }
             }
             _ => {
-                let (name, prop) = key.rsplit_once('.').ok_or_else(|| {
-                    CliError::new(format!(
-                        "error: --vary: unknown parameter `{key}`\n  = help: mass-ratio, stiffness-ratio, damping-ratio, ELEMENT.stiffness, ELEMENT.damping or BODY.mass"
-                    ))
-                })?;
-                let bad = |what: &str| CliError::new(format!("error: --vary {key}: {what}"));
-                match prop {
-                    "mass" => {
-                        let b = spec
-                            .bodies
-                            .iter_mut()
-                            .find(|b| b.name.get_ref() == name)
-                            .ok_or_else(|| bad("no such body"))?;
-                        let m =
-                            parse_quantity(v, Dimension::Mass).map_err(|e| bad(&e.to_string()))?;
-                        b.mass = Some(spanned(Mass(m)));
-                        b.weight = None;
-                    }
-                    "stiffness" | "damping" => {
-                        let e = spec
-                            .elements
-                            .iter_mut()
-                            .find(|e| e.name.get_ref() == name)
-                            .ok_or_else(|| bad("no such element"))?;
-                        if prop == "stiffness" {
-                            let k = parse_quantity(v, Dimension::Stiffness)
-                                .map_err(|e| bad(&e.to_string()))?;
-                            e.stiffness = Some(spanned(Stiffness(k)));
-                        } else {
-                            let c = parse_quantity(v, Dimension::Damping)
-                                .map_err(|e| bad(&e.to_string()))?;
-                            e.damping = Some(spanned(Damping(c)));
-                        }
-                    }
-                    _ => return Err(bad("the property must be mass, stiffness or damping")),
+                // Several keys joined by `+` take the same value (e.g. front and rear dampers).
+                for sub in key.split('+') {
+                    set_property(&mut spec, key, sub.trim(), v)?;
                 }
             }
         }
@@ -135,4 +103,41 @@ pub fn variants(arg: &str, model: &Model, vary: &str) -> Result<Vec<(String, Mod
         out.push((format!("{key}={v}"), m));
     }
     Ok(out)
+}
+
+fn set_property(spec: &mut VehicleSpec, key: &str, sub: &str, v: &str) -> Result<(), CliError> {
+    let (name, prop) = sub.rsplit_once('.').ok_or_else(|| {
+        CliError::new(format!(
+            "error: --vary: unknown parameter `{sub}`\n  = help: mass-ratio, stiffness-ratio, damping-ratio, ELEMENT.stiffness, ELEMENT.damping or BODY.mass (several joined by +)"
+        ))
+    })?;
+    let bad = |what: &str| CliError::new(format!("error: --vary {key}: {sub}: {what}"));
+    match prop {
+        "mass" => {
+            let b = spec
+                .bodies
+                .iter_mut()
+                .find(|b| b.name.get_ref() == name)
+                .ok_or_else(|| bad("no such body"))?;
+            let m = parse_quantity(v, Dimension::Mass).map_err(|e| bad(&e.to_string()))?;
+            b.mass = Some(spanned(Mass(m)));
+            b.weight = None;
+        }
+        "stiffness" | "damping" => {
+            let e = spec
+                .elements
+                .iter_mut()
+                .find(|e| e.name.get_ref() == name)
+                .ok_or_else(|| bad("no such element"))?;
+            if prop == "stiffness" {
+                let k = parse_quantity(v, Dimension::Stiffness).map_err(|e| bad(&e.to_string()))?;
+                e.stiffness = Some(spanned(Stiffness(k)));
+            } else {
+                let c = parse_quantity(v, Dimension::Damping).map_err(|e| bad(&e.to_string()))?;
+                e.damping = Some(spanned(Damping(c)));
+            }
+        }
+        _ => return Err(bad("the property must be mass, stiffness or damping")),
+    }
+    Ok(())
 }

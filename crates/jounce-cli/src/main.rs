@@ -1,5 +1,6 @@
 //! `jounce`: vehicle ride and vibration analysis from the command line.
 
+mod bench_time;
 mod comfort;
 mod commands;
 mod family;

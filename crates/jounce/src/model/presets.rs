@@ -17,7 +17,6 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
     ("golden-car", include_str!("presets/golden-car.toml")),
     ("mkbg", include_str!("presets/mkbg.toml")),
-    ("s3-half-car", include_str!("presets/s3-half-car.toml")),
     (
         "full-car-7dof-nonlinear",
         include_str!("presets/full-car-7dof-nonlinear.toml"),

@@ -280,6 +280,43 @@ impl Shape {
         }
     }
 
+    /// Elevation and slope at `x` together (one `sin_cos` for sines and chirps; the hot path of
+    /// time-domain road inputs).
+    #[inline]
+    pub fn elevation_slope(&self, x: f64) -> (f64, f64) {
+        match self {
+            Shape::Sine {
+                wavelength,
+                amplitude,
+            } => {
+                let k = 2.0 * PI / wavelength;
+                let (s, c) = (k * x).sin_cos();
+                (amplitude * s, amplitude * k * c)
+            }
+            Shape::Chirp {
+                amplitude,
+                from,
+                to,
+                length,
+                at,
+            } => {
+                let s = x - at;
+                if !(0.0..*length).contains(&s) {
+                    return (self.elevation(x), 0.0);
+                }
+                let (sn, cs) =
+                    (2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))).sin_cos();
+                let n = from + (to - from) * s / length;
+                (amplitude * sn, amplitude * 2.0 * PI * n * cs)
+            }
+            Shape::Sum(v) => v.iter().fold((0.0, 0.0), |(a, b), p| {
+                let (z, d) = p.elevation_slope(x);
+                (a + z, b + d)
+            }),
+            _ => (self.elevation(x), self.slope(x)),
+        }
+    }
+
     /// Slope `dz/dx` at `x` (one-sided at the corners of bumps and ramps: the value just after;
     /// a step has slope 0 and a jump).
     pub fn slope(&self, x: f64) -> f64 {

@@ -33,7 +33,7 @@ impl Profile {
     pub fn at(&self, x: f64) -> (f64, f64) {
         match self {
             Profile::Flat => (0.0, 0.0),
-            Profile::Shape(s) => (s.elevation(x), s.slope(x)),
+            Profile::Shape(s) => s.elevation_slope(x),
             Profile::Sampled { x0, dx, z } => {
                 let u = (x - x0) / dx;
                 if z.is_empty() {
@@ -127,12 +127,27 @@ pub struct Inputs {
     pub forces: Vec<ForceInput>,
 }
 
-/// Inputs resolved for one model: per-contact profile and lag.
+/// Inputs resolved for one model. Contacts that see the same base profile at the same lag (left
+/// and right wheels of an axle over a scaled copy of one track) share one evaluation.
 #[derive(Debug, Clone)]
 pub(crate) struct BoundInputs {
-    contacts: Vec<(Profile, f64)>,
+    /// Distinct (base profile, lag).
+    sources: Vec<(Profile, f64)>,
+    /// Per contact: (source index, scale).
+    contacts: Vec<(usize, f64)>,
+    values: Vec<(f64, f64)>,
     road: Option<RoadInput>,
     pub(crate) forces: Vec<ForceInput>,
+}
+
+fn unscaled(p: &Profile) -> (Profile, f64) {
+    match p {
+        Profile::Scaled(inner, k) => {
+            let (b, k2) = unscaled(inner);
+            (b, k * k2)
+        }
+        other => (other.clone(), 1.0),
+    }
 }
 
 impl BoundInputs {
@@ -142,21 +157,29 @@ impl BoundInputs {
             .iter()
             .map(|c| c.x)
             .fold(f64::NEG_INFINITY, f64::max);
-        let contacts = match &inputs.road {
-            None => Vec::new(),
-            Some(r) => model
-                .contacts
-                .iter()
-                .map(|c| {
-                    let p = match c.track {
-                        Track::Right => r.right.clone(),
-                        _ => r.left.clone(),
-                    };
-                    (p, lead - c.x)
-                })
-                .collect(),
-        };
+        let mut sources: Vec<(Profile, f64)> = Vec::new();
+        let mut contacts = Vec::new();
+        if let Some(r) = &inputs.road {
+            for c in &model.contacts {
+                let p = match c.track {
+                    Track::Right => &r.right,
+                    _ => &r.left,
+                };
+                let (base, k) = unscaled(p);
+                let lag = lead - c.x;
+                let i = match sources.iter().position(|(b, l)| *b == base && *l == lag) {
+                    Some(i) => i,
+                    None => {
+                        sources.push((base, lag));
+                        sources.len() - 1
+                    }
+                };
+                contacts.push((i, k));
+            }
+        }
         BoundInputs {
+            values: vec![(0.0, 0.0); sources.len()],
+            sources,
             contacts,
             road: inputs.road.clone(),
             forces: inputs.forces.clone(),
@@ -165,17 +188,20 @@ impl BoundInputs {
 
     /// Road displacement and velocity at every contact.
     #[inline]
-    pub(crate) fn road(&self, t: f64, w: &mut [f64], wd: &mut [f64]) {
+    pub(crate) fn road(&mut self, t: f64, w: &mut [f64], wd: &mut [f64]) {
         let Some(r) = &self.road else {
             w.fill(0.0);
             wd.fill(0.0);
             return;
         };
         let (s, v) = r.speed.at(t);
-        for (j, (p, lag)) in self.contacts.iter().enumerate() {
-            let (z, slope) = p.at(r.start + s - lag);
-            w[j] = z;
-            wd[j] = slope * v;
+        for (val, (p, lag)) in self.values.iter_mut().zip(&self.sources) {
+            *val = p.at(r.start + s - lag);
+        }
+        for (j, &(i, k)) in self.contacts.iter().enumerate() {
+            let (z, slope) = self.values[i];
+            w[j] = k * z;
+            wd[j] = k * slope * v;
         }
     }
 

@@ -139,19 +139,82 @@ fn finite(x: &[f64]) -> bool {
 // ---------------------------------------------------------------------------------------------
 // Exact discretisation
 
+/// `y = W·z` with `W` column-major (`y.len()` rows): a sum of column axpys, which vectorises
+/// (a row-wise dot product would not: Rust keeps floating-point sums in order). Uses AVX2+FMA
+/// when the CPU has them (checked once, at run time), plain SSE2 otherwise.
+fn gemv_columns(w: &[f64], z: &[f64], y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::sync::OnceLock;
+        static FMA: OnceLock<bool> = OnceLock::new();
+        let fma = *FMA.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        });
+        if fma {
+            // SAFETY: the CPU supports AVX2 and FMA (checked above).
+            unsafe { gemv_columns_fma(w, z, y) };
+            return;
+        }
+    }
+    let s = y.len();
+    y.fill(0.0);
+    for (j, zj) in z.iter().enumerate() {
+        let col = &w[j * s..(j + 1) * s];
+        for (yi, ci) in y.iter_mut().zip(col) {
+            *yi += ci * zj;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn gemv_columns_fma(w: &[f64], z: &[f64], y: &mut [f64]) {
+    // Two independent accumulators (even and odd columns) halve the FMA dependency chain.
+    const MAX: usize = 64;
+    let s = y.len();
+    if s > MAX {
+        y.fill(0.0);
+        for (j, zj) in z.iter().enumerate() {
+            for (yi, ci) in y.iter_mut().zip(&w[j * s..(j + 1) * s]) {
+                *yi = ci.mul_add(*zj, *yi);
+            }
+        }
+        return;
+    }
+    let mut a = [0.0f64; MAX];
+    let mut b = [0.0f64; MAX];
+    let (a, b) = (&mut a[..s], &mut b[..s]);
+    let mut pairs = z.chunks_exact(2);
+    let mut j = 0;
+    for p in &mut pairs {
+        let (c0, c1) = (&w[j * s..(j + 1) * s], &w[(j + 1) * s..(j + 2) * s]);
+        for i in 0..s {
+            a[i] = c0[i].mul_add(p[0], a[i]);
+            b[i] = c1[i].mul_add(p[1], b[i]);
+        }
+        j += 2;
+    }
+    if let [zl] = pairs.remainder() {
+        for (ai, ci) in a.iter_mut().zip(&w[j * s..(j + 1) * s]) {
+            *ai = ci.mul_add(*zl, *ai);
+        }
+    }
+    for i in 0..s {
+        y[i] = a[i] + b[i];
+    }
+}
+
 /// Exact discretisation of a linear model with a first-order hold on the inputs: for inputs
 /// that are linear over each step the result is exact to rounding.
 pub struct Exact {
     dt: f64,
-    phi: Vec<f64>,
-    g0: Vec<f64>,
-    g1: Vec<f64>,
+    /// Column-major `[Φ | Γ₀ − Γ₁ | Γ₁]` (s × (s + 2m)), applied to `z = [x; u₀; u₁]`.
+    w: Vec<f64>,
     used: Vec<usize>,
-    u0: Vec<f64>,
-    u1: Vec<f64>,
+    /// `z = [x; u₀; u₁]`.
+    z: Vec<f64>,
     ua: Vec<f64>,
-    ub: Vec<f64>,
-    x: Vec<f64>,
     y: Vec<f64>,
     t: f64,
     k: u64,
@@ -175,28 +238,26 @@ impl Exact {
         let d = Discretization::new(&a, &bu, dt, Hold::First);
         let s = a.nrows();
         let m = used.len();
-        let rm = |mat: &Mat<f64>| -> Vec<f64> {
-            let mut v = Vec::with_capacity(mat.nrows() * mat.ncols());
-            for i in 0..mat.nrows() {
-                for j in 0..mat.ncols() {
-                    v.push(mat[(i, j)]);
-                }
-            }
-            v
-        };
         // x⁺ = Φx + Γ₀u₀ + Γ₁(u₁ − u₀) = Φx + (Γ₀ − Γ₁)u₀ + Γ₁u₁
-        let g0m = Mat::<f64>::from_fn(s, m, |i, j| d.gamma0[(i, j)] - d.gamma1[(i, j)]);
+        let cols = s + 2 * m;
+        let mut w = vec![0.0; s * cols];
+        for j in 0..cols {
+            for i in 0..s {
+                w[j * s + i] = if j < s {
+                    d.phi[(i, j)]
+                } else if j < s + m {
+                    d.gamma0[(i, j - s)] - d.gamma1[(i, j - s)]
+                } else {
+                    d.gamma1[(i, j - s - m)]
+                };
+            }
+        }
         Ok(Exact {
             dt,
-            phi: rm(&d.phi),
-            g0: rm(&g0m),
-            g1: rm(&d.gamma1),
+            w,
             used,
-            u0: vec![0.0; m],
-            u1: vec![0.0; m],
+            z: vec![0.0; cols],
             ua: vec![0.0; b.ncols()],
-            ub: vec![0.0; b.ncols()],
-            x: vec![0.0; s],
             y: vec![0.0; s],
             t: 0.0,
             k: 0,
@@ -219,11 +280,13 @@ impl Integrator for Exact {
     }
 
     fn start(&mut self, sys: &mut System, t0: f64, x0: &[f64]) {
-        self.x.copy_from_slice(x0);
+        let s = self.y.len();
+        let m = self.used.len();
+        self.z[..s].copy_from_slice(x0);
         self.t = t0;
         self.t0 = t0;
         self.k = 0;
-        Exact::inputs(sys, t0, &mut self.ua, &self.used, &mut self.u0);
+        Exact::inputs(sys, t0, &mut self.ua, &self.used, &mut self.z[s..s + m]);
     }
 
     fn advance_to(
@@ -233,34 +296,25 @@ impl Integrator for Exact {
         x: &mut [f64],
         _events: &mut Vec<Event>,
     ) -> Result<(), SimError> {
-        let s = self.x.len();
-        let m = self.u0.len();
+        let s = self.y.len();
+        let m = self.used.len();
         while self.t < t_out - 1e-9 * self.dt {
             let t1 = self.t0 + (self.k + 1) as f64 * self.dt;
-            Exact::inputs(sys, t1, &mut self.ub, &self.used, &mut self.u1);
-            for i in 0..s {
-                let p = &self.phi[i * s..(i + 1) * s];
-                let mut acc = 0.0;
-                for j in 0..s {
-                    acc += p[j] * self.x[j];
-                }
-                let a = &self.g0[i * m..(i + 1) * m];
-                let b = &self.g1[i * m..(i + 1) * m];
-                for j in 0..m {
-                    acc += a[j] * self.u0[j] + b[j] * self.u1[j];
-                }
-                self.y[i] = acc;
-            }
-            std::mem::swap(&mut self.x, &mut self.y);
-            std::mem::swap(&mut self.u0, &mut self.u1);
+            let (head, u1) = self.z.split_at_mut(s + m);
+            Exact::inputs(sys, t1, &mut self.ua, &self.used, u1);
+            let _ = head;
+            gemv_columns(&self.w, &self.z, &mut self.y);
+            // Shift: x ← y, u₀ ← u₁.
+            self.z[..s].copy_from_slice(&self.y);
+            self.z.copy_within(s + m..s + 2 * m, s);
             self.k += 1;
             self.t = t1;
             self.stats.steps += 1;
         }
-        if !finite(&self.x) {
+        if !finite(&self.z[..s]) {
             return Err(SimError::Diverged(self.t));
         }
-        x.copy_from_slice(&self.x);
+        x.copy_from_slice(&self.z[..s]);
         Ok(())
     }
 
@@ -851,7 +905,9 @@ impl Integrator for DormandPrince {
         events: &mut Vec<Event>,
     ) -> Result<(), SimError> {
         let m = self.g_old.len();
-        let mut landing = false;
+        // While re-stepping onto a kink: the step size to resume with afterwards.
+        let mut landing: Option<f64> = None;
+        let mut stalled = 0u32;
         while self.t < t_out {
             if self.fresh {
                 let t = self.t;
@@ -872,7 +928,7 @@ impl Integrator for DormandPrince {
                     0.2
                 };
                 self.h = h * fac;
-                landing = false;
+                landing = None;
                 continue;
             }
             // Accepted (tentatively): look for kinks in (t, t + h].
@@ -930,10 +986,14 @@ impl Integrator for DormandPrince {
                 }
             }
             match first {
-                Some((root, _, _)) if !landing && root - self.t > 1e-9 * h => {
+                Some((root, _, _))
+                    if landing.is_none()
+                        && root - self.t > 1e-9 * h
+                        && root - self.t > 1e3 * hmin =>
+                {
                     // Redo the step to end just past the kink, so the step itself is smooth.
                     self.h = (root - self.t) * (1.0 + 1e-9) + 1e-15;
-                    landing = true;
+                    landing = Some(h);
                     continue;
                 }
                 Some((root, k, rising)) => {
@@ -960,8 +1020,21 @@ impl Integrator for DormandPrince {
                     let tiny = f64::MIN_POSITIVE;
                     self.g_old[k] = if rising { tiny } else { -tiny };
                     self.fresh = true;
-                    self.h = (h - (root - t_prev)).max(h * 0.1);
-                    landing = false;
+                    // Resume with the step size from before the landing (a tiny landing step
+                    // must not shrink the next ones).
+                    let natural = landing.unwrap_or(h).max(h);
+                    self.h = natural.min(self.tol.max_step);
+                    landing = None;
+                    if root - t_prev <= 1e-12 * natural {
+                        stalled += 1;
+                        if stalled > 1000 {
+                            return Err(SimError::Invalid(format!(
+                                "{kind} of element {element} chatters at t = {root:.9} s (events without progress); the contact is grazing — add a little damping or use a fixed-step method"
+                            )));
+                        }
+                    } else {
+                        stalled = 0;
+                    }
                     if passes_output {
                         return finish(x);
                     }
@@ -979,7 +1052,7 @@ impl Integrator for DormandPrince {
             self.stats.steps += 1;
             let fac = (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
             self.h = (h * fac).min(self.tol.max_step);
-            landing = false;
+            landing = None;
             if !finite(&self.x) {
                 return Err(SimError::Diverged(self.t));
             }

@@ -372,6 +372,12 @@ pub fn simulate(
         }
     };
     let (probes, units) = probes(model, &spec.outputs, &qs)?;
+    let needs_road = probes.iter().any(|p| match p {
+        Probe::Linear { w, wd, .. } => !w.is_empty() || !wd.is_empty(),
+        Probe::Force { .. } => true,
+    });
+    let nc = model.contacts.len();
+    let (mut w_buf, mut wd_buf) = (vec![0.0; nc], vec![0.0; nc]);
     let needs_acc = probes
         .iter()
         .any(|p| matches!(p, Probe::Linear { qdd, .. } if !qdd.is_empty()));
@@ -393,7 +399,12 @@ pub fn simulate(
             let (q, v) = x.split_at(n);
             sys.accel(t, q, v, &mut acc);
         }
-        let (w, wd) = sys.road(t);
+        if needs_road {
+            let (w, wd) = sys.road(t);
+            w_buf.copy_from_slice(w);
+            wd_buf.copy_from_slice(wd);
+        }
+        let (w, wd) = (&w_buf, &wd_buf);
         for (p, out) in probes.iter().zip(values.iter_mut()) {
             let y = match p {
                 Probe::Linear {

@@ -1,0 +1,160 @@
+//! `jounce simulate`: the outside-check interface, the time-series CSV, and clear refusals.
+
+mod common;
+
+use common::{jounce, json};
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("jounce-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn simulate_json_interface_and_csv_series() {
+    let csv = tmp("series.csv");
+    let v = json(&[
+        "simulate",
+        "full-car-10dof",
+        "--road",
+        "sine:wavelength=4.5m,amplitude=50mm",
+        "--speed",
+        "36km/h",
+        "--duration",
+        "20s",
+        "--method",
+        "exact",
+        "--dt",
+        "1ms",
+        "--output",
+        "body.z",
+        "--format",
+        "json",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let o = &v["outputs"]["body.z"];
+    let (min, max, rms) = (
+        o["min"].as_f64().unwrap(),
+        o["max"].as_f64().unwrap(),
+        o["rms"].as_f64().unwrap(),
+    );
+    // Steady-state amplitude from the FRF at f = V/λ = 10/4.5 Hz.
+    let f = json(&[
+        "frf",
+        "full-car-10dof",
+        "--input",
+        "road",
+        "--speed",
+        "36km/h",
+        "--output",
+        "body.z",
+        "--frequencies",
+        "2.2222222222222223",
+        "--format",
+        "json",
+    ]);
+    let amp = 0.05 * f["outputs"]["body.z"]["magnitude"][0].as_f64().unwrap();
+    assert!(
+        max >= 0.99 * amp && max < 1.5 * amp,
+        "max {max} vs steady amplitude {amp}"
+    );
+    assert!(min <= -0.99 * amp, "min {min} vs {amp}");
+    // After the start-up transient the motion is a sine: RMS close to amp/√2.
+    assert!(
+        (rms / (amp / 2f64.sqrt()) - 1.0).abs() < 0.1,
+        "rms {rms} vs {amp}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "time_s,body.z [m]");
+    assert_eq!(lines.count(), 20001);
+}
+
+#[test]
+fn simulate_refuses_with_reasons() {
+    let (ok, _, err) = jounce(&[
+        "simulate",
+        "full-car-7dof-nonlinear",
+        "--road",
+        "step:height=5cm,at=1m",
+        "--speed",
+        "10m/s",
+        "--duration",
+        "2s",
+        "--method",
+        "exact",
+    ]);
+    assert!(
+        !ok && err.contains("exact method needs a linear model"),
+        "{err}"
+    );
+    let (ok, _, err) = jounce(&[
+        "simulate",
+        "full-car-10dof",
+        "--road",
+        "step:height=5cm,at=1m",
+        "--speed",
+        "10m/s",
+        "--duration",
+        "2s",
+        "--method",
+        "rk4",
+        "--dt",
+        "50ms",
+    ]);
+    assert!(
+        !ok && err.contains("stability limit") && err.contains("--dt"),
+        "{err}"
+    );
+    let (ok, _, err) = jounce(&[
+        "simulate",
+        "quarter-car",
+        "--road",
+        "step:height=5cm",
+        "--speed",
+        "10m/s",
+        "--duration",
+        "1s",
+        "--output",
+        "body.zz",
+    ]);
+    assert!(!ok && err.contains("no channel `body.zz`"), "{err}");
+    let (ok, _, err) = jounce(&[
+        "simulate",
+        "quarter-car",
+        "--road",
+        "step:height=5cm",
+        "--duration",
+        "1s",
+    ]);
+    assert!(!ok && err.contains("--speed"), "{err}");
+}
+
+#[test]
+fn lift_off_events_are_reported() {
+    let v = json(&[
+        "simulate",
+        "full-car-7dof-nonlinear",
+        "--road",
+        "bump:half-sine,height=15cm,length=1m,at=2m",
+        "--speed",
+        "15m/s",
+        "--duration",
+        "2s",
+        "--method",
+        "dopri5",
+        "--output",
+        "tire_fl.load",
+        "--format",
+        "json",
+    ]);
+    let events = v["events"].as_array().unwrap();
+    assert!(
+        events
+            .iter()
+            .any(|e| e["kind"] == "lift-off" && e["element"] == "tire_fl"),
+        "{v}"
+    );
+    assert_eq!(v["outputs"]["tire_fl.load"]["min"].as_f64().unwrap(), 0.0);
+}
