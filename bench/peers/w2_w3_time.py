@@ -192,16 +192,22 @@ def w3(exe, out, quick):
     rhs, forces = w3_setup()
     t = np.arange(200001) * 1e-3
     res = {}
-    for m in ["dopri5", "rk4"]:
-        jr = jounce_json(exe, "bench", "w3", "--method", m, "--repeat", "3")
-        res[f"jounce_{m}_s"] = jr["median_s"]
-        res[f"jounce_{m}_results"] = jr["results"]
+    # jounce variants: (name, bench method, simulate args)
+    variants = [("rk4", "rk4", ["--method", "rk4"])]
+    for rtol in ["1e-6", "1e-5", "1e-4"]:
+        variants.append((f"dopri5_rtol{rtol}", f"dopri5:{rtol}",
+                         ["--method", "dopri5", "--rtol", rtol, "--atol", str(float(rtol) * 1e-3)]))
+    for name, bm, _ in variants:
+        jr = jounce_json(exe, "bench", "w3", "--method", bm, "--repeat", "3")
+        res[f"jounce_{name}_s"] = jr["median_s"]
+        res[f"jounce_{name}_results"] = jr["results"]
     outs = ["body.z", "body.roll", "body.pitch"] + [f"tire_{c}.load" for c in ["fl", "fr", "rl", "rr"]]
     series = {}
-    for m in ["dopri5", "rk4"]:
+    for name, _, margs in variants:
+        m = name
         csv = out / f"w3_jounce_{m}.csv"
         args = [exe, "simulate", "full-car-7dof-nonlinear", "--road", "chirp:amplitude=20mm,from=40m,to=2m,length=4000m",
-                "--speed", "20m/s", "--right-scale", "0.8", "--duration", "200s", "--method", m, "--dt", "1ms",
+                "--speed", "20m/s", "--right-scale", "0.8", "--duration", "200s", *margs, "--dt", "1ms",
                 "--out", str(csv), "--format", "json"]
         for o in outs:
             args += ["--output", o]
@@ -247,7 +253,8 @@ def w3(exe, out, quick):
     res["rk45_body_z_max_error_m"] = float(np.abs(r45.y[0] - ref.y[0]).max())
     nrk = yrk.shape[0]
     res["numpy_rk4_body_z_max_error_m"] = float(np.abs(yrk[:, 0] - ref.y[0][:nrk]).max())
-    for m in ["dopri5", "rk4"]:
+    for name, _, _ in variants:
+        m = name
         y = series[m]
         res[f"jounce_{m}_body_z_max_error_m"] = float(np.abs(y[:, 0] - ref.y[0]).max())
         res[f"jounce_{m}_tire_load_max_error_n"] = float(np.abs(y[:, 3:7] - loads_ref.T).max())
@@ -271,9 +278,11 @@ def main():
           f"RK45/jounce = {r2['solve_ivp_rk45_s'] / r2['jounce_exact_s']:.0f}x")
     r3 = w3(exe, out, quick)
     print("W3", json.dumps(r3, indent=1))
-    for m in ["dopri5", "rk4"]:
+    for m in ["rk4", "dopri5_rtol1e-6", "dopri5_rtol1e-5", "dopri5_rtol1e-4"]:
+        ok = r3[f"jounce_{m}_body_z_max_error_m"] <= r3["rk45_body_z_max_error_m"]
         print(f"W3 ratios ({m}): RK45/jounce = {r3['solve_ivp_rk45_s'] / r3[f'jounce_{m}_s']:.0f}x, "
-              f"numpy RK4/jounce = {r3['numpy_rk4_s'] / r3[f'jounce_{m}_s']:.0f}x")
+              f"numpy RK4/jounce = {r3['numpy_rk4_s'] / r3[f'jounce_{m}_s']:.0f}x, "
+              f"error {r3[f'jounce_{m}_body_z_max_error_m']:.2e} m ({'<=' if ok else '>'} RK45's {r3['rk45_body_z_max_error_m']:.2e} m)")
     if out_json:
         Path(out_json).write_text(json.dumps({"w2": r2, "w3": r3}, indent=1))
 

@@ -74,9 +74,21 @@ pub fn run(workload: &str, repeat: usize, method: &str) -> Result<(), CliError> 
                     max_step: f64::INFINITY,
                 }),
                 "central" => Method::Central,
+                m if m.starts_with("dopri5:") => {
+                    let rtol: f64 = m["dopri5:".len()..].parse().map_err(|_| {
+                        err(format!(
+                            "w3 method `{m}`: write dopri5:RTOL, e.g. dopri5:1e-5"
+                        ))
+                    })?;
+                    Method::Dopri5(Tolerance {
+                        rtol,
+                        atol: rtol * 1e-3,
+                        max_step: f64::INFINITY,
+                    })
+                }
                 m => {
                     return Err(err(format!(
-                        "w3 method `{m}`: use rk4, dopri5, dopri5-tight or central"
+                        "w3 method `{m}`: use rk4, dopri5, dopri5:RTOL, dopri5-tight or central"
                     )))
                 }
             };

@@ -484,6 +484,7 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
 
     let arg = a.file.display().to_string();
     let loaded = crate::io::load_model(&arg)?;
+    crate::io::note_linearised(&arg, &loaded.model);
     let model = &loaded.model;
     let road = a
         .road

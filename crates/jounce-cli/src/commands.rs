@@ -77,6 +77,7 @@ fn kind_name(k: ModeKind) -> &'static str {
 
 pub fn modes(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
     let loaded = load_model(arg)?;
+    crate::io::note_linearised(arg, &loaded.model);
     let model = &loaded.model;
     let result = modal_modes(model)
         .map_err(|e| CliError::new(format!("{arg}: error: modal analysis failed: {e}")))?;

@@ -443,6 +443,7 @@ fn compute(
 
 pub fn run(args: &FrfArgs) -> Result<(), CliError> {
     let loaded = load_model(&args.model)?;
+    crate::io::note_linearised(&args.model, &loaded.model);
     let freqs = grid(args)?;
     let mut all: Vec<(String, Vec<Series>)> = Vec::new();
     let mut label = String::new();
@@ -662,6 +663,7 @@ pub struct SweepArgs {
 
 pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let loaded = load_model(&args.model)?;
+    crate::io::note_linearised(&args.model, &loaded.model);
     let model = &loaded.model;
     let lambda = quantity(&args.wavelength, Dimension::Length, "wavelength")?;
     let amp = quantity(&args.amplitude, Dimension::Length, "amplitude")?;

@@ -31,6 +31,23 @@ pub struct LoadedModel {
     pub path: Option<PathBuf>,
 }
 
+/// For frequency-domain commands: say on stderr that a nonlinear model is analysed through its
+/// linearisation about the static equilibrium (stdout formats stay unchanged).
+pub fn note_linearised(arg: &str, model: &Model) {
+    if model.is_nonlinear() {
+        let laws: Vec<String> = model
+            .elements
+            .iter()
+            .filter(|e| !e.law.is_linear())
+            .map(|e| format!("{} ({})", e.name, e.law.describe()))
+            .collect();
+        eprintln!(
+            "{arg}: note: nonlinear elements {}; this analysis uses the linearisation about the static equilibrium (`jounce simulate` evaluates the laws)",
+            laws.join(", ")
+        );
+    }
+}
+
 /// Resolve MODEL: an existing file path, else a preset name.
 pub fn load_model(arg: &str) -> Result<LoadedModel, CliError> {
     let path = Path::new(arg);

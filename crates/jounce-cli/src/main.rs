@@ -6,6 +6,7 @@ mod commands;
 mod family;
 mod frf;
 mod io;
+mod laws;
 mod plot;
 mod road;
 mod simulate;
@@ -81,6 +82,17 @@ enum Command {
     Random(Box<road::RandomArgs>),
     /// ISO 2631-1 metrics (a_w, VDV, MTVV, crest factor) of a measured acceleration recording, streamed.
     Comfort(Box<comfort::ComfortArgs>),
+    /// Static equilibrium under gravity (Newton on the element laws): sag and load of every element.
+    Statics {
+        /// Model file or preset name.
+        model: String,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Characteristic curve of an element: force vs deflection (at rest) or vs rate.
+    ElementCurve(Box<laws::CurveArgs>),
     /// Time-domain simulation over a road at speed and/or force inputs (linear or nonlinear).
     Simulate(Box<simulate::SimulateArgs>),
     /// Frequency weighting of ISO 2631-1 / ISO 8041 (wk, wd, wf, wc, we, wj, wb, wm): magnitude and phase.
@@ -141,6 +153,8 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Road(cmd) => road::run(&cmd),
         Command::Comfort(args) => comfort::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Statics { model, format, out } => laws::statics(&model, format, out.as_deref()),
+        Command::ElementCurve(args) => laws::element_curve(&args),
         Command::Weighting {
             name,
             frequencies,

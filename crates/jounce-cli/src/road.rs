@@ -521,6 +521,7 @@ pub struct RandomArgs {
 
 pub fn random(a: &RandomArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
+    crate::io::note_linearised(&a.model, &loaded.model);
     let model = &loaded.model;
     let psd = psd_arg(&a.road)?;
     let speed = quantity(&a.speed, Dimension::Speed, "speed")?;

@@ -72,7 +72,9 @@ pub struct SimulateArgs {
     /// Absolute tolerance of dopri5 (m, m/s).
     #[arg(long, default_value_t = 1e-9)]
     pub atol: f64,
-    /// Largest dopri5 step, e.g. 5ms.
+    /// Largest dopri5 step, e.g. 5ms (default: the inputs' shortest time scale — a bump's
+    /// length/8 or a sine's wavelength/10 over the speed, a pulse's duration/8 — so no input
+    /// feature is stepped over; steps also land on every input corner).
     #[arg(long)]
     pub max_step: Option<String>,
     /// Channel to record (repeatable); default: every DOF. `ELEMENT.load` is the total force.

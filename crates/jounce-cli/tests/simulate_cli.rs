@@ -158,3 +158,75 @@ fn lift_off_events_are_reported() {
     );
     assert_eq!(v["outputs"]["tire_fl.load"]["min"].as_f64().unwrap(), 0.0);
 }
+
+#[test]
+fn statics_and_element_curves_of_the_nonlinear_example() {
+    let model = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/quarter-car-nonlinear.toml"
+    );
+    let s = json(&["statics", model, "--format", "json"]);
+    let susp = s["elements"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "susp")
+        .unwrap()
+        .clone();
+    let (d, f) = (
+        susp["deflection_m"].as_f64().unwrap(),
+        susp["force_n"].as_f64().unwrap(),
+    );
+    // The spring carries the body's weight (the damper carries nothing at rest).
+    assert!((f - 454.5 * 9.80665).abs() < 1e-6, "{f}");
+    // The curve passes through the static point and rises monotonically.
+    let c = json(&[
+        "element-curve",
+        model,
+        "susp",
+        "--range=-80mm..320mm",
+        "--points",
+        "401",
+        "--format",
+        "json",
+    ]);
+    let xs: Vec<f64> = c["deflection_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let ys: Vec<f64> = c["force_n"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(ys.windows(2).all(|w| w[1] > w[0]));
+    let k = xs.iter().position(|x| *x >= d).unwrap();
+    let interp = ys[k - 1] + (ys[k] - ys[k - 1]) * (d - xs[k - 1]) / (xs[k] - xs[k - 1]);
+    assert!((interp - f).abs() < 5.0, "{interp} vs {f}");
+    // The damper is asymmetric: more force in rebound than in bump at the same speed.
+    let c = json(&[
+        "element-curve",
+        model,
+        "shock",
+        "--vs",
+        "velocity",
+        "--range=-0.3..0.3",
+        "--points",
+        "3",
+        "--format",
+        "json",
+    ]);
+    let ys: Vec<f64> = c["force_n"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(
+        (ys[0] + 1400.0).abs() < 1e-6 && (ys[2] - 450.0).abs() < 1e-6,
+        "{ys:?}"
+    );
+}

@@ -453,3 +453,99 @@ fn explicit_methods_refuse_unstable_steps() {
         assert!(simulate(&m, &no_inputs(), &s, &mut |_| {}).is_ok());
     }
 }
+
+fn bump_inputs(height: f64, length: f64, at: f64, speed: f64) -> Inputs {
+    let shape = Shape::Bump {
+        kind: jounce::road::shapes::BumpKind::HalfSine,
+        height,
+        length,
+        at,
+    };
+    Inputs {
+        road: Some(RoadInput {
+            left: Profile::Shape(shape.clone()),
+            right: Profile::Shape(shape),
+            speed: SpeedProfile::Constant(speed),
+            start: 0.0,
+        }),
+        forces: vec![],
+    }
+}
+
+/// From rest on a level road the right-hand side is zero, so an adaptive method that only
+/// looked at its error estimate would grow its step past a short bump and never see it. The
+/// driver bounds the step by the inputs' time scale and lands on their corners: Dormand–Prince
+/// must then agree with RK4 at a small step.
+#[test]
+fn adaptive_method_does_not_step_over_a_short_bump() {
+    let m = preset("quarter-car");
+    let inputs = bump_inputs(0.05, 0.3, 4.0, 20.0); // 15 ms long, 0.2 s into a 3 s run
+    let outs = vec!["body.z".to_string(), "wheel.z".to_string()];
+    let mut s = spec(Method::Rk4, 2e-4, 3.0, outs.clone());
+    s.output_dt = 1e-3;
+    let reference = run(&m, &inputs, &s);
+    let mut s = spec(Method::Dopri5(Tolerance::default()), 1e-3, 3.0, outs);
+    s.output_dt = 1e-3;
+    let r = run(&m, &inputs, &s);
+    for c in 0..2 {
+        let peak = reference.stats[c]
+            .max
+            .abs()
+            .max(reference.stats[c].min.abs());
+        assert!(peak > 1e-3, "the bump must move the car");
+        for k in 0..r.time.len() {
+            assert!(
+                (r.values[c][k] - reference.values[c][k]).abs() < 1e-4 * peak,
+                "{} at {}",
+                r.names[c],
+                r.time[k]
+            );
+        }
+    }
+}
+
+/// The exact method re-uses the front wheels' road values for the rear when the wheelbase delay
+/// is a whole number of steps (W2: 2.6 m at 20 m/s = 130 steps of 1 ms); the result must equal
+/// an independent tight Dormand–Prince solution.
+#[test]
+fn exact_method_with_delayed_inputs_matches_dormand_prince() {
+    let m = preset("full-car-10dof");
+    let shape = Shape::Chirp {
+        amplitude: 0.01,
+        from: 0.5 / 20.0,
+        to: 10.0 / 20.0,
+        length: 20.0 * 100.0,
+        at: 0.0,
+    };
+    let inputs = Inputs {
+        road: Some(RoadInput {
+            left: Profile::Shape(shape.clone()),
+            right: Profile::Scaled(Box::new(Profile::Shape(shape)), 0.8),
+            speed: SpeedProfile::Constant(20.0),
+            start: 0.0,
+        }),
+        forces: vec![],
+    };
+    let mut s = spec(Method::Exact, 1e-3, 5.0, m.dof_names());
+    s.output_dt = 1e-3;
+    let exact = run(&m, &inputs, &s);
+    s.method = Method::Dopri5(TIGHT);
+    let dp = run(&m, &inputs, &s);
+    for c in 0..exact.values.len() {
+        let peak = dp.stats[c].max.abs().max(dp.stats[c].min.abs());
+        if peak == 0.0 {
+            continue;
+        }
+        for k in 0..exact.time.len() {
+            // FOH is exact for inputs linear over a step; the chirp is not, so allow O(dt²).
+            assert!(
+                (exact.values[c][k] - dp.values[c][k]).abs() < 2e-4 * peak,
+                "{} at {}: {} vs {}",
+                exact.names[c],
+                exact.time[k],
+                exact.values[c][k],
+                dp.values[c][k]
+            );
+        }
+    }
+}

@@ -138,6 +138,24 @@ impl Pulse {
         Ok(pulse)
     }
 
+    /// Shortest time over which the force changes appreciably (s), and the times where it or its
+    /// slope jumps (for adaptive integrators).
+    pub fn features(&self) -> (f64, Vec<f64>) {
+        match self {
+            Pulse::Sine { duration, at, .. } | Pulse::Cosine { duration, at, .. } => {
+                (duration / 8.0, vec![*at, at + duration])
+            }
+            Pulse::Exponential { tau, at, .. } => (tau / 4.0, vec![*at]),
+            Pulse::Step { at, .. } => (f64::INFINITY, vec![*at]),
+            Pulse::Harmonic { frequency, at, .. } => (1.0 / (10.0 * frequency), vec![*at]),
+            Pulse::Sum(v) => v.iter().fold((f64::INFINITY, vec![]), |(l, mut b), p| {
+                let (lp, bp) = p.features();
+                b.extend(bp);
+                (l.min(lp), b)
+            }),
+        }
+    }
+
     /// Force at time `t`, N.
     pub fn force(&self, t: f64) -> f64 {
         match self {

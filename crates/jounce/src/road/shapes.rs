@@ -280,6 +280,35 @@ impl Shape {
         }
     }
 
+    /// Shortest length over which the shape changes appreciably (m), and the positions of its
+    /// corners (where elevation or slope jump). An adaptive integrator must resolve the first and
+    /// must not step across the second.
+    pub fn features(&self) -> (f64, Vec<f64>) {
+        match self {
+            Shape::Sine { wavelength, .. } => (wavelength / 10.0, vec![]),
+            Shape::Bump { length, at, .. } => (length / 8.0, vec![*at, at + length]),
+            Shape::Ramp { length, at, .. } => {
+                if *length > 0.0 {
+                    (length / 4.0, vec![*at, at + length])
+                } else {
+                    (f64::INFINITY, vec![*at])
+                }
+            }
+            Shape::Chirp {
+                from,
+                to,
+                length,
+                at,
+                ..
+            } => (1.0 / (10.0 * from.max(*to)), vec![*at, at + length]),
+            Shape::Sum(v) => v.iter().fold((f64::INFINITY, vec![]), |(l, mut b), p| {
+                let (lp, bp) = p.features();
+                b.extend(bp);
+                (l.min(lp), b)
+            }),
+        }
+    }
+
     /// Elevation and slope at `x` together (one `sin_cos` for sines and chirps; the hot path of
     /// time-domain road inputs).
     #[inline]

@@ -29,6 +29,17 @@ pub enum Profile {
 }
 
 impl Profile {
+    /// Shortest feature length (m) and corner positions (m), as [`Shape::features`]; a sampled
+    /// profile's feature length is its spacing.
+    pub fn features(&self) -> (f64, Vec<f64>) {
+        match self {
+            Profile::Flat => (f64::INFINITY, vec![]),
+            Profile::Shape(s) => s.features(),
+            Profile::Sampled { dx, .. } => (*dx, vec![]),
+            Profile::Scaled(p, _) => p.features(),
+        }
+    }
+
     /// Elevation (m) and slope (m/m) at distance `x`.
     pub fn at(&self, x: f64) -> (f64, f64) {
         match self {
@@ -203,6 +214,98 @@ impl BoundInputs {
             w[j] = k * z;
             wd[j] = k * slope * v;
         }
+    }
+
+    /// Shortest time scale of the inputs (s) and the times of their corners within
+    /// `[0, duration]`, sorted. Roads at a varying speed contribute their time scale at the
+    /// slowest speed reached and no corners.
+    pub(crate) fn time_features(&self, duration: f64) -> (f64, Vec<f64>) {
+        let mut scale = f64::INFINITY;
+        let mut times = Vec::new();
+        if let Some(r) = &self.road {
+            let (v_end, v0) = (r.speed.at(duration).1, r.speed.at(0.0).1);
+            let vmax = v_end.max(v0);
+            for (p, lag) in &self.sources {
+                let (len, corners) = p.features();
+                if vmax > 0.0 {
+                    scale = scale.min(len / vmax);
+                }
+                if let SpeedProfile::Constant(v) = r.speed {
+                    if v > 0.0 {
+                        times.extend(corners.iter().map(|x| (x - r.start + lag) / v));
+                    }
+                }
+            }
+        }
+        for f in &self.forces {
+            let (ts, corners) = f.pulse.features();
+            scale = scale.min(ts);
+            times.extend(corners);
+        }
+        times.retain(|t| *t > 0.0 && *t < duration);
+        times.sort_by(f64::total_cmp);
+        times.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1.0));
+        (scale, times)
+    }
+
+    /// Number of distinct road sources.
+    pub(crate) fn n_sources(&self) -> usize {
+        self.sources.len()
+    }
+
+    /// Per contact: (source index, scale).
+    pub(crate) fn contact_sources(&self) -> &[(usize, f64)] {
+        &self.contacts
+    }
+
+    /// Elevation and vertical velocity of every distinct source at `t` (sources with
+    /// `skip[k]` set are left alone).
+    #[inline]
+    pub(crate) fn sources_at(&mut self, t: f64, z: &mut [f64], zd: &mut [f64], skip: &[bool]) {
+        let Some(r) = &self.road else {
+            return;
+        };
+        let (s, v) = r.speed.at(t);
+        for (k, (p, lag)) in self.sources.iter().enumerate() {
+            if skip.get(k).copied().unwrap_or(false) {
+                continue;
+            }
+            let (e, slope) = p.at(r.start + s - lag);
+            z[k] = e;
+            zd[k] = slope * v;
+        }
+    }
+
+    /// For a fixed time step `dt` at constant speed: sources that see the same profile as an
+    /// earlier source a whole number of steps later, as `(source, donor, steps)`. Their values
+    /// can be taken from the donor's history instead of being evaluated again.
+    pub(crate) fn delayed_copies(&self, dt: f64) -> Vec<(usize, usize, usize)> {
+        let Some(RoadInput {
+            speed: SpeedProfile::Constant(v),
+            ..
+        }) = &self.road
+        else {
+            return Vec::new();
+        };
+        if *v <= 0.0 {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        for k in 0..self.sources.len() {
+            let donor = (0..k).find(|&j| {
+                self.sources[j].0 == self.sources[k].0
+                    && !out.iter().any(|&(s, _, _)| s == j)
+                    && self.sources[k].1 > self.sources[j].1
+            });
+            if let Some(j) = donor {
+                let steps = (self.sources[k].1 - self.sources[j].1) / (v * dt);
+                let l = steps.round();
+                if l >= 1.0 && (steps - l).abs() < 1e-9 * l && l < 1e7 {
+                    out.push((k, j, l as usize));
+                }
+            }
+        }
+        out
     }
 
     /// Force amplitudes at `t`.

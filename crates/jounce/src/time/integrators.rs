@@ -142,7 +142,7 @@ fn finite(x: &[f64]) -> bool {
 /// `y = W·z` with `W` column-major (`y.len()` rows): a sum of column axpys, which vectorises
 /// (a row-wise dot product would not: Rust keeps floating-point sums in order). Uses AVX2+FMA
 /// when the CPU has them (checked once, at run time), plain SSE2 otherwise.
-fn gemv_columns(w: &[f64], z: &[f64], y: &mut [f64]) {
+fn gemv_columns(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::sync::OnceLock;
@@ -153,12 +153,15 @@ fn gemv_columns(w: &[f64], z: &[f64], y: &mut [f64]) {
         });
         if fma {
             // SAFETY: the CPU supports AVX2 and FMA (checked above).
-            unsafe { gemv_columns_fma(w, z, y) };
+            unsafe { gemv_columns_fma(w, z, bias, y) };
             return;
         }
     }
+    if gemv_sized(w, z, bias, y, false) {
+        return;
+    }
     let s = y.len();
-    y.fill(0.0);
+    y.copy_from_slice(bias);
     for (j, zj) in z.iter().enumerate() {
         let col = &w[j * s..(j + 1) * s];
         for (yi, ci) in y.iter_mut().zip(col) {
@@ -167,43 +170,68 @@ fn gemv_columns(w: &[f64], z: &[f64], y: &mut [f64]) {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn gemv_columns_fma(w: &[f64], z: &[f64], y: &mut [f64]) {
-    // Two independent accumulators (even and odd columns) halve the FMA dependency chain.
-    const MAX: usize = 64;
-    let s = y.len();
-    if s > MAX {
-        y.fill(0.0);
-        for (j, zj) in z.iter().enumerate() {
-            for (yi, ci) in y.iter_mut().zip(&w[j * s..(j + 1) * s]) {
-                *yi = ci.mul_add(*zj, *yi);
-            }
+/// The kernel for a state of compile-time size `S`: accumulators stay in registers.
+#[inline(always)]
+fn gemv_fixed<const S: usize>(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64], fma: bool) {
+    let mut a = [0.0f64; S];
+    let mut b = [0.0f64; S];
+    a.copy_from_slice(&bias[..S]);
+    let cols = w.chunks_exact(S);
+    let mut it = cols.zip(z.iter());
+    while let Some((c0, z0)) = it.next() {
+        for (ai, x) in a.iter_mut().zip(c0) {
+            *ai = if fma {
+                x.mul_add(*z0, *ai)
+            } else {
+                *ai + x * z0
+            };
         }
-        return;
-    }
-    let mut a = [0.0f64; MAX];
-    let mut b = [0.0f64; MAX];
-    let (a, b) = (&mut a[..s], &mut b[..s]);
-    let mut pairs = z.chunks_exact(2);
-    let mut j = 0;
-    for p in &mut pairs {
-        let (c0, c1) = (&w[j * s..(j + 1) * s], &w[(j + 1) * s..(j + 2) * s]);
-        for i in 0..s {
-            a[i] = c0[i].mul_add(p[0], a[i]);
-            b[i] = c1[i].mul_add(p[1], b[i]);
-        }
-        j += 2;
-    }
-    if let [zl] = pairs.remainder() {
-        for (ai, ci) in a.iter_mut().zip(&w[j * s..(j + 1) * s]) {
-            *ai = ci.mul_add(*zl, *ai);
+        let Some((c1, z1)) = it.next() else { break };
+        for (bi, x) in b.iter_mut().zip(c1) {
+            *bi = if fma {
+                x.mul_add(*z1, *bi)
+            } else {
+                *bi + x * z1
+            };
         }
     }
-    for i in 0..s {
-        y[i] = a[i] + b[i];
+    for ((yi, ai), bi) in y.iter_mut().zip(a.iter()).zip(b.iter()) {
+        *yi = ai + bi;
     }
 }
+
+macro_rules! dispatch_sizes {
+    ($s:expr, $w:expr, $z:expr, $bias:expr, $y:expr, $fma:expr; $($n:literal)*) => {
+        match $s {
+            $($n => { gemv_fixed::<$n>($w, $z, $bias, $y, $fma); true })*
+            _ => false,
+        }
+    };
+}
+
+#[inline(always)]
+fn gemv_sized(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64], fma: bool) -> bool {
+    dispatch_sizes!(y.len(), w, z, bias, y, fma; 2 4 6 8 10 12 14 16 18 20 22 24 26 28 30 32)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn gemv_columns_fma(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64]) {
+    if gemv_sized(w, z, bias, y, true) {
+        return;
+    }
+    let s = y.len();
+    y.copy_from_slice(bias);
+    for (j, zj) in z.iter().enumerate() {
+        for (yi, ci) in y.iter_mut().zip(&w[j * s..(j + 1) * s]) {
+            *yi = ci.mul_add(*zj, *yi);
+        }
+    }
+}
+
+/// A road source that repeats a donor source `steps` steps later: (source, donor, steps, ring
+/// buffer of the donor's (z, ż)).
+type Delayed = (usize, usize, usize, Vec<(f64, f64)>);
 
 /// Exact discretisation of a linear model with a first-order hold on the inputs: for inputs
 /// that are linear over each step the result is exact to rounding.
@@ -211,11 +239,17 @@ pub struct Exact {
     dt: f64,
     /// Column-major `[Φ | Γ₀ − Γ₁ | Γ₁]` (s × (s + 2m)), applied to `z = [x; u₀; u₁]`.
     w: Vec<f64>,
+    /// `Γ₀·1`: the constant input (gravity, preloads), exact under any hold.
+    bias: Vec<f64>,
     used: Vec<usize>,
     /// `z = [x; u₀; u₁]`.
     z: Vec<f64>,
     ua: Vec<f64>,
     y: Vec<f64>,
+    /// Delayed copies of road sources: (source, donor, steps, ring of donor (z, ż)).
+    delayed: Vec<Delayed>,
+    skip: Vec<bool>,
+    ns: usize,
     t: f64,
     k: u64,
     t0: f64,
@@ -237,6 +271,15 @@ impl Exact {
         let bu = Mat::<f64>::from_fn(b.nrows(), used.len(), |i, j| b[(i, used[j])]);
         let d = Discretization::new(&a, &bu, dt, Hold::First);
         let s = a.nrows();
+        // The constant input (last column of B) is 1 at both ends of every step: fold it into a
+        // bias instead of carrying it through the kernel.
+        let konst = b.ncols() - 1;
+        let bias: Vec<f64> = match used.iter().position(|&j| j == konst) {
+            Some(pc) => (0..s).map(|i| d.gamma0[(i, pc)]).collect(),
+            None => vec![0.0; s],
+        };
+        let keep: Vec<usize> = (0..used.len()).filter(|&k| used[k] != konst).collect();
+        let used: Vec<usize> = keep.iter().map(|&k| used[k]).collect();
         let m = used.len();
         // x⁺ = Φx + Γ₀u₀ + Γ₁(u₁ − u₀) = Φx + (Γ₀ − Γ₁)u₀ + Γ₁u₁
         let cols = s + 2 * m;
@@ -246,19 +289,30 @@ impl Exact {
                 w[j * s + i] = if j < s {
                     d.phi[(i, j)]
                 } else if j < s + m {
-                    d.gamma0[(i, j - s)] - d.gamma1[(i, j - s)]
+                    let c = keep[j - s];
+                    d.gamma0[(i, c)] - d.gamma1[(i, c)]
                 } else {
-                    d.gamma1[(i, j - s - m)]
+                    d.gamma1[(i, keep[j - s - m])]
                 };
             }
         }
+        let ns = sys.n_road_sources();
+        let delayed: Vec<Delayed> = sys
+            .delayed_sources(dt)
+            .into_iter()
+            .map(|(k, j, l)| (k, j, l, vec![(0.0, 0.0); l]))
+            .collect();
         Ok(Exact {
             dt,
             w,
+            bias,
             used,
             z: vec![0.0; cols],
             ua: vec![0.0; b.ncols()],
             y: vec![0.0; s],
+            skip: vec![false; ns],
+            delayed,
+            ns,
             t: 0.0,
             k: 0,
             t0: 0.0,
@@ -266,10 +320,26 @@ impl Exact {
         })
     }
 
-    fn inputs(sys: &mut System, t: f64, full: &mut [f64], used: &[usize], out: &mut [f64]) {
-        sys.linear_inputs(t, full);
-        for (o, &j) in out.iter_mut().zip(used) {
-            *o = full[j];
+    /// Inputs at step `i` (time t0 + i·dt) into `out` (the used columns of u).
+    fn inputs(&mut self, sys: &mut System, i: u64, out_at: usize) {
+        let t = self.t0 + i as f64 * self.dt;
+        let ns = self.ns;
+        for d in &self.delayed {
+            self.skip[d.0] = i >= d.2 as u64;
+        }
+        sys.linear_inputs(t, &mut self.ua, &self.skip);
+        for (k, j, l, ring) in &mut self.delayed {
+            let slot = (i % *l as u64) as usize;
+            if i >= *l as u64 {
+                let (z, zd) = ring[slot];
+                self.ua[*k] = z;
+                self.ua[ns + *k] = zd;
+            }
+            ring[slot] = (self.ua[*j], self.ua[ns + *j]);
+        }
+        let m = self.used.len();
+        for (o, &j) in self.z[out_at..out_at + m].iter_mut().zip(&self.used) {
+            *o = self.ua[j];
         }
     }
 }
@@ -281,12 +351,11 @@ impl Integrator for Exact {
 
     fn start(&mut self, sys: &mut System, t0: f64, x0: &[f64]) {
         let s = self.y.len();
-        let m = self.used.len();
         self.z[..s].copy_from_slice(x0);
         self.t = t0;
         self.t0 = t0;
         self.k = 0;
-        Exact::inputs(sys, t0, &mut self.ua, &self.used, &mut self.z[s..s + m]);
+        self.inputs(sys, 0, s);
     }
 
     fn advance_to(
@@ -300,10 +369,8 @@ impl Integrator for Exact {
         let m = self.used.len();
         while self.t < t_out - 1e-9 * self.dt {
             let t1 = self.t0 + (self.k + 1) as f64 * self.dt;
-            let (head, u1) = self.z.split_at_mut(s + m);
-            Exact::inputs(sys, t1, &mut self.ua, &self.used, u1);
-            let _ = head;
-            gemv_columns(&self.w, &self.z, &mut self.y);
+            self.inputs(sys, self.k + 1, s + m);
+            gemv_columns(&self.w, &self.z, &self.bias, &mut self.y);
             // Shift: x ← y, u₀ ← u₁.
             self.z[..s].copy_from_slice(&self.y);
             self.z.copy_within(s + m..s + 2 * m, s);
@@ -730,10 +797,19 @@ pub struct DormandPrince {
     g_new: Vec<f64>,
     g_tmp: Vec<f64>,
     x_ev: Vec<f64>,
+    breakpoints: Vec<f64>,
+    next_bp: usize,
     stats: Stats,
 }
 
 impl DormandPrince {
+    /// Times the integration must land on and restart from (input corners: the start and end of
+    /// a bump or pulse, a step). Sorted.
+    pub fn set_breakpoints(&mut self, times: Vec<f64>) {
+        self.breakpoints = times;
+        self.next_bp = 0;
+    }
+
     /// For a state of length `len`.
     pub fn new(tol: Tolerance, len: usize) -> Self {
         DormandPrince {
@@ -752,6 +828,8 @@ impl DormandPrince {
             g_new: Vec::new(),
             g_tmp: Vec::new(),
             x_ev: vec![0.0; len],
+            breakpoints: Vec::new(),
+            next_bp: 0,
             stats: Stats::default(),
         }
     }
@@ -914,7 +992,18 @@ impl Integrator for DormandPrince {
                 sys.rhs(t, &self.x, &mut self.k[0]);
                 self.fresh = false;
             }
-            let h = self.h.min(self.tol.max_step);
+            while self.next_bp < self.breakpoints.len()
+                && self.breakpoints[self.next_bp] <= self.t * (1.0 + 1e-15)
+            {
+                self.next_bp += 1;
+            }
+            let mut h = self.h.min(self.tol.max_step);
+            let h_proposed = h;
+            let bp = self.breakpoints.get(self.next_bp).copied();
+            let to_bp = bp.filter(|b| self.t + h >= *b).map(|b| b - self.t);
+            if let Some(d) = to_bp {
+                h = d;
+            }
             let hmin = 1e-14 * self.t.abs().max(1.0);
             if h < hmin {
                 return Err(SimError::StepUnderflow { t: self.t, h });
@@ -1046,12 +1135,23 @@ impl Integrator for DormandPrince {
             self.prepare_dense(h);
             std::mem::swap(&mut self.x, &mut self.xn);
             self.t = t1;
+            if let (Some(_), Some(b)) = (to_bp, bp) {
+                // Landed on an input corner: restart there (the right-hand side may jump).
+                self.t = b;
+                self.next_bp += 1;
+                self.fresh = true;
+            }
             let [k1, .., k7] = &mut self.k;
             std::mem::swap(k1, k7);
             std::mem::swap(&mut self.g_old, &mut self.g_new);
             self.stats.steps += 1;
             let fac = (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
-            self.h = (h * fac).min(self.tol.max_step);
+            self.h = if to_bp.is_some() {
+                // The step was only cut short to land on the corner.
+                h_proposed
+            } else {
+                (h * fac).min(self.tol.max_step)
+            };
             landing = None;
             if !finite(&self.x) {
                 return Err(SimError::Diverged(self.t));

@@ -117,6 +117,8 @@ pub struct SimResult {
 
 #[derive(Debug, Clone)]
 enum Probe {
+    /// `x[index] + offset` (a DOF displacement or velocity).
+    State { index: usize, offset: f64 },
     /// `c0 + Σ q·(q) + qd·(v) + qdd·(a) + w·(w) + wd·(ẇ)`, sparse.
     Linear {
         c0: f64,
@@ -179,6 +181,28 @@ fn probes(
         }
         let f = &ch.form;
         let c0 = -f.q.iter().zip(qs).map(|(a, b)| a * b).sum::<f64>();
+        let n = f.q.len();
+        let (sq, sqd) = (sparse(&f.q), sparse(&f.qd));
+        let rest_zero = f.qdd.iter().chain(&f.w).chain(&f.wd).all(|v| *v == 0.0);
+        if rest_zero {
+            match (sq.as_slice(), sqd.as_slice()) {
+                ([(i, a)], []) if *a == 1.0 => {
+                    out.push(Probe::State {
+                        index: *i,
+                        offset: c0,
+                    });
+                    continue;
+                }
+                ([], [(i, a)]) if *a == 1.0 => {
+                    out.push(Probe::State {
+                        index: n + i,
+                        offset: 0.0,
+                    });
+                    continue;
+                }
+                _ => {}
+            }
+        }
         out.push(Probe::Linear {
             c0,
             q: sparse(&f.q),
@@ -241,22 +265,42 @@ fn has_stops(model: &Model) -> bool {
 /// Summary statistics of a sampled channel.
 pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
     let n = y.len().max(1) as f64;
-    let (mut min, mut max, mut sum, mut sq) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
-    let (mut peak, mut peak_time) = (0.0f64, 0.0);
-    for (t, v) in time.iter().zip(y) {
-        min = min.min(*v);
-        max = max.max(*v);
-        sum += v;
-        sq += v * v;
-        if v.abs() > peak {
-            peak = v.abs();
-            peak_time = *t;
+    // Four independent accumulators: the sums are latency-bound otherwise.
+    let (mut mn, mut mx, mut su, mut sq2) = (
+        [f64::INFINITY; 4],
+        [f64::NEG_INFINITY; 4],
+        [0.0; 4],
+        [0.0; 4],
+    );
+    let mut chunks = y.chunks_exact(4);
+    for c in &mut chunks {
+        for l in 0..4 {
+            mn[l] = mn[l].min(c[l]);
+            mx[l] = mx[l].max(c[l]);
+            su[l] += c[l];
+            sq2[l] += c[l] * c[l];
         }
     }
+    for (l, v) in chunks.remainder().iter().enumerate() {
+        mn[l] = mn[l].min(*v);
+        mx[l] = mx[l].max(*v);
+        su[l] += v;
+        sq2[l] += v * v;
+    }
+    let min = mn.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = mx.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let sum: f64 = su.iter().sum();
+    let sq: f64 = sq2.iter().sum();
+    let peak = max.abs().max(min.abs());
+    let peak_time = time
+        .iter()
+        .zip(y)
+        .find(|(_, v)| v.abs() == peak)
+        .map_or(0.0, |(t, _)| *t);
     let y0 = y.first().copied().unwrap_or(0.0);
     let yf = y.last().copied().unwrap_or(0.0);
     let change = yf - y0;
-    let excursion = y.iter().fold(0.0f64, |m, v| m.max((v - yf).abs()));
+    let excursion = (max - yf).max(yf - min);
     let net = change.abs() > 1e-6 * excursion.max(f64::MIN_POSITIVE);
     let width = band * if net { change.abs() } else { excursion };
     let t_first = time.first().copied().unwrap_or(0.0);
@@ -349,7 +393,19 @@ pub fn simulate(
         Method::Exact => Box::new(Exact::new(&sys, spec.dt, &nonlinear)?),
         Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
         Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
-        Method::Dopri5(tol) => Box::new(DormandPrince::new(tol, 2 * n)),
+        Method::Dopri5(tol) => {
+            // An adaptive method sees the inputs only where it samples them: never step over a
+            // bump or pulse (largest step = the inputs' shortest time scale unless given) and
+            // land on every input corner.
+            let (scale, corners) = sys.input_features(spec.duration);
+            let mut tol = tol;
+            if !tol.max_step.is_finite() && scale.is_finite() {
+                tol.max_step = scale;
+            }
+            let mut dp = DormandPrince::new(tol, 2 * n);
+            dp.set_breakpoints(corners);
+            Box::new(dp)
+        }
     };
 
     let qs: Vec<f64> = match &model.equilibrium {
@@ -375,6 +431,7 @@ pub fn simulate(
     let needs_road = probes.iter().any(|p| match p {
         Probe::Linear { w, wd, .. } => !w.is_empty() || !wd.is_empty(),
         Probe::Force { .. } => true,
+        Probe::State { .. } => false,
     });
     let nc = model.contacts.len();
     let (mut w_buf, mut wd_buf) = (vec![0.0; nc], vec![0.0; nc]);
@@ -407,6 +464,7 @@ pub fn simulate(
         let (w, wd) = (&w_buf, &wd_buf);
         for (p, out) in probes.iter().zip(values.iter_mut()) {
             let y = match p {
+                Probe::State { index, offset } => x[*index] + offset,
                 Probe::Linear {
                     c0,
                     q,

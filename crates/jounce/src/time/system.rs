@@ -25,7 +25,8 @@ struct Nonlinear {
     element: usize,
     g: Vec<(usize, f64)>,
     h: Vec<(usize, f64)>,
-    minv_g: Vec<f64>,
+    /// Nonzero entries of M⁻¹g.
+    minv_g: Vec<(usize, f64)>,
     law: ElementLaw,
     first_switch: usize,
 }
@@ -43,6 +44,10 @@ pub struct System {
     bwd: Vec<f64>,
     /// M⁻¹(F_g − Σ_linear gₑ·pₑ).
     f0: Vec<f64>,
+    /// The same linear part as sparse rows over `e = [q; v; w; ẇ]`: (row start, entries).
+    rows: Vec<usize>,
+    terms: Vec<(usize, f64)>,
+    ext: Vec<f64>,
     /// M⁻¹G_f per force input.
     minv_forces: Vec<Vec<f64>>,
     nonlinear: Vec<Nonlinear>,
@@ -108,7 +113,10 @@ impl System {
                     element: ei,
                     g: sparse(g),
                     h: sparse(h),
-                    minv_g: (0..n).map(|i| mg[(i, 0)]).collect(),
+                    minv_g: (0..n)
+                        .map(|i| (i, mg[(i, 0)]))
+                        .filter(|(_, x)| *x != 0.0)
+                        .collect(),
                     law: e.law.clone(),
                     first_switch: n_switches,
                 });
@@ -140,13 +148,38 @@ impl System {
             minv_forces.push((0..n).map(|i| s[(i, 0)]).collect());
         }
         let nf = bound.forces.len();
+        let (ak, ac, bw, bwd) = (row_major(&k), row_major(&c), row_major(&ku), row_major(&cu));
+        let mut rows = vec![0];
+        let mut terms = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                if ak[i * n + j] != 0.0 {
+                    terms.push((j, -ak[i * n + j]));
+                }
+                if ac[i * n + j] != 0.0 {
+                    terms.push((n + j, -ac[i * n + j]));
+                }
+            }
+            for j in 0..nc {
+                if bw[i * nc + j] != 0.0 {
+                    terms.push((2 * n + j, bw[i * nc + j]));
+                }
+                if bwd[i * nc + j] != 0.0 {
+                    terms.push((2 * n + nc + j, bwd[i * nc + j]));
+                }
+            }
+            rows.push(terms.len());
+        }
         Ok(System {
+            rows,
+            terms,
+            ext: vec![0.0; 2 * n + 2 * nc],
             n,
             nc,
-            ak: row_major(&k),
-            ac: row_major(&c),
-            bw: row_major(&ku),
-            bwd: row_major(&cu),
+            ak,
+            ac,
+            bw,
+            bwd,
             f0: row_major(&f),
             minv_forces,
             nonlinear,
@@ -162,6 +195,11 @@ impl System {
     /// Number of DOFs.
     pub fn n_dofs(&self) -> usize {
         self.n
+    }
+
+    /// Shortest time scale of the inputs (s) and their corner times in `[0, duration]`.
+    pub fn input_features(&self, duration: f64) -> (f64, Vec<f64>) {
+        self.inputs.time_features(duration)
     }
 
     /// Number of right-hand-side evaluations so far.
@@ -187,17 +225,15 @@ impl System {
         let (n, nc) = (self.n, self.nc);
         self.inputs.road(t, &mut self.w, &mut self.wd);
         self.inputs.force_values(t, &mut self.p);
+        let ext = &mut self.ext;
+        ext[..n].copy_from_slice(q);
+        ext[n..2 * n].copy_from_slice(v);
+        ext[2 * n..2 * n + nc].copy_from_slice(&self.w);
+        ext[2 * n + nc..].copy_from_slice(&self.wd);
         for i in 0..n {
-            let rk = &self.ak[i * n..(i + 1) * n];
-            let rc = &self.ac[i * n..(i + 1) * n];
             let mut s = self.f0[i];
-            for j in 0..n {
-                s -= rk[j] * q[j] + rc[j] * v[j];
-            }
-            let rw = &self.bw[i * nc..(i + 1) * nc];
-            let rwd = &self.bwd[i * nc..(i + 1) * nc];
-            for j in 0..nc {
-                s += rw[j] * self.w[j] + rwd[j] * self.wd[j];
+            for &(j, c) in &self.terms[self.rows[i]..self.rows[i + 1]] {
+                s += c * ext[j];
             }
             a[i] = s;
         }
@@ -218,8 +254,8 @@ impl System {
             }
             let f = e.law.force(d, r);
             if f != 0.0 {
-                for i in 0..n {
-                    a[i] -= f * e.minv_g[i];
+                for &(i, m) in &e.minv_g {
+                    a[i] -= f * m;
                 }
             }
         }
@@ -261,13 +297,17 @@ impl System {
         self.nonlinear.is_empty()
     }
 
-    /// `ẋ = A x + B u` of a linear system, with `u = [w; ẇ; p; 1]` (road displacements and
-    /// velocities, force inputs, and a constant 1 carrying gravity and preloads).
+    /// `ẋ = A x + B u` of a linear system, with `u = [z; ż; p; 1]`: the elevation and vertical
+    /// velocity of each distinct road source (contacts that see the same profile at the same
+    /// lag share one, with their scale folded into B), the force inputs, and a constant 1
+    /// carrying gravity and preloads.
     pub fn linear_state_space(&self) -> Option<(Mat<f64>, Mat<f64>)> {
         if !self.is_linear() {
             return None;
         }
         let (n, nc, nf) = (self.n, self.nc, self.minv_forces.len());
+        let ns = self.inputs.n_sources();
+        let map = self.inputs.contact_sources();
         let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
             if i < n {
                 (j == n + i) as u8 as f64
@@ -277,35 +317,43 @@ impl System {
                 -self.ac[(i - n) * n + j - n]
             }
         });
-        let m = 2 * nc + nf + 1;
-        let b = Mat::<f64>::from_fn(2 * n, m, |i, j| {
-            if i < n {
-                return 0.0;
+        let m = 2 * ns + nf + 1;
+        let mut b = Mat::<f64>::zeros(2 * n, m);
+        for r in 0..n {
+            for (c, &(src, k)) in map.iter().enumerate().take(nc) {
+                b[(n + r, src)] += k * self.bw[r * nc + c];
+                b[(n + r, ns + src)] += k * self.bwd[r * nc + c];
             }
-            let r = i - n;
-            if j < nc {
-                self.bw[r * nc + j]
-            } else if j < 2 * nc {
-                self.bwd[r * nc + j - nc]
-            } else if j < 2 * nc + nf {
-                self.minv_forces[j - 2 * nc][r]
-            } else {
-                self.f0[r]
+            for f in 0..nf {
+                b[(n + r, 2 * ns + f)] = self.minv_forces[f][r];
             }
-        });
+            b[(n + r, 2 * ns + nf)] = self.f0[r];
+        }
         Some((a, b))
     }
 
-    /// The input vector `u = [w; ẇ; p; 1]` of [`Self::linear_state_space`] at `t`.
-    pub fn linear_inputs(&mut self, t: f64, u: &mut [f64]) {
-        let nc = self.nc;
+    /// Road sources whose values repeat an earlier source's a whole number of `dt` steps later:
+    /// `(source, donor, steps)` (see [`Self::linear_inputs`]).
+    pub fn delayed_sources(&self, dt: f64) -> Vec<(usize, usize, usize)> {
+        self.inputs.delayed_copies(dt)
+    }
+
+    /// Number of distinct road sources (the first block of `u`).
+    pub fn n_road_sources(&self) -> usize {
+        self.inputs.n_sources()
+    }
+
+    /// The input vector `u = [z; ż; p; 1]` of [`Self::linear_state_space`] at `t`; road sources
+    /// with `skip[k]` are not evaluated (the caller fills them).
+    pub fn linear_inputs(&mut self, t: f64, u: &mut [f64], skip: &[bool]) {
+        let ns = self.inputs.n_sources();
         let nf = self.p.len();
-        self.inputs.road(t, &mut self.w, &mut self.wd);
+        let (z, rest) = u.split_at_mut(ns);
+        let (zd, rest) = rest.split_at_mut(ns);
+        self.inputs.sources_at(t, z, zd, skip);
         self.inputs.force_values(t, &mut self.p);
-        u[..nc].copy_from_slice(&self.w);
-        u[nc..2 * nc].copy_from_slice(&self.wd);
-        u[2 * nc..2 * nc + nf].copy_from_slice(&self.p);
-        u[2 * nc + nf] = 1.0;
+        rest[..nf].copy_from_slice(&self.p);
+        rest[nf] = 1.0;
     }
 
     /// Element index and event name for switching function `k` going up (`rising`) or down.
