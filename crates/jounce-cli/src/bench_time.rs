@@ -2,8 +2,7 @@
 //! and W3 (nonlinear 7-DOF with cubic springs and lift-off tires, 200 s chirp).
 
 use jounce::model::presets;
-use jounce::road::shapes::Shape;
-use jounce::time::inputs::{Inputs, Profile, RoadInput, SpeedProfile};
+use jounce::time::inputs::Inputs;
 use jounce::time::integrators::Tolerance;
 use jounce::time::simulate::{simulate, Method, SimSpec};
 use jounce::Model;
@@ -11,27 +10,6 @@ use serde_json::json;
 
 use crate::commands::time_it;
 use crate::io::CliError;
-
-/// The workloads' road: a chirp from `f0` to `f1` Hz over `duration` s at speed `v`, written as
-/// the equivalent spatial chirp (wavelengths v/f0 → v/f1 over v·duration), right track scaled.
-pub fn chirp_inputs(amplitude: f64, f0: f64, f1: f64, duration: f64, v: f64, right: f64) -> Inputs {
-    let shape = Shape::Chirp {
-        amplitude,
-        from: f0 / v,
-        to: f1 / v,
-        length: v * duration,
-        at: 0.0,
-    };
-    Inputs {
-        road: Some(RoadInput {
-            left: Profile::Shape(shape.clone()),
-            right: Profile::Scaled(Box::new(Profile::Shape(shape)), right),
-            speed: SpeedProfile::Constant(v),
-            start: 0.0,
-        }),
-        forces: vec![],
-    }
-}
 
 fn preset(name: &str) -> Result<Model, CliError> {
     presets::load(name)
@@ -46,7 +24,7 @@ pub fn run(workload: &str, repeat: usize, method: &str) -> Result<(), CliError> 
         "w2" => {
             let m = preset("full-car-10dof")?;
             // Rear delayed 0.13 s = wheelbase 2.6 m / 20 m/s.
-            let inputs = chirp_inputs(0.01, 0.5, 10.0, 100.0, 20.0, 0.8);
+            let inputs = Inputs::chirp_road(0.01, 0.5, 10.0, 100.0, 20.0, 0.8);
             let spec = SimSpec {
                 duration: 100.0,
                 dt: 1e-3,
@@ -60,7 +38,7 @@ pub fn run(workload: &str, repeat: usize, method: &str) -> Result<(), CliError> 
         }
         "w3" => {
             let m = preset("full-car-7dof-nonlinear")?;
-            let inputs = chirp_inputs(0.02, 0.5, 10.0, 200.0, 20.0, 0.8);
+            let inputs = Inputs::chirp_road(0.02, 0.5, 10.0, 200.0, 20.0, 0.8);
             let method = match method {
                 "rk4" | "modal" => Method::Rk4,
                 "dopri5" => Method::Dopri5(Tolerance {

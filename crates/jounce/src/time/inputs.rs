@@ -138,6 +138,51 @@ pub struct Inputs {
     pub forces: Vec<ForceInput>,
 }
 
+impl Inputs {
+    /// A road shape under both tracks (the right track scaled by `right_scale`) at a constant
+    /// speed, leading contact at the shape's origin at t = 0; no forces.
+    pub fn shape_road(shape: Shape, right_scale: f64, speed: f64) -> Inputs {
+        let left = Profile::Shape(shape);
+        let right = if right_scale == 1.0 {
+            left.clone()
+        } else {
+            Profile::Scaled(Box::new(left.clone()), right_scale)
+        };
+        Inputs {
+            road: Some(RoadInput {
+                left,
+                right,
+                speed: SpeedProfile::Constant(speed),
+                start: 0.0,
+            }),
+            forces: vec![],
+        }
+    }
+
+    /// The chirp of benchmarks W2/W3: `f0 → f1` Hz over `duration` s at speed `v`, as the
+    /// equivalent spatial chirp (wavelengths v/f0 → v/f1 over v·duration).
+    pub fn chirp_road(
+        amplitude: f64,
+        f0: f64,
+        f1: f64,
+        duration: f64,
+        v: f64,
+        right_scale: f64,
+    ) -> Inputs {
+        Inputs::shape_road(
+            Shape::Chirp {
+                amplitude,
+                from: f0 / v,
+                to: f1 / v,
+                length: v * duration,
+                at: 0.0,
+            },
+            right_scale,
+            v,
+        )
+    }
+}
+
 /// Inputs resolved for one model. Contacts that see the same base profile at the same lag (left
 /// and right wheels of an axle over a scaled copy of one track) share one evaluation.
 #[derive(Debug, Clone)]
