@@ -5,6 +5,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use jounce::comfort::assessment::comfort_reactions;
+use jounce::comfort::filter::WeightingFilter;
+use jounce::comfort::metrics::{Accumulator, AxisMetrics};
+use jounce::comfort::weighting::Weighting;
 use jounce::excitation::pulses::Pulse;
 use jounce::frequency::Excitation;
 use jounce::road::shapes::Shape;
@@ -90,6 +94,17 @@ pub struct SimulateArgs {
     /// Settling band as a fraction of the change (default 0.02).
     #[arg(long, default_value_t = 0.02)]
     pub settling_band: f64,
+    /// ISO 2631-1 metrics of every acceleration channel (a_w, VDV, MTVV, crest factor, comfort
+    /// reaction), weighted wk (z), wd (x, y), we (roll, pitch, yaw) unless --weighting is given;
+    /// the sample rate is 1/--output-dt.
+    #[arg(long)]
+    pub comfort: bool,
+    /// Weighting for --comfort (wk, wd, wf, wc, we, wj, wb, wm).
+    #[arg(long)]
+    pub weighting: Option<String>,
+    /// Start-up time left out of the --comfort metrics, e.g. 2s (default 0).
+    #[arg(long)]
+    pub comfort_skip: Option<String>,
     /// Parameter family: `KEY=v1,v2,…` (ELEMENT.damping, ELEMENT.stiffness, BODY.mass, several
     /// keys joined by +), one run per value, overlaid in the plot.
     #[arg(long)]
@@ -400,6 +415,56 @@ fn run_one(model: &Model, a: &SimulateArgs, show_progress: bool) -> Result<SimRe
     r
 }
 
+/// ISO 2631-1 metrics of the acceleration channels of a run: (channel index, weighting, metrics).
+fn comfort_of(
+    r: &SimResult,
+    a: &SimulateArgs,
+) -> Result<Vec<(usize, Weighting, AxisMetrics)>, CliError> {
+    if !a.comfort {
+        return Ok(vec![]);
+    }
+    let fs = 1.0 / (r.time.get(1).copied().unwrap_or(1.0) - r.time[0]);
+    let skip = match &a.comfort_skip {
+        Some(s) => quantity(s, Dimension::Time, "comfort-skip")?,
+        None => 0.0,
+    };
+    let forced = match &a.weighting {
+        Some(w) => Some(Weighting::parse(w).ok_or_else(|| {
+            CliError::new(format!(
+                "error: --weighting `{w}`: use wk, wd, wf, wc, we, wj, wb or wm"
+            ))
+        })?),
+        None => None,
+    };
+    let mut out = Vec::new();
+    for (c, name) in r.names.iter().enumerate() {
+        let Some(base) = name.strip_suffix(".acc") else {
+            continue;
+        };
+        let w = forced.unwrap_or(match base.rsplit('.').next() {
+            Some("x") | Some("y") => Weighting::Wd,
+            Some("roll") | Some("pitch") | Some("yaw") => Weighting::We,
+            _ => Weighting::Wk,
+        });
+        let filter = WeightingFilter::new(w, fs).map_err(|e| {
+            CliError::new(format!(
+                "error: --comfort: {e}\n  = help: use --output-dt 1ms or smaller"
+            ))
+        })?;
+        let mut acc = Accumulator::new(filter, 1.0, skip);
+        for v in &r.values[c] {
+            acc.push(*v);
+        }
+        out.push((c, w, acc.finish()));
+    }
+    if out.is_empty() {
+        return Err(CliError::new(
+            "error: --comfort: no acceleration channel among the outputs\n  = help: add e.g. --output seat_driver.z.acc",
+        ));
+    }
+    Ok(out)
+}
+
 fn fmt_opt(v: Option<f64>) -> String {
     v.map_or("-".into(), |x| format!("{x:.4}"))
 }
@@ -488,11 +553,16 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let nonlinear_note = model.is_nonlinear().then_some(
         "nonlinear laws evaluated in the time domain; channels are deviations from the static equilibrium",
     );
+    let comforts: Vec<Vec<(usize, Weighting, AxisMetrics)>> = results
+        .iter()
+        .map(|(_, r)| comfort_of(r, a))
+        .collect::<Result<_, _>>()?;
     match a.format {
         Format::Json => {
             let runs_json: Vec<serde_json::Value> = results
                 .iter()
-                .map(|(label, r)| {
+                .zip(&comforts)
+                .map(|((label, r), cm)| {
                     let mut outputs = serde_json::Map::new();
                     for (c, nm) in r.names.iter().enumerate() {
                         let s = &r.stats[c];
@@ -507,6 +577,19 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
                                 "settling_time_s": s.settling_time,
                             }),
                         );
+                    }
+                    for (c, w, m) in cm {
+                        if let Some(o) = outputs.get_mut(&r.names[*c]).and_then(|v| v.as_object_mut()) {
+                            o.insert(
+                                "comfort".into(),
+                                json!({
+                                    "weighting": w.name(), "a_w": m.a_w, "vdv": m.vdv, "mtvv": m.mtvv,
+                                    "crest_factor": m.crest_factor, "mtvv_ratio": m.mtvv_ratio,
+                                    "vdv_ratio": m.vdv_ratio, "duration_s": m.duration_s,
+                                    "reaction": comfort_reactions(m.a_w),
+                                }),
+                            );
+                        }
                     }
                     let events: Vec<serde_json::Value> = r
                         .events
@@ -634,6 +717,41 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
                 }
                 head + "\n" + &t.render()
             };
+            if a.comfort && !matches!(a.format, Format::Csv) {
+                let mut t = Table::new(
+                    &[
+                        "variant",
+                        "channel",
+                        "weighting",
+                        "a_w m/s²",
+                        "VDV m/s^1.75",
+                        "MTVV m/s²",
+                        "crest",
+                        "reaction (ISO 2631-1 C.2.3)",
+                    ],
+                    &[0, 1, 2, 7],
+                );
+                for ((label, r), cm) in results.iter().zip(&comforts) {
+                    for (c, w, m) in cm {
+                        t.row(vec![
+                            if label.is_empty() {
+                                "-".into()
+                            } else {
+                                label.clone()
+                            },
+                            r.names[*c].clone(),
+                            w.name().to_string(),
+                            format!("{:.4}", m.a_w),
+                            format!("{:.4}", m.vdv),
+                            format!("{:.4}", m.mtvv),
+                            format!("{:.2}", m.crest_factor),
+                            comfort_reactions(m.a_w).join(" / "),
+                        ]);
+                    }
+                }
+                text.push_str("\nISO 2631-1 metrics of the simulated accelerations:\n");
+                text.push_str(&t.render());
+            }
             if a.events && !matches!(a.format, Format::Csv) {
                 for (label, r) in &results {
                     text.push_str(&format!(

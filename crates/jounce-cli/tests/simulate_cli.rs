@@ -230,3 +230,50 @@ fn statics_and_element_curves_of_the_nonlinear_example() {
         "{ys:?}"
     );
 }
+
+/// Comfort of a simulated seat acceleration (digital weighting filter on the time series) equals
+/// the frequency-domain answer (analog weighting × FRF amplitude / √2) for a sine road.
+#[test]
+fn simulated_comfort_equals_the_frequency_domain_answer() {
+    let road = "sine:wavelength=4.5m,amplitude=50mm";
+    let sim = json(&[
+        "simulate",
+        "full-car-10dof",
+        "--road",
+        road,
+        "--speed",
+        "36km/h",
+        "--duration",
+        "30s",
+        "--output",
+        "seat_driver.z.acc",
+        "--comfort",
+        "--comfort-skip",
+        "10s",
+        "--format",
+        "json",
+    ]);
+    let c = &sim["outputs"]["seat_driver.z.acc"]["comfort"];
+    assert_eq!(c["weighting"], "wk");
+    let a_time = c["a_w"].as_f64().unwrap();
+    assert!((c["crest_factor"].as_f64().unwrap() - 2f64.sqrt()).abs() < 0.02);
+    let freq = json(&[
+        "comfort",
+        "full-car-10dof",
+        "--channel",
+        "seat_driver.z.acc",
+        "--road",
+        road,
+        "--speed",
+        "36km/h",
+        "--format",
+        "json",
+    ]);
+    let a_freq = freq["channels"]["seat_driver.z.acc"]["points"][0]["a_w"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (a_time / a_freq - 1.0).abs() < 5e-3,
+        "time {a_time} vs frequency {a_freq}"
+    );
+}
