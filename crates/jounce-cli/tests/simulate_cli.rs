@@ -277,3 +277,52 @@ fn simulated_comfort_equals_the_frequency_domain_answer() {
         "time {a_time} vs frequency {a_freq}"
     );
 }
+
+/// Time domain against spectral: a synthesised ISO 8608 class C road (independent tracks) under
+/// `full-car-10dof` at 80 km/h gives the driver's-seat a_w that the spectral comfort path
+/// computes from the PSD (same PSD, same weighting), within the scatter of a 400 s record.
+#[test]
+fn random_road_comfort_time_domain_equals_spectral() {
+    let sim = json(&[
+        "simulate",
+        "full-car-10dof",
+        "--road",
+        "iso8608:C",
+        "--tracks",
+        "independent",
+        "--seed",
+        "7",
+        "--speed",
+        "80km/h",
+        "--duration",
+        "400s",
+        "--output",
+        "seat_driver.z.acc",
+        "--comfort",
+        "--comfort-skip",
+        "5s",
+        "--format",
+        "json",
+    ]);
+    let a_time = sim["outputs"]["seat_driver.z.acc"]["comfort"]["a_w"]
+        .as_f64()
+        .unwrap();
+    let spec = json(&[
+        "comfort",
+        "full-car-10dof",
+        "--channel",
+        "seat_driver.z.acc",
+        "--road",
+        "iso8608:C",
+        "--speed",
+        "80km/h",
+        "--format",
+        "json",
+    ]);
+    let ch = &spec["channels"]["seat_driver.z.acc"];
+    let a_spec = ch["per_speed"][0]["a_w"].as_f64().unwrap();
+    assert!(
+        (a_time / a_spec - 1.0).abs() < 0.06,
+        "time {a_time} vs spectral {a_spec}"
+    );
+}
