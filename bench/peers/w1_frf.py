@@ -47,7 +47,9 @@ def ensure_environment():
     # (only) runs without them. See the env notes in BENCHMARKS.md.
     env.pop("OPENBLAS_CORETYPE", None)
     env.pop("OPENBLAS_L2_SIZE", None)
-    os.execve(str(py), [str(py), __file__, *sys.argv[1:]], env)
+    # Re-run the script that was started (this function is shared by the other peer scripts).
+    script = str(Path(sys.argv[0]).resolve())
+    os.execve(str(py), [str(py), script, *sys.argv[1:]], env)
 
 
 def jounce_binary():

@@ -25,31 +25,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-VENV = HERE / ".venv"
-PACKAGES = ["numpy", "scipy", "control", "threadpoolctl"]
-
-
-def ensure_environment():
-    """Re-run this script inside bench/peers/.venv (created on first use), as w1_frf.py does."""
-    in_venv = Path(sys.prefix).resolve() == VENV.resolve()
-    clean = "OPENBLAS_CORETYPE" not in os.environ and "OPENBLAS_L2_SIZE" not in os.environ
-    if in_venv and clean:
-        return
-    py = VENV / "bin" / "python"
-    if not py.exists():
-        print("creating", VENV, "and installing", " ".join(PACKAGES), file=sys.stderr)
-        subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
-        subprocess.check_call([str(py), "-m", "pip", "install", "-q", "--upgrade", "pip"])
-        subprocess.check_call([str(py), "-m", "pip", "install", "-q", *PACKAGES])
-    env = dict(os.environ)
-    env.pop("OPENBLAS_CORETYPE", None)
-    env.pop("OPENBLAS_L2_SIZE", None)
-    os.execve(str(py), [str(py), str(Path(__file__).resolve()), *sys.argv[1:]], env)
-
-
-def jounce_binary():
-    subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli"], cwd=ROOT)
-    return str(ROOT / "target" / "release" / "jounce")
+sys.path.insert(0, str(HERE))
+from w1_frf import ensure_environment, jounce_binary  # noqa: E402
 
 
 def jounce_json(exe, *args):
