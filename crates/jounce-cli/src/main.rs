@@ -7,6 +7,7 @@ mod family;
 mod frf;
 mod io;
 mod laws;
+mod parquet_out;
 mod plot;
 mod road;
 mod simulate;

@@ -112,7 +112,8 @@ pub struct SimulateArgs {
     /// Summary format (table, json, csv); with --out FILE.csv the time series is written there.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
-    /// Write the time series (CSV: `time_s`, then one column per channel) to this file.
+    /// Write the time series to this file: CSV (`time_s`, then one column per channel), or
+    /// Parquet for a `.parquet` path (builds with the `parquet` feature).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Plot the channels against time to .svg or .png.
@@ -483,7 +484,26 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let input_path = loaded.path.as_deref();
 
     // Time series.
-    if let Some(out) = &a.out {
+    let parquet = a
+        .out
+        .as_ref()
+        .and_then(|p| p.extension())
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    if let (Some(out), true) = (&a.out, parquet) {
+        let r0 = &results[0].1;
+        let mut cols: Vec<(String, &[f64])> = vec![("time_s".to_string(), &r0.time[..])];
+        for (label, r) in &results {
+            for (c, nm) in r.names.iter().enumerate() {
+                let name = if label.is_empty() {
+                    format!("{nm} [{}]", r.units[c])
+                } else {
+                    format!("{nm} [{}] ({label})", r.units[c])
+                };
+                cols.push((name, &r.values[c][..]));
+            }
+        }
+        crate::parquet_out::write(out, &cols, input_path)?;
+    } else if let Some(out) = &a.out {
         let r0 = &results[0].1;
         let mut header = vec!["time_s".to_string()];
         for (label, r) in &results {

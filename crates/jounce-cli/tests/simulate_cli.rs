@@ -326,3 +326,83 @@ fn random_road_comfort_time_domain_equals_spectral() {
         "time {a_time} vs spectral {a_spec}"
     );
 }
+
+/// `--out FILE.parquet` (feature `parquet`) holds the same columns and numbers as the CSV.
+#[cfg(feature = "parquet")]
+#[test]
+fn parquet_series_equals_the_csv() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let (pq, csv) = (tmp("series.parquet"), tmp("series_pq.csv"));
+    let base = [
+        "simulate",
+        "quarter-car",
+        "--road",
+        "bump:half-sine,height=5cm,length=0.5m,at=1m",
+        "--speed",
+        "10m/s",
+        "--duration",
+        "2s",
+        "--output",
+        "body.z",
+        "--output",
+        "tire.force",
+        "--format",
+        "json",
+        "--out",
+    ];
+    for out in [&pq, &csv] {
+        let mut args: Vec<&str> = base.to_vec();
+        args.push(out.to_str().unwrap());
+        json(&args);
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let reader = SerializedFileReader::new(std::fs::File::open(&pq).unwrap()).unwrap();
+    let names: Vec<String> = reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    assert_eq!(names, ["time_s", "body.z [m]", "tire.force [N]"]);
+    let mut n = 0;
+    for (k, row) in reader.get_row_iter(None).unwrap().enumerate() {
+        let row = row.unwrap();
+        for (c, (_, f)) in row.get_column_iter().enumerate() {
+            let Field::Double(v) = f else {
+                panic!("not a double")
+            };
+            assert!((v - rows[k][c]).abs() <= 1e-12 * v.abs().max(1e-300) * 10.0 + 1e-15);
+        }
+        n += 1;
+    }
+    assert_eq!(n, rows.len());
+}
+
+#[test]
+fn parquet_without_the_feature_says_how_to_get_it() {
+    if cfg!(feature = "parquet") {
+        return;
+    }
+    let out = tmp("nope.parquet");
+    let (ok, _, err) = jounce(&[
+        "simulate",
+        "quarter-car",
+        "--road",
+        "step:height=5cm",
+        "--speed",
+        "10m/s",
+        "--duration",
+        "1s",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("--features parquet"), "{err}");
+}
