@@ -549,3 +549,83 @@ fn exact_method_with_delayed_inputs_matches_dormand_prince() {
         }
     }
 }
+
+/// Seed S3's study: 10 cm step under the quarter car while the damping rises. Without damping the
+/// response has a closed form by modal superposition (e(t) = Σ φᵢ φᵢᵀM e₀ cos ωᵢt about the
+/// raised equilibrium); with damping the peak and settling time must fall as S3 reports.
+#[test]
+fn s3_step_undamped_closed_form_and_damping_trend() {
+    let src = presets::source("quarter-car").unwrap();
+    let with_c = |c: f64| {
+        Model::from_toml(&src.replace("damping = 1897.2717253993956", &format!("damping = {c}")))
+            .unwrap()
+    };
+    let (h, at, v) = (0.1, 1.0, 10.0);
+    let step = Inputs::shape_road(
+        Shape::Ramp {
+            height: h,
+            length: 0.0,
+            at,
+        },
+        1.0,
+        v,
+    );
+    let mut s = spec(
+        Method::Exact,
+        1e-3,
+        6.0,
+        vec!["body.z".into(), "wheel.z".into()],
+    );
+    s.output_dt = 1e-3;
+    // Undamped: closed form. The exact method holds the input linear over each step, so the
+    // step is seen as a 1 ms ramp; compare from 2 ms after it, where the difference is the
+    // ramp's O(dt²) shift of the phase.
+    let m = with_c(0.0);
+    let r = run(&m, &step, &s);
+    let modes = jounce::modal::undamped(&m.mass, &m.stiffness).unwrap();
+    let n = m.n_dofs();
+    let t0 = at / v;
+    let amp: Vec<f64> = (0..n)
+        .map(|k| {
+            // φₖᵀ M e₀ with e₀ = −h·1 (both masses start h below their new equilibrium).
+            -(0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| modes.shapes[(i, k)] * m.mass[(i, j)] * h)
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+        })
+        .collect();
+    for (kk, t) in r.time.iter().enumerate() {
+        // The road reaches h at the first sample at or after t0, so the hold sees a ramp over
+        // [t0 − dt, t0], which acts like a step at its middle.
+        let tau = t - (t0 - 0.5e-3);
+        if tau < 2e-3 {
+            continue;
+        }
+        for dof in 0..n {
+            let want = h
+                + (0..n)
+                    .map(|k| modes.shapes[(dof, k)] * amp[k] * (modes.omega2[k].sqrt() * tau).cos())
+                    .sum::<f64>();
+            assert!(
+                (r.values[dof][kk] - want).abs() < 2e-4 * h,
+                "dof {dof} at {t}: {} vs {want}",
+                r.values[dof][kk]
+            );
+        }
+    }
+    // Damping trend.
+    let mut last_peak = f64::INFINITY;
+    let mut last_settle = f64::INFINITY;
+    for c in [1000.0, 2000.0, 3000.0] {
+        let r = run(&with_c(c), &step, &s);
+        let st = &r.stats[0];
+        assert!(st.max < last_peak, "peak must fall with damping");
+        let settle = st.settling_time.expect("settles within 6 s");
+        assert!(settle < last_settle, "settling must shorten with damping");
+        last_peak = st.max;
+        last_settle = settle;
+    }
+}

@@ -441,7 +441,10 @@ pub fn simulate(
 
     let steps = (spec.duration / spec.output_dt + 1e-9).floor() as usize;
     let mut time = Vec::with_capacity(steps + 1);
-    let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(steps + 1); probes.len()];
+    // (not `vec![Vec::with_capacity(..); n]`: cloning a Vec drops its capacity)
+    let mut values: Vec<Vec<f64>> = (0..probes.len())
+        .map(|_| Vec::with_capacity(steps + 1))
+        .collect();
     let mut events = Vec::new();
     let mut x = x0.clone();
     let mut acc = vec![0.0; n];
