@@ -350,10 +350,7 @@ impl Shape {
     /// a step has slope 0 and a jump).
     pub fn slope(&self, x: f64) -> f64 {
         match self {
-            Shape::Sine {
-                wavelength,
-                amplitude,
-            } => amplitude * 2.0 * PI / wavelength * (2.0 * PI * x / wavelength).cos(),
+            Shape::Sine { .. } | Shape::Chirp { .. } => self.elevation_slope(x).1,
             Shape::Bump {
                 kind,
                 height,
@@ -377,24 +374,6 @@ impl Shape {
                 } else {
                     0.0
                 }
-            }
-            Shape::Chirp {
-                amplitude,
-                from,
-                to,
-                length,
-                at,
-            } => {
-                let s = x - at;
-                if !(0.0..*length).contains(&s) {
-                    return 0.0;
-                }
-                let n = from + (to - from) * s / length;
-                amplitude
-                    * 2.0
-                    * PI
-                    * n
-                    * (2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))).cos()
             }
             Shape::Sum(v) => v.iter().map(|s| s.slope(x)).sum(),
         }
@@ -440,6 +419,37 @@ mod tests {
         let sum =
             Shape::parse("step:height=0.1m,at=1m + sine:wavelength=4.5m,amplitude=50mm").unwrap();
         assert!((sum.elevation(3.0) - (0.1 + s.elevation(3.0))).abs() < 1e-15);
+    }
+
+    #[test]
+    fn slopes_are_the_derivative_of_the_elevation() {
+        let shapes = [
+            "sine:wavelength=4.5m,amplitude=50mm",
+            "bump:half-sine,height=10cm,length=0.5m,at=2m",
+            "bump:haversine,height=10cm,length=0.5m,at=2m",
+            "ramp:height=0.1m,length=2m,at=1m",
+            "chirp:amplitude=10mm,from=40m,to=2m,length=200m,at=1m",
+            "sine:wavelength=3m,amplitude=1cm + chirp:amplitude=1cm,from=10m,to=1m,length=50m",
+        ];
+        for text in shapes {
+            let sh = Shape::parse(text).unwrap();
+            let (_, corners) = sh.features();
+            for i in 0..4000 {
+                let x = i as f64 * 0.013 + 0.001;
+                if corners.iter().any(|c| (x - c).abs() < 1e-3) {
+                    continue;
+                }
+                let h = 1e-6;
+                let fd = (sh.elevation(x + h) - sh.elevation(x - h)) / (2.0 * h);
+                let (z, d) = sh.elevation_slope(x);
+                assert!((z - sh.elevation(x)).abs() < 1e-15, "{text} at {x}");
+                assert!((d - sh.slope(x)).abs() < 1e-15, "{text} at {x}");
+                assert!(
+                    (d - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "{text} at {x}: {d} vs {fd}"
+                );
+            }
+        }
     }
 
     #[test]

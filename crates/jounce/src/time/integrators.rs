@@ -399,11 +399,20 @@ fn limit_from_eigenvalues(lambdas: &[c64], r: impl Fn(c64) -> f64) -> f64 {
     if lmax == 0.0 {
         return f64::INFINITY;
     }
-    let stable = |h: f64| lambdas.iter().all(|l| r(*l * h) <= 1.0 + 1e-10);
-    let mut hi = 0.0;
-    let mut lo = 0.0;
-    for i in 1..=400 {
-        let h = 4.0 / lmax * i as f64 / 100.0;
+    largest_stable_step(
+        |h| lambdas.iter().all(|l| r(*l * h) <= 1.0 + 1e-10),
+        4.0 / lmax,
+        400,
+        60,
+    )
+}
+
+/// Scan `h = unit·i/100` for i = 1…`scan` until `stable(h)` fails, then bisect `bisect` times
+/// between the last stable and the first unstable step; infinity if every scanned step is stable.
+fn largest_stable_step(stable: impl Fn(f64) -> bool, unit: f64, scan: usize, bisect: usize) -> f64 {
+    let (mut lo, mut hi) = (0.0, 0.0);
+    for i in 1..=scan {
+        let h = unit * i as f64 / 100.0;
         if !stable(h) {
             hi = h;
             break;
@@ -413,7 +422,7 @@ fn limit_from_eigenvalues(lambdas: &[c64], r: impl Fn(c64) -> f64) -> f64 {
     if hi == 0.0 {
         return f64::INFINITY;
     }
-    for _ in 0..60 {
+    for _ in 0..bisect {
         let mid = 0.5 * (lo + hi);
         if stable(mid) {
             lo = mid;
@@ -480,28 +489,13 @@ pub fn central_limit(a: &Mat<f64>) -> f64 {
     if wmax == 0.0 {
         return f64::INFINITY;
     }
-    let stable = |h: f64| radius(h) <= 1.0 + 1e-7;
-    let (mut lo, mut hi) = (0.0, 0.0);
-    for i in 1..=120 {
-        let h = 3.0 / wmax * i as f64 / 60.0;
-        if !stable(h) {
-            hi = h;
-            break;
-        }
-        lo = h;
-    }
-    if hi == 0.0 {
-        return f64::INFINITY;
-    }
-    for _ in 0..40 {
-        let mid = 0.5 * (lo + hi);
-        if stable(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
+    // Scan in steps of 3/(60·ω_max): the limit 2/ω of the undamped case is at i = 40.
+    largest_stable_step(
+        |h| radius(h) <= 1.0 + 1e-7,
+        3.0 / wmax * 100.0 / 60.0,
+        120,
+        40,
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
