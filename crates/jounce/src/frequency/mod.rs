@@ -426,9 +426,6 @@ struct ModalScratch {
 /// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
 /// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
 /// with faer's matrix product (which picks SIMD kernels at run time).
-/// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
-/// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
-/// with faer's matrix product (which picks SIMD kernels at run time).
 fn modal_kernel(
     terms: &[Term],
     prep: &ModalPrep,
