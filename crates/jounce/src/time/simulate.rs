@@ -330,6 +330,9 @@ pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
     }
 }
 
+/// Largest number of recorded values (samples × (channels + time)) a run may keep: 2.4 GB.
+const MAX_VALUES: f64 = 3e8;
+
 /// Run a simulation, calling `progress(fraction)` now and then (every ~1 % of the run).
 pub fn simulate(
     model: &Model,
@@ -439,7 +442,18 @@ pub fn simulate(
         .iter()
         .any(|p| matches!(p, Probe::Linear { qdd, .. } if !qdd.is_empty()));
 
-    let steps = (spec.duration / spec.output_dt + 1e-9).floor() as usize;
+    let samples = (spec.duration / spec.output_dt + 1e-9).floor() + 1.0;
+    let values_kept = samples * (probes.len() + 1) as f64;
+    if values_kept > MAX_VALUES {
+        return Err(SimError::Invalid(format!(
+            "recording {} channels at {} samples would keep {:.3e} values ({:.1} GB in memory); use a larger --output-dt or fewer --output channels",
+            probes.len(),
+            samples,
+            values_kept,
+            values_kept * 8.0 / 1e9
+        )));
+    }
+    let steps = samples as usize - 1;
     let mut time = Vec::with_capacity(steps + 1);
     // (not `vec![Vec::with_capacity(..); n]`: cloning a Vec drops its capacity)
     let mut values: Vec<Vec<f64>> = (0..probes.len())
