@@ -129,6 +129,18 @@ fn simulate_refuses_with_reasons() {
         "1s",
     ]);
     assert!(!ok && err.contains("--speed"), "{err}");
+    // A run too long to keep in memory is refused before it allocates (no out-of-memory abort).
+    let (ok, _, err) = jounce(&[
+        "simulate",
+        "quarter-car",
+        "--road",
+        "step:height=5cm",
+        "--speed",
+        "10m/s",
+        "--duration",
+        "1e7s",
+    ]);
+    assert!(!ok && err.contains("larger --output-dt"), "{err}");
 }
 
 #[test]
