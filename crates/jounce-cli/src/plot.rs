@@ -125,8 +125,8 @@ where
                 .label_style(font.clone())
                 .axis_desc_style(font.clone())
                 .light_line_style(RGBColor(235, 235, 235))
-                .x_label_formatter(&|v| tick(*v))
-                .y_label_formatter(&|v| tick(*v))
+                .x_label_formatter(&|v| tick(snap(*v, x1 - x0)))
+                .y_label_formatter(&|v| tick(snap(*v, y1 - y0)))
                 .draw()
                 .map_err(e)?;
             for (i, c) in curves.iter().enumerate() {
@@ -231,6 +231,15 @@ where
     }
     root.present().map_err(e)?;
     Ok(())
+}
+
+/// A tick at rounding distance from zero (e.g. −1.4e−17 on a linear axis through 0) is zero.
+fn snap(v: f64, span: f64) -> f64 {
+    if v.abs() <= 1e-9 * span.abs() {
+        0.0
+    } else {
+        v
+    }
 }
 
 /// Tick labels: plain decimals from 0.001 to 99999, otherwise `1e-6` style.
