@@ -61,8 +61,9 @@ pub struct SimulateArgs {
     /// Simulated time, e.g. 20s.
     #[arg(long)]
     pub duration: String,
-    /// exact (linear models), rk4, dopri5 or central.
-    #[arg(long, default_value = "exact")]
+    /// exact (linear models), rk4, dopri5 or central; auto picks exact for a linear model and
+    /// dopri5 for a nonlinear one.
+    #[arg(long, default_value = "auto")]
     pub method: String,
     /// Integration step of exact, rk4 and central (default 1 ms); for dopri5 the output step.
     #[arg(long)]
@@ -323,8 +324,13 @@ fn initial_state(model: &Model, items: &[String]) -> Result<Option<Vec<f64>>, Cl
     Ok(Some(x))
 }
 
-fn method_arg(a: &SimulateArgs) -> Result<Method, CliError> {
-    Ok(match a.method.as_str() {
+fn method_arg(a: &SimulateArgs, model: &Model) -> Result<Method, CliError> {
+    let name = match a.method.as_str() {
+        "auto" if model.is_nonlinear() => "dopri5",
+        "auto" => "exact",
+        m => m,
+    };
+    Ok(match name {
         "exact" => Method::Exact,
         "rk4" => Method::Rk4,
         "central" => Method::Central,
@@ -346,7 +352,7 @@ fn method_arg(a: &SimulateArgs) -> Result<Method, CliError> {
         }
         m => {
             return Err(CliError::new(format!(
-                "error: --method `{m}`: use exact, rk4, dopri5 or central"
+                "error: --method `{m}`: use auto, exact, rk4, dopri5 or central"
             )))
         }
     })
@@ -362,7 +368,7 @@ fn run_one(model: &Model, a: &SimulateArgs, show_progress: bool) -> Result<SimRe
         Some(s) => quantity(s, Dimension::Time, "output-dt")?,
         None => dt,
     };
-    let method = method_arg(a)?;
+    let method = method_arg(a, model)?;
     let inputs = build_inputs(model, a, duration)?;
     let outputs = if a.output.is_empty() {
         model.dof_names()
