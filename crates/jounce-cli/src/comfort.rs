@@ -1,10 +1,13 @@
 //! `jounce comfort RECORDING.csv`: ISO 2631-1 metrics of measured accelerations, streamed.
 
+use std::cell::Cell;
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, IsTerminal, Read};
 use std::path::PathBuf;
+use std::rc::Rc;
 
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 use jounce::comfort::filter::WeightingFilter;
 use jounce::comfort::metrics::{vector_sum, Accumulator};
 use jounce::comfort::weighting::Weighting;
@@ -74,6 +77,20 @@ fn split(l: &str) -> Vec<&str> {
         .collect()
 }
 
+/// A reader that counts the bytes it hands out (for the progress bar).
+struct CountingReader<R> {
+    inner: R,
+    bytes: Rc<Cell<u64>>,
+}
+
+impl<R: Read> Read for CountingReader<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.bytes.set(self.bytes.get() + n as u64);
+        Ok(n)
+    }
+}
+
 /// Peak resident memory of this process, KiB (Linux), for the flat-memory check.
 fn peak_rss_kib() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -103,7 +120,24 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
     }
     let f = File::open(&a.file)
         .map_err(|e| CliError::new(format!("{name}: error: cannot open: {e}")))?;
-    let mut lines = BufReader::new(f).lines().enumerate();
+    // Progress over the bytes read, for long files on a terminal.
+    let size = f.metadata().map(|m| m.len()).unwrap_or(0);
+    let read_bytes = Rc::new(Cell::new(0u64));
+    let bar = (size > 50_000_000 && std::io::stderr().is_terminal()).then(|| {
+        let b = ProgressBar::new(size);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let counted = CountingReader {
+        inner: f,
+        bytes: read_bytes.clone(),
+    };
+    let mut lines = BufReader::new(counted).lines().enumerate();
     // First non-comment line: header or data.
     let mut first: Option<(usize, String)> = None;
     for (ln, l) in lines.by_ref() {
@@ -288,6 +322,14 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
             w.push(row[axis_cols[zi]] * scale);
         }
         samples += 1;
+        if samples % 65_536 == 0 {
+            if let Some(b) = &bar {
+                b.set_position(read_bytes.get());
+            }
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
     if samples == 0 {
         return Err(CliError::new(format!(
