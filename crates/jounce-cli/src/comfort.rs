@@ -322,7 +322,7 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
             w.push(row[axis_cols[zi]] * scale);
         }
         samples += 1;
-        if samples % 65_536 == 0 {
+        if samples.is_multiple_of(65_536) {
             if let Some(b) = &bar {
                 b.set_position(read_bytes.get());
             }
