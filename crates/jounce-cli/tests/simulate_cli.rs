@@ -418,3 +418,74 @@ fn parquet_without_the_feature_says_how_to_get_it() {
     ]);
     assert!(!ok && err.contains("--features parquet"), "{err}");
 }
+
+#[test]
+fn bad_simulation_inputs_name_the_option_and_the_fix() {
+    let base = ["simulate", "quarter-car", "--duration", "1s"];
+    let cases: &[(&[&str], &str)] = &[
+        (&["--initial", "nosuch.z=1cm"], "no DOF `nosuch.z`"),
+        (&["--initial", "body.z"], "DOF=VALUE"),
+        (&["--force", "nobody=step:force=1N"], "no body `nobody`"),
+        (&["--force", "body=boom"], "unknown pulse"),
+        (
+            &["--road", "file:/no/such/profile.csv", "--speed", "10m/s"],
+            "cannot read",
+        ),
+        (
+            &["--road", "wall", "--speed", "10m/s"],
+            "unknown road shape",
+        ),
+        (
+            &["--road", "step:height=1cm", "--speed=-3m/s"],
+            "must not be negative",
+        ),
+        (
+            &[
+                "--road",
+                "step:height=1cm",
+                "--speed",
+                "10m/s",
+                "--dt",
+                "2ms",
+                "--output-dt",
+                "3ms",
+                "--method",
+                "rk4",
+            ],
+            "multiple of the step",
+        ),
+        (
+            &[
+                "--road",
+                "step:height=1cm",
+                "--speed",
+                "10m/s",
+                "--method",
+                "dopri5",
+                "--rtol",
+                "0",
+            ],
+            "must be positive",
+        ),
+        (
+            &[
+                "--road",
+                "step:height=1cm",
+                "--speed",
+                "10m/s",
+                "--comfort",
+                "--output",
+                "body.z",
+            ],
+            "no acceleration channel",
+        ),
+    ];
+    for (extra, want) in cases {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend_from_slice(extra);
+        let (ok, _, err) = jounce(&args);
+        assert!(!ok, "{extra:?} should fail");
+        assert!(err.contains(want), "{extra:?}: `{err}` lacks `{want}`");
+        assert!(!err.contains("panicked"), "{extra:?}: {err}");
+    }
+}
