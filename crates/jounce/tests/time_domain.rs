@@ -629,3 +629,37 @@ fn s3_step_undamped_closed_form_and_damping_trend() {
         last_settle = settle;
     }
 }
+
+/// Benchmark W3's published reference results (DOP853 at rtol 1e-10 on the workload's own
+/// equations): body heave within ±24.4 mm, lift-off 4.8 / 1.1 / 15.4 / 10.6 % of the time,
+/// peak tire forces 7736 / 6777 / 9044 / 8234 N (FL, FR, RL, RR), to their printed precision.
+#[test]
+fn w3_reference_results_are_reproduced() {
+    let m = preset("full-car-7dof-nonlinear");
+    let inputs = Inputs::chirp_road(0.02, 0.5, 10.0, 200.0, 20.0, 0.8);
+    let corners = ["fl", "fr", "rl", "rr"];
+    let mut outputs = vec!["body.z".to_string()];
+    outputs.extend(corners.iter().map(|c| format!("tire_{c}.load")));
+    let mut s = spec(Method::Dopri5(Tolerance::default()), 1e-3, 200.0, outputs);
+    s.output_dt = 1e-3;
+    let r = run(&m, &inputs, &s);
+    let heave = r.stats[0].max.abs().max(r.stats[0].min.abs());
+    assert!((heave - 0.0244).abs() < 0.00005, "heave {heave}");
+    let lift = [4.8, 1.1, 15.4, 10.6];
+    let peak = [7736.0, 6777.0, 9044.0, 8234.0];
+    for k in 0..4 {
+        let load = &r.values[1 + k];
+        let off = 100.0 * load.iter().filter(|f| **f <= 0.0).count() as f64 / load.len() as f64;
+        assert!(
+            (off - lift[k]).abs() < 0.05,
+            "{}: lift-off {off} %",
+            corners[k]
+        );
+        assert!(
+            (r.stats[1 + k].max - peak[k]).abs() < 3.0,
+            "{}: {}",
+            corners[k],
+            r.stats[1 + k].max
+        );
+    }
+}
