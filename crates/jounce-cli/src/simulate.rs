@@ -131,10 +131,14 @@ fn road_profile(
     if let Some(path) = spec.strip_prefix("file:") {
         let pf = read_profile(Path::new(path), None)?;
         let k = if right && pf.tracks.len() > 1 { 1 } else { 0 };
+        // Measured elevations are absolute (hundreds of metres above sea level): the car starts
+        // in equilibrium on a level road at 0, so each track is taken relative to its first
+        // sample.
+        let z0 = pf.tracks[k].1[0];
         return Ok(Profile::Sampled {
             x0: pf.x[0],
             dx: pf.dx,
-            z: pf.tracks[k].1.clone(),
+            z: pf.tracks[k].1.iter().map(|z| z - z0).collect(),
         });
     }
     let looks_like_psd = ["iso8608:", "sayers:", "wong:", "table:"]

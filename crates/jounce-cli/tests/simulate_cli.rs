@@ -489,3 +489,47 @@ fn bad_simulation_inputs_name_the_option_and_the_fix() {
         assert!(!err.contains("panicked"), "{extra:?}: {err}");
     }
 }
+
+/// A measured profile (`file:`, absolute elevations) through the golden car at 80 km/h: the mean
+/// suspension rate over the speed is the IRI, which `jounce road iri` computes by its own ASTM
+/// E1926 path (250 mm moving average, slope initialisation over 11 m). They agree within 2 %;
+/// the difference is the start (from rest here).
+#[test]
+fn measured_profile_through_the_golden_car_gives_the_iri() {
+    let profile = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/profiles/measured_profile_1.txt"
+    );
+    let iri = json(&["road", "iri", profile, "--format", "json"]);
+    let want = iri["iri_m_per_km"].as_f64().unwrap();
+    let csv = tmp("golden.csv");
+    json(&[
+        "simulate",
+        "golden-car",
+        "--road",
+        &format!("file:{profile}"),
+        "--start",
+        "478m",
+        "--speed",
+        "80km/h",
+        "--duration",
+        "24.4s",
+        "--output",
+        "susp.rate",
+        "--out",
+        csv.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rates: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap().abs())
+        .collect();
+    let got = 1000.0 * rates.iter().sum::<f64>() / rates.len() as f64 / (80.0 / 3.6);
+    assert!(
+        (got / want - 1.0).abs() < 0.02,
+        "simulated {got} vs IRI {want} m/km"
+    );
+}

@@ -663,3 +663,46 @@ fn w3_reference_results_are_reproduced() {
         );
     }
 }
+
+/// A vehicle accelerating from rest meets a feature where s(t) = ½·a·t² says, and the rear
+/// contact of the half car meets it when it has covered the wheelbase more.
+#[test]
+fn accelerating_speed_places_features_in_time() {
+    let m = preset("half-car");
+    let (x_step, accel) = (10.0, 2.0);
+    let shape = Shape::Ramp {
+        height: 0.01,
+        length: 0.0,
+        at: x_step,
+    };
+    let inputs = Inputs {
+        road: Some(RoadInput {
+            left: Profile::Shape(shape.clone()),
+            right: Profile::Shape(shape),
+            speed: SpeedProfile::Accelerating { v0: 0.0, accel },
+            start: 0.0,
+        }),
+        forces: vec![],
+    };
+    let mut s = spec(
+        Method::Exact,
+        1e-3,
+        5.0,
+        vec!["tire_f.deflection".into(), "tire_r.deflection".into()],
+    );
+    s.output_dt = 1e-3;
+    let r = run(&m, &inputs, &s);
+    let wheelbase = m.contacts[0].x - m.contacts[1].x;
+    for (c, distance) in [(0, x_step), (1, x_step + wheelbase)] {
+        let want = (2.0 * distance / accel).sqrt();
+        let k = r.values[c]
+            .iter()
+            .position(|d| *d > 0.005)
+            .expect("the step arrives");
+        assert!(
+            (r.time[k] - want).abs() <= 1.5e-3,
+            "contact {c}: step felt at {} s, expected {want} s",
+            r.time[k]
+        );
+    }
+}
