@@ -160,10 +160,14 @@ fn road_profile(
             },
         )
         .map_err(|e| CliError::new(format!("error: --road: {e}")))?;
+        // Relative to the first sample, like measured profiles: no step at t = 0 (a constant
+        // offset changes nothing else).
+        let z = if right { prof.right } else { prof.left };
+        let z0 = z.first().copied().unwrap_or(0.0);
         return Ok(Profile::Sampled {
             x0: 0.0,
             dx,
-            z: if right { prof.right } else { prof.left },
+            z: z.iter().map(|v| v - z0).collect(),
         });
     }
     let shape = Shape::parse(spec).map_err(|e| CliError::new(format!("error: --road: {e}")))?;
