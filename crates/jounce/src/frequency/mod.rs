@@ -423,6 +423,47 @@ struct ModalScratch {
     ui: Vec<f64>,
 }
 
+/// `u (+)= (a + jω·g)·φ` over a chunk for one mode and one input term (`g` the damping part, if
+/// any), split into real and imaginary parts so the loop vectorises.
+#[inline(always)]
+fn modal_input<const FIRST: bool>(
+    ur: &mut [f64],
+    ui: &mut [f64],
+    pr: &[f64],
+    pi: &[f64],
+    w: &[f64],
+    a: c64,
+    g: Option<c64>,
+) {
+    let terms = ur.iter_mut().zip(ui.iter_mut()).zip(pr.iter().zip(pi));
+    match g {
+        Some(g) => {
+            for (((r, i), (pr, pi)), wb) in terms.zip(w) {
+                let cr = a.re - wb * g.im;
+                let ci = a.im + wb * g.re;
+                let (xr, xi) = (cr * pr - ci * pi, cr * pi + ci * pr);
+                if FIRST {
+                    (*r, *i) = (xr, xi);
+                } else {
+                    *r += xr;
+                    *i += xi;
+                }
+            }
+        }
+        None => {
+            for ((r, i), (pr, pi)) in terms {
+                let (xr, xi) = (a.re * pr - a.im * pi, a.re * pi + a.im * pr);
+                if FIRST {
+                    (*r, *i) = (xr, xi);
+                } else {
+                    *r += xr;
+                    *i += xi;
+                }
+            }
+        }
+    }
+}
+
 /// Modal superposition for one chunk of frequencies. The modal coordinates of the chunk form a
 /// (frequencies × modes) matrix `η`; the outputs are `η·P` (+ `jω·η·P_v` − `ω²·η·P_a`), done
 /// with faer's matrix product (which picks SIMD kernels at run time).
@@ -472,30 +513,21 @@ fn modal_kernel(
             .try_as_col_major_mut()
             .expect("owned matrices are column-major")
             .as_slice_mut();
-        // re/im are split so the loops vectorise.
+        // re/im are split so the loops vectorise; the first term assigns (no zero-fill pass).
         {
-            ur.fill(0.0);
-            ui.fill(0.0);
             for t in 0..ph_re.len() {
                 let a = prep.gk[t * m2 + k];
-                let terms = ur
-                    .iter_mut()
-                    .zip(ui.iter_mut())
-                    .zip(ph_re[t].iter().zip(&ph_im[t]));
-                if prep.has_c[t] {
-                    let g = prep.gc[t * m2 + k];
-                    for (((r, i), (pr, pi)), wb) in terms.zip(w) {
-                        let cr = a.re - wb * g.im;
-                        let ci = a.im + wb * g.re;
-                        *r += cr * pr - ci * pi;
-                        *i += cr * pi + ci * pr;
-                    }
+                let g = prep.has_c[t].then(|| prep.gc[t * m2 + k]);
+                let (pr, pi) = (&ph_re[t][..len], &ph_im[t][..len]);
+                if t == 0 {
+                    modal_input::<true>(ur, ui, pr, pi, w, a, g);
                 } else {
-                    for ((r, i), (pr, pi)) in terms {
-                        *r += a.re * pr - a.im * pi;
-                        *i += a.re * pi + a.im * pr;
-                    }
+                    modal_input::<false>(ur, ui, pr, pi, w, a, g);
                 }
+            }
+            if ph_re.is_empty() {
+                ur.fill(0.0);
+                ui.fill(0.0);
             }
             // η = u / (jω − λ)
             let dr = -l.re;
