@@ -128,6 +128,12 @@ pub(crate) fn parse_sum<T>(
     (parts.len() > 1).then(|| parts.iter().map(|p| parse(p)).collect())
 }
 
+/// Phase of a linear chirp from `from` to `to` cycles/m over `length`, at `s` into it (rad).
+#[inline]
+fn chirp_phase(from: f64, to: f64, length: f64, s: f64) -> f64 {
+    2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))
+}
+
 impl Shape {
     /// Parse the text form (see the module docs).
     pub fn parse(text: &str) -> Result<Shape, ShapeError> {
@@ -274,7 +280,7 @@ impl Shape {
                 if !(0.0..=*length).contains(&s) {
                     return 0.0;
                 }
-                amplitude * (2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))).sin()
+                amplitude * chirp_phase(*from, *to, *length, s).sin()
             }
             Shape::Sum(v) => v.iter().map(|s| s.elevation(x)).sum(),
         }
@@ -333,8 +339,7 @@ impl Shape {
                 if !(0.0..*length).contains(&s) {
                     return (self.elevation(x), 0.0);
                 }
-                let (sn, cs) =
-                    (2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))).sin_cos();
+                let (sn, cs) = chirp_phase(*from, *to, *length, s).sin_cos();
                 let n = from + (to - from) * s / length;
                 (amplitude * sn, amplitude * 2.0 * PI * n * cs)
             }
