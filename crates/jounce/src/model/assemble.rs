@@ -9,7 +9,10 @@ use toml::Spanned;
 use super::channels::{build_channels, point_gradient};
 use super::laws::{Curve, DamperLaw, ElementLaw, Interpolation, SpringLaw, Stop};
 use super::spec::{BodySpec, ElementSpec, Position, StopSpec, VehicleSpec};
-use super::{Body, Contact, Dof, DofRef, Element, ElementKind, Endpoint, Model, Track};
+use super::{
+    element_matrices, Body, Contact, Dof, DofRef, Element, ElementKind, ElementMatrices, Endpoint,
+    Model, Track,
+};
 use crate::error::ModelError;
 use crate::modal::undamped;
 use crate::units::{parse_quantity, Dimension, STANDARD_GRAVITY};
@@ -799,28 +802,12 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
             }
         }
     }
-    let mut damping = Mat::<f64>::zeros(n, n);
-    let mut stiffness = Mat::<f64>::zeros(n, n);
-    let mut road_stiffness = Mat::<f64>::zeros(n, nc);
-    let mut road_damping = Mat::<f64>::zeros(n, nc);
-    for e in &elements {
-        let g = &e.dof_gradient;
-        let h = &e.road_gradient;
-        for i in 0..n {
-            if g[i] == 0.0 {
-                continue;
-            }
-            for j in 0..n {
-                stiffness[(i, j)] += e.stiffness * g[i] * g[j];
-                damping[(i, j)] += e.damping * g[i] * g[j];
-            }
-            // Generalised force −∂V/∂q = −k·g·(g·q + h·w): the road terms move to the right side.
-            for j in 0..nc {
-                road_stiffness[(i, j)] -= e.stiffness * g[i] * h[j];
-                road_damping[(i, j)] -= e.damping * g[i] * h[j];
-            }
-        }
-    }
+    let ElementMatrices {
+        stiffness,
+        damping,
+        road_stiffness,
+        road_damping,
+    } = element_matrices(elements.iter().map(|e| (e, e.stiffness, e.damping)), n, nc);
     for (mname, m) in [("M", &mass), ("C", &damping), ("K", &stiffness)] {
         for i in 0..n {
             for j in 0..i {

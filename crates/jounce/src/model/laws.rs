@@ -199,6 +199,15 @@ pub struct Stop {
     pub stiffness: f64,
 }
 
+/// A kink of a law: where it changes branch.
+#[derive(Debug, Clone, Copy)]
+enum Kink {
+    BumpStop(f64),
+    ReboundStop(f64),
+    LiftOff,
+    DamperSwitch,
+}
+
 /// The complete force law of an element.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ElementLaw {
@@ -354,53 +363,47 @@ impl ElementLaw {
         (k, c)
     }
 
+    /// The kinks of this law, in a fixed order (stops, lift-off, two-rate damper).
+    fn kinks(&self) -> impl Iterator<Item = Kink> + '_ {
+        [
+            self.bump_stop.map(|s| Kink::BumpStop(s.gap)),
+            self.rebound_stop.map(|s| Kink::ReboundStop(s.gap)),
+            self.lift_off.then_some(Kink::LiftOff),
+            matches!(self.damper, DamperLaw::TwoRate { .. }).then_some(Kink::DamperSwitch),
+        ]
+        .into_iter()
+        .flatten()
+    }
+
     /// Number of switching functions (places where the law has a kink): stops, lift-off, two-rate
     /// damper. Used by event location.
     pub fn n_switches(&self) -> usize {
-        self.bump_stop.is_some() as usize
-            + self.rebound_stop.is_some() as usize
-            + self.lift_off as usize
-            + matches!(self.damper, DamperLaw::TwoRate { .. }) as usize
+        self.kinks().count()
     }
 
     /// Write the switching functions at (δ, v) into `out` (length [`Self::n_switches`]); each
-    /// changes sign where the law changes branch. Kinds are given by [`Self::switch_kinds`].
+    /// changes sign where the law changes branch. Their meaning is [`Self::switch_kind`].
     pub fn switches(&self, d: f64, v: f64, out: &mut [f64]) {
-        let mut i = 0;
-        if let Some(s) = self.bump_stop {
-            out[i] = d - s.gap;
-            i += 1;
-        }
-        if let Some(s) = self.rebound_stop {
-            out[i] = -d - s.gap;
-            i += 1;
-        }
-        if self.lift_off {
-            out[i] = self.raw(d, v).0;
-            i += 1;
-        }
-        if matches!(self.damper, DamperLaw::TwoRate { .. }) {
-            out[i] = v;
+        for (o, k) in out.iter_mut().zip(self.kinks()) {
+            *o = match k {
+                Kink::BumpStop(gap) => d - gap,
+                Kink::ReboundStop(gap) => -d - gap,
+                Kink::LiftOff => self.raw(d, v).0,
+                Kink::DamperSwitch => v,
+            };
         }
     }
 
-    /// What each switching function means, in the order of [`Self::switches`]: (name when it
-    /// becomes positive, name when it becomes negative).
-    pub fn switch_kinds(&self) -> Vec<(&'static str, &'static str)> {
-        let mut v = Vec::new();
-        if self.bump_stop.is_some() {
-            v.push(("bump-stop contact", "bump-stop release"));
+    /// What switching function `i` means: (name when it becomes positive, name when it becomes
+    /// negative).
+    pub fn switch_kind(&self, i: usize) -> (&'static str, &'static str) {
+        match self.kinks().nth(i) {
+            Some(Kink::BumpStop(_)) => ("bump-stop contact", "bump-stop release"),
+            Some(Kink::ReboundStop(_)) => ("rebound-stop contact", "rebound-stop release"),
+            Some(Kink::LiftOff) => ("contact", "lift-off"),
+            Some(Kink::DamperSwitch) => ("damper to bump", "damper to rebound"),
+            None => ("?", "?"),
         }
-        if self.rebound_stop.is_some() {
-            v.push(("rebound-stop contact", "rebound-stop release"));
-        }
-        if self.lift_off {
-            v.push(("contact", "lift-off"));
-        }
-        if matches!(self.damper, DamperLaw::TwoRate { .. }) {
-            v.push(("damper to bump", "damper to rebound"));
-        }
-        v
     }
 
     /// The largest stiffness the law can reach within `range` of compression (for stability

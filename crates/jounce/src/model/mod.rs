@@ -110,6 +110,64 @@ pub struct Element {
     pub road_gradient: Vec<f64>,
 }
 
+impl Element {
+    /// Compression `δ = g·q + h·w` for DOF values `q` and road values `w` (also the rate, from
+    /// velocities `q̇` and road velocities `ẇ`).
+    pub fn compression(&self, q: &[f64], w: &[f64]) -> f64 {
+        let dq: f64 = self.dof_gradient.iter().zip(q).map(|(g, x)| g * x).sum();
+        let dw: f64 = self.road_gradient.iter().zip(w).map(|(h, x)| h * x).sum();
+        dq + dw
+    }
+}
+
+/// K, C and the road-input matrices Kᵤ, Cᵤ of a set of elements with given rates.
+#[derive(Debug, Clone)]
+pub struct ElementMatrices {
+    /// Σ k·g·gᵀ (n×n).
+    pub stiffness: Mat<f64>,
+    /// Σ c·g·gᵀ (n×n).
+    pub damping: Mat<f64>,
+    /// −Σ k·g·hᵀ (n×contacts).
+    pub road_stiffness: Mat<f64>,
+    /// −Σ c·g·hᵀ (n×contacts).
+    pub road_damping: Mat<f64>,
+}
+
+/// Assemble `(element, k, c)` triples into K, C, Kᵤ, Cᵤ for `n` DOFs and `nc` contacts.
+///
+/// An element's generalised force is `−g·F` with `F = k·(g·q + h·w) + c·(g·q̇ + h·ẇ)`, so K and C
+/// collect `k·g·gᵀ`, `c·g·gᵀ` and the road terms move to the right-hand side as `−k·g·hᵀ`,
+/// `−c·g·hᵀ`.
+pub fn element_matrices<'a>(
+    elements: impl IntoIterator<Item = (&'a Element, f64, f64)>,
+    n: usize,
+    nc: usize,
+) -> ElementMatrices {
+    let mut m = ElementMatrices {
+        stiffness: Mat::zeros(n, n),
+        damping: Mat::zeros(n, n),
+        road_stiffness: Mat::zeros(n, nc),
+        road_damping: Mat::zeros(n, nc),
+    };
+    for (e, k, c) in elements {
+        let (g, h) = (&e.dof_gradient, &e.road_gradient);
+        for i in 0..n {
+            if g[i] == 0.0 {
+                continue;
+            }
+            for j in 0..n {
+                m.stiffness[(i, j)] += k * g[i] * g[j];
+                m.damping[(i, j)] += c * g[i] * g[j];
+            }
+            for (j, hj) in h.iter().enumerate().take(nc) {
+                m.road_stiffness[(i, j)] -= k * g[i] * hj;
+                m.road_damping[(i, j)] -= c * g[i] * hj;
+            }
+        }
+    }
+    m
+}
+
 /// One degree of freedom of the assembled model.
 #[derive(Debug, Clone, Serialize)]
 pub struct DofRef {

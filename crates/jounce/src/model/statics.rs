@@ -66,8 +66,7 @@ pub fn static_state(model: &Model) -> Result<StaticState, NoEquilibrium> {
 fn residual(elements: &[Element], fg: &[f64], q: &[f64], r: &mut [f64]) -> f64 {
     r.copy_from_slice(fg);
     for e in elements {
-        let d: f64 = e.dof_gradient.iter().zip(q).map(|(g, x)| g * x).sum();
-        let f = e.law.force(d, 0.0);
+        let f = e.law.force(e.compression(q, &[]), 0.0);
         for (ri, gi) in r.iter_mut().zip(&e.dof_gradient) {
             *ri -= gi * f;
         }
@@ -91,8 +90,7 @@ pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoE
         iterations += 1;
         let mut j = Mat::<f64>::zeros(n, n);
         for e in elements {
-            let d: f64 = e.dof_gradient.iter().zip(&q).map(|(g, x)| g * x).sum();
-            let k = e.law.tangent(d, 0.0).1;
+            let k = e.law.tangent(e.compression(&q, &[]), 0.0).1;
             if k == 0.0 {
                 continue;
             }
@@ -145,10 +143,7 @@ pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoE
              equilibrium)"
         )));
     }
-    let element_deflection: Vec<f64> = elements
-        .iter()
-        .map(|e| e.dof_gradient.iter().zip(&q).map(|(g, x)| g * x).sum())
-        .collect();
+    let element_deflection: Vec<f64> = elements.iter().map(|e| e.compression(&q, &[])).collect();
     let element_force = elements
         .iter()
         .zip(&element_deflection)

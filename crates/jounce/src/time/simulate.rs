@@ -16,7 +16,7 @@ use super::integrators::{
 };
 use super::system::System;
 use crate::model::state_space::StateSpace;
-use crate::model::{Model, Quantity};
+use crate::model::{element_matrices, Element, Model, Quantity};
 
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -205,8 +205,8 @@ fn probes(
         }
         out.push(Probe::Linear {
             c0,
-            q: sparse(&f.q),
-            qd: sparse(&f.qd),
+            q: sq,
+            qd: sqd,
             qdd: sparse(&f.qdd),
             w: sparse(&f.w),
             wd: sparse(&f.wd),
@@ -224,35 +224,27 @@ pub fn stability_limit(model: &Model, method: &Method) -> Option<f64> {
         _ => return None,
     };
     let mut m = model.clone();
-    let mut any_stop = false;
-    for e in &mut m.elements {
-        for s in [e.law.bump_stop, e.law.rebound_stop].into_iter().flatten() {
-            e.stiffness += s.stiffness;
-            any_stop = true;
-        }
-    }
-    if any_stop {
-        rebuild_matrices(&mut m);
+    if has_stops(model) {
+        let stops = |e: &Element| -> f64 {
+            [e.law.bump_stop, e.law.rebound_stop]
+                .into_iter()
+                .flatten()
+                .map(|s| s.stiffness)
+                .sum()
+        };
+        let mats = element_matrices(
+            model
+                .elements
+                .iter()
+                .map(|e| (e, e.stiffness + stops(e), e.damping)),
+            model.n_dofs(),
+            model.contacts.len(),
+        );
+        m.stiffness = mats.stiffness;
+        m.damping = mats.damping;
     }
     let ss = StateSpace::from_model(&m).ok()?;
     Some(limit_fn(&ss.a))
-}
-
-fn rebuild_matrices(m: &mut Model) {
-    let n = m.n_dofs();
-    let mut k = faer::Mat::<f64>::zeros(n, n);
-    let mut c = faer::Mat::<f64>::zeros(n, n);
-    for e in &m.elements {
-        let g = &e.dof_gradient;
-        for i in 0..n {
-            for j in 0..n {
-                k[(i, j)] += e.stiffness * g[i] * g[j];
-                c[(i, j)] += e.damping * g[i] * g[j];
-            }
-        }
-    }
-    m.stiffness = k;
-    m.damping = c;
 }
 
 fn has_stops(model: &Model) -> bool {
@@ -510,17 +502,8 @@ pub fn simulate(
                 }
                 Probe::Force { e, offset } => {
                     let el = &model.elements[*e];
-                    let mut d = 0.0;
-                    let mut r = 0.0;
-                    for (i, g) in el.dof_gradient.iter().enumerate() {
-                        d += g * x[i];
-                        r += g * x[n + i];
-                    }
-                    for (j, h) in el.road_gradient.iter().enumerate() {
-                        d += h * w[j];
-                        r += h * wd[j];
-                    }
-                    el.law.force(d, r) - offset
+                    let (q, v) = x.split_at(n);
+                    el.law.force(el.compression(q, w), el.compression(v, wd)) - offset
                 }
             };
             out.push(y);

@@ -18,7 +18,7 @@ use faer::{Mat, Side};
 
 use super::inputs::{BoundInputs, Inputs};
 use crate::model::laws::ElementLaw;
-use crate::model::{statics, Model};
+use crate::model::{element_matrices, statics, Model};
 
 #[derive(Debug, Clone)]
 struct Nonlinear {
@@ -31,20 +31,32 @@ struct Nonlinear {
     first_switch: usize,
 }
 
+impl Nonlinear {
+    /// Compression and its rate from DOF displacements `q`, velocities `v` and the road.
+    #[inline]
+    fn kinematics(&self, q: &[f64], v: &[f64], w: &[f64], wd: &[f64]) -> (f64, f64) {
+        let (mut d, mut r) = (0.0, 0.0);
+        for &(i, g) in &self.g {
+            d += g * q[i];
+            r += g * v[i];
+        }
+        for &(j, h) in &self.h {
+            d += h * w[j];
+            r += h * wd[j];
+        }
+        (d, r)
+    }
+}
+
 /// Compiled dynamics of a model with its inputs.
 #[derive(Debug, Clone)]
 pub struct System {
     n: usize,
     nc: usize,
-    /// Row-major n×n: M⁻¹K_L, M⁻¹C_L.
-    ak: Vec<f64>,
-    ac: Vec<f64>,
-    /// Row-major n×nc: M⁻¹Kᵤ_L, M⁻¹Cᵤ_L (only contacts with a nonzero column are kept).
-    bw: Vec<f64>,
-    bwd: Vec<f64>,
     /// M⁻¹(F_g − Σ_linear gₑ·pₑ).
     f0: Vec<f64>,
-    /// The same linear part as sparse rows over `e = [q; v; w; ẇ]`: (row start, entries).
+    /// The linear elements as sparse rows of `q̈ = … + Σ coef·e[index]` over `e = [q; v; w; ẇ]`
+    /// (−M⁻¹K_L, −M⁻¹C_L, M⁻¹Kᵤ_L, M⁻¹Cᵤ_L): (row start, entries).
     rows: Vec<usize>,
     terms: Vec<(usize, f64)>,
     ext: Vec<f64>,
@@ -77,10 +89,6 @@ impl System {
             .mass
             .llt(Side::Lower)
             .map_err(|_| "the mass matrix is not positive definite".to_string())?;
-        let mut k = Mat::<f64>::zeros(n, n);
-        let mut c = Mat::<f64>::zeros(n, n);
-        let mut ku = Mat::<f64>::zeros(n, nc);
-        let mut cu = Mat::<f64>::zeros(n, nc);
         let mut f = Mat::<f64>::zeros(n, 1);
         for (i, v) in statics::gravity_force(model).into_iter().enumerate() {
             f[(i, 0)] = v;
@@ -89,22 +97,10 @@ impl System {
         let mut n_switches = 0;
         for (ei, e) in model.elements.iter().enumerate() {
             let g = &e.dof_gradient;
-            let h = &e.road_gradient;
             if e.law.is_linear() {
-                let (ke, ce) = e.law.linearized(0.0);
+                // Its rates are in K and C below; only the preload is a constant force.
                 for a in 0..n {
-                    if g[a] == 0.0 {
-                        continue;
-                    }
                     f[(a, 0)] -= g[a] * e.law.preload;
-                    for b in 0..n {
-                        k[(a, b)] += ke * g[a] * g[b];
-                        c[(a, b)] += ce * g[a] * g[b];
-                    }
-                    for j in 0..nc {
-                        ku[(a, j)] -= ke * g[a] * h[j];
-                        cu[(a, j)] -= ce * g[a] * h[j];
-                    }
                 }
             } else {
                 let gm = Mat::<f64>::from_fn(n, 1, |i, _| g[i]);
@@ -112,7 +108,7 @@ impl System {
                 nonlinear.push(Nonlinear {
                     element: ei,
                     g: sparse(g),
-                    h: sparse(h),
+                    h: sparse(&e.road_gradient),
                     minv_g: (0..n)
                         .map(|i| (i, mg[(i, 0)]))
                         .filter(|(_, x)| *x != 0.0)
@@ -123,16 +119,37 @@ impl System {
                 n_switches += e.law.n_switches();
             }
         }
-        let row_major = |m: &Mat<f64>| -> Vec<f64> {
-            let s = llt.solve(m);
-            let mut v = Vec::with_capacity(s.nrows() * s.ncols());
-            for i in 0..s.nrows() {
-                for j in 0..s.ncols() {
-                    v.push(s[(i, j)]);
+        // A linear law's rates are its own (`stiffness`/`damping` are its linearisation).
+        let lin = element_matrices(
+            model
+                .elements
+                .iter()
+                .filter(|e| e.law.is_linear())
+                .map(|e| (e, e.stiffness, e.damping)),
+            n,
+            nc,
+        );
+        let (ak, ac) = (llt.solve(&lin.stiffness), llt.solve(&lin.damping));
+        let (bw, bwd) = (llt.solve(&lin.road_stiffness), llt.solve(&lin.road_damping));
+        let mut rows = vec![0];
+        let mut terms = Vec::new();
+        for i in 0..n {
+            let blocks = [
+                (&ak, 0, -1.0),
+                (&ac, n, -1.0),
+                (&bw, 2 * n, 1.0),
+                (&bwd, 2 * n + nc, 1.0),
+            ];
+            for (mat, offset, sign) in blocks {
+                for j in 0..mat.ncols() {
+                    if mat[(i, j)] != 0.0 {
+                        terms.push((offset + j, sign * mat[(i, j)]));
+                    }
                 }
             }
-            v
-        };
+            rows.push(terms.len());
+        }
+        let f0 = llt.solve(&f);
         let bound = BoundInputs::new(model, inputs);
         let mut minv_forces = Vec::new();
         for fi in &bound.forces {
@@ -148,39 +165,13 @@ impl System {
             minv_forces.push((0..n).map(|i| s[(i, 0)]).collect());
         }
         let nf = bound.forces.len();
-        let (ak, ac, bw, bwd) = (row_major(&k), row_major(&c), row_major(&ku), row_major(&cu));
-        let mut rows = vec![0];
-        let mut terms = Vec::new();
-        for i in 0..n {
-            for j in 0..n {
-                if ak[i * n + j] != 0.0 {
-                    terms.push((j, -ak[i * n + j]));
-                }
-                if ac[i * n + j] != 0.0 {
-                    terms.push((n + j, -ac[i * n + j]));
-                }
-            }
-            for j in 0..nc {
-                if bw[i * nc + j] != 0.0 {
-                    terms.push((2 * n + j, bw[i * nc + j]));
-                }
-                if bwd[i * nc + j] != 0.0 {
-                    terms.push((2 * n + nc + j, bwd[i * nc + j]));
-                }
-            }
-            rows.push(terms.len());
-        }
         Ok(System {
             rows,
             terms,
             ext: vec![0.0; 2 * n + 2 * nc],
+            f0: (0..n).map(|i| f0[(i, 0)]).collect(),
             n,
             nc,
-            ak,
-            ac,
-            bw,
-            bwd,
-            f0: row_major(&f),
             minv_forces,
             nonlinear,
             n_switches,
@@ -243,15 +234,7 @@ impl System {
             }
         }
         for e in &self.nonlinear {
-            let (mut d, mut r) = (0.0, 0.0);
-            for &(i, g) in &e.g {
-                d += g * q[i];
-                r += g * v[i];
-            }
-            for &(j, h) in &e.h {
-                d += h * self.w[j];
-                r += h * self.wd[j];
-            }
+            let (d, r) = e.kinematics(q, v, &self.w, &self.wd);
             let f = e.law.force(d, r);
             if f != 0.0 {
                 for &(i, m) in &e.minv_g {
@@ -276,16 +259,9 @@ impl System {
     pub fn switches(&mut self, t: f64, x: &[f64], out: &mut [f64]) {
         let n = self.n;
         self.inputs.road(t, &mut self.w, &mut self.wd);
+        let (q, v) = x.split_at(n);
         for e in &self.nonlinear {
-            let (mut d, mut r) = (0.0, 0.0);
-            for &(i, g) in &e.g {
-                d += g * x[i];
-                r += g * x[n + i];
-            }
-            for &(j, h) in &e.h {
-                d += h * self.w[j];
-                r += h * self.wd[j];
-            }
+            let (d, r) = e.kinematics(q, v, &self.w, &self.wd);
             let k = e.law.n_switches();
             e.law
                 .switches(d, r, &mut out[e.first_switch..e.first_switch + k]);
@@ -308,21 +284,27 @@ impl System {
         let (n, nc, nf) = (self.n, self.nc, self.minv_forces.len());
         let ns = self.inputs.n_sources();
         let map = self.inputs.contact_sources();
-        let a = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| {
-            if i < n {
-                (j == n + i) as u8 as f64
-            } else if j < n {
-                -self.ak[(i - n) * n + j]
-            } else {
-                -self.ac[(i - n) * n + j - n]
-            }
-        });
         let m = 2 * ns + nf + 1;
+        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
         let mut b = Mat::<f64>::zeros(2 * n, m);
         for r in 0..n {
-            for (c, &(src, k)) in map.iter().enumerate().take(nc) {
-                b[(n + r, src)] += k * self.bw[r * nc + c];
-                b[(n + r, ns + src)] += k * self.bwd[r * nc + c];
+            a[(r, n + r)] = 1.0;
+            for &(j, coef) in &self.terms[self.rows[r]..self.rows[r + 1]] {
+                if j < 2 * n {
+                    a[(n + r, j)] = coef;
+                } else {
+                    // Road displacement (j − 2n) or velocity (j − 2n − nc) of contact c, folded
+                    // into its source's column with the contact's scale.
+                    let (c, vel) = if j < 2 * n + nc {
+                        (j - 2 * n, 0)
+                    } else {
+                        (j - 2 * n - nc, ns)
+                    };
+                    // Without a road (no sources) the contacts stay at zero.
+                    if let Some(&(src, k)) = map.get(c) {
+                        b[(n + r, vel + src)] += k * coef;
+                    }
+                }
             }
             for f in 0..nf {
                 b[(n + r, 2 * ns + f)] = self.minv_forces[f][r];
@@ -361,8 +343,7 @@ impl System {
         for e in &self.nonlinear {
             let m = e.law.n_switches();
             if k >= e.first_switch && k < e.first_switch + m {
-                let kinds = e.law.switch_kinds();
-                let (up, down) = kinds[k - e.first_switch];
+                let (up, down) = e.law.switch_kind(k - e.first_switch);
                 return (e.element, if rising { up } else { down });
             }
         }
