@@ -250,7 +250,7 @@ pub struct Exact {
     delayed: Vec<Delayed>,
     skip: Vec<bool>,
     ns: usize,
-    t: f64,
+    /// Steps taken from `t0`; the time is `t0 + k·dt`.
     k: u64,
     t0: f64,
     stats: Stats,
@@ -313,7 +313,6 @@ impl Exact {
             skip: vec![false; ns],
             delayed,
             ns,
-            t: 0.0,
             k: 0,
             t0: 0.0,
             stats: Stats::default(),
@@ -352,7 +351,6 @@ impl Integrator for Exact {
     fn start(&mut self, sys: &mut System, t0: f64, x0: &[f64]) {
         let s = self.y.len();
         self.z[..s].copy_from_slice(x0);
-        self.t = t0;
         self.t0 = t0;
         self.k = 0;
         self.inputs(sys, 0, s);
@@ -367,19 +365,17 @@ impl Integrator for Exact {
     ) -> Result<(), SimError> {
         let s = self.y.len();
         let m = self.used.len();
-        while self.t < t_out - 1e-9 * self.dt {
-            let t1 = self.t0 + (self.k + 1) as f64 * self.dt;
+        while self.t0 + self.k as f64 * self.dt < t_out - 1e-9 * self.dt {
             self.inputs(sys, self.k + 1, s + m);
             gemv_columns(&self.w, &self.z, &self.bias, &mut self.y);
             // Shift: x ← y, u₀ ← u₁.
             self.z[..s].copy_from_slice(&self.y);
             self.z.copy_within(s + m..s + 2 * m, s);
             self.k += 1;
-            self.t = t1;
             self.stats.steps += 1;
         }
         if !finite(&self.z[..s]) {
-            return Err(SimError::Diverged(self.t));
+            return Err(SimError::Diverged(self.t0 + self.k as f64 * self.dt));
         }
         x.copy_from_slice(&self.z[..s]);
         Ok(())
@@ -588,7 +584,6 @@ impl Integrator for Rk4 {
 /// velocity in the damping forces estimated as `v½ + h/2·a_prev` (second order overall).
 pub struct CentralDifference {
     h: f64,
-    t: f64,
     t0: f64,
     k: u64,
     n: usize,
@@ -607,7 +602,6 @@ impl CentralDifference {
     pub fn new(h: f64, n: usize) -> Self {
         CentralDifference {
             h,
-            t: 0.0,
             t0: 0.0,
             k: 0,
             n,
@@ -650,7 +644,6 @@ impl Integrator for CentralDifference {
             self.vh[i] = self.v[i] - 0.5 * self.h * self.a[i];
             self.a_prev[i] = self.a[i];
         }
-        self.t = t0;
         self.t0 = t0;
         self.k = 0;
         self.watch = Some(SwitchWatch::new(sys, t0, x0));
@@ -671,7 +664,7 @@ impl Integrator for CentralDifference {
             )));
         }
         while self.k < k_out {
-            let t = self.t;
+            let t = self.t0 + self.k as f64 * h;
             for i in 0..n {
                 self.v[i] = self.vh[i] + 0.5 * h * self.a_prev[i];
             }
@@ -682,24 +675,19 @@ impl Integrator for CentralDifference {
                 self.a_prev[i] = self.a[i];
             }
             self.k += 1;
-            self.t = self.t0 + self.k as f64 * h;
             self.stats.steps += 1;
-            if self.watch.as_ref().is_some_and(|w| !w.old.is_empty()) {
+            if let Some(w) = self.watch.as_mut().filter(|w| !w.old.is_empty()) {
                 for i in 0..n {
                     self.xbuf[i] = self.q[i];
                     self.xbuf[n + i] = self.vh[i];
                 }
-                let xb = std::mem::take(&mut self.xbuf);
-                if let Some(w) = &mut self.watch {
-                    w.check(sys, t, self.t, &xb, events);
-                }
-                self.xbuf = xb;
+                w.check(sys, t, self.t0 + self.k as f64 * h, &self.xbuf, events);
             }
         }
-        let t = self.t;
+        let t = self.t0 + self.k as f64 * h;
         self.state(sys, t);
         if !finite(&self.xbuf) {
-            return Err(SimError::Diverged(self.t));
+            return Err(SimError::Diverged(t));
         }
         x.copy_from_slice(&self.xbuf);
         Ok(())
@@ -930,6 +918,43 @@ impl DormandPrince {
         self.h_old = h;
     }
 
+    /// Root of switching function `k` in (t, t1], where it goes from `ga` to `gb`: the Illinois
+    /// method on the dense output of the step just taken (`prepare_dense` must have run).
+    fn locate_root(&mut self, sys: &mut System, k: usize, t1: f64, ga: f64, gb: f64) -> f64 {
+        let (mut ta, mut tb, mut fa, mut fb) = (self.t, t1, ga, gb);
+        let mut side = 0;
+        let mut xe = std::mem::take(&mut self.x_ev);
+        for _ in 0..100 {
+            let mut tr = (ta * fb - tb * fa) / (fb - fa);
+            if !(tr > ta && tr < tb) {
+                tr = 0.5 * (ta + tb);
+            }
+            self.dense(tr, &mut xe);
+            sys.switches(tr, &xe, &mut self.g_tmp);
+            let fr = self.g_tmp[k];
+            if (fr < 0.0) == (fa < 0.0) {
+                ta = tr;
+                fa = fr;
+                if side == -1 {
+                    fb *= 0.5;
+                }
+                side = -1;
+            } else {
+                tb = tr;
+                fb = fr;
+                if side == 1 {
+                    fa *= 0.5;
+                }
+                side = 1;
+            }
+            if tb - ta <= 4e-15 * tb.abs().max(1.0) {
+                break;
+            }
+        }
+        self.x_ev = xe;
+        tb
+    }
+
     /// Dense output of the last accepted step at `t`.
     fn dense(&self, t: f64, out: &mut [f64]) {
         let th = (t - self.t_old) / self.h_old;
@@ -1018,9 +1043,7 @@ impl Integrator for DormandPrince {
             let t1 = self.t + h;
             let mut first: Option<(f64, usize, bool)> = None;
             if m > 0 {
-                let xn = std::mem::take(&mut self.xn);
-                sys.switches(t1, &xn, &mut self.g_new);
-                self.xn = xn;
+                sys.switches(t1, &self.xn, &mut self.g_new);
                 let changed = (0..m).any(|k| (self.g_old[k] < 0.0) != (self.g_new[k] < 0.0));
                 if changed {
                     self.prepare_dense(h);
@@ -1029,39 +1052,7 @@ impl Integrator for DormandPrince {
                         if (ga < 0.0) == (gb < 0.0) {
                             continue;
                         }
-                        // Illinois on the dense output.
-                        let (mut ta, mut tb, mut fa, mut fb) = (self.t, t1, ga, gb);
-                        let mut side = 0;
-                        for _ in 0..100 {
-                            let mut tr = (ta * fb - tb * fa) / (fb - fa);
-                            if !(tr > ta && tr < tb) {
-                                tr = 0.5 * (ta + tb);
-                            }
-                            let mut xe = std::mem::take(&mut self.x_ev);
-                            self.dense(tr, &mut xe);
-                            sys.switches(tr, &xe, &mut self.g_tmp);
-                            self.x_ev = xe;
-                            let fr = self.g_tmp[k];
-                            if (fr < 0.0) == (fa < 0.0) {
-                                ta = tr;
-                                fa = fr;
-                                if side == -1 {
-                                    fb *= 0.5;
-                                }
-                                side = -1;
-                            } else {
-                                tb = tr;
-                                fb = fr;
-                                if side == 1 {
-                                    fa *= 0.5;
-                                }
-                                side = 1;
-                            }
-                            if tb - ta <= 1e-15 * tb.abs().max(1.0) * 4.0 {
-                                break;
-                            }
-                        }
-                        let root = tb;
+                        let root = self.locate_root(sys, k, t1, ga, gb);
                         if first.is_none_or(|f| root < f.0) {
                             first = Some((root, k, gb >= 0.0));
                         }
@@ -1119,7 +1110,11 @@ impl Integrator for DormandPrince {
                         stalled = 0;
                     }
                     if passes_output {
-                        return finish(x);
+                        return if finite(x) {
+                            Ok(())
+                        } else {
+                            Err(SimError::Diverged(root))
+                        };
                     }
                     continue;
                 }
@@ -1161,13 +1156,5 @@ impl Integrator for DormandPrince {
 
     fn stats(&self) -> Stats {
         self.stats
-    }
-}
-
-fn finish(x: &[f64]) -> Result<(), SimError> {
-    if finite(x) {
-        Ok(())
-    } else {
-        Err(SimError::Diverged(f64::NAN))
     }
 }
