@@ -122,6 +122,13 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
+/// A road given as a spectrum to synthesise (rather than a shape or a file).
+fn is_spectrum(spec: &str) -> bool {
+    ["iso8608:", "sayers:", "wong:", "table:"]
+        .iter()
+        .any(|p| spec.starts_with(p))
+}
+
 fn road_profile(
     spec: &str,
     a: &SimulateArgs,
@@ -141,10 +148,7 @@ fn road_profile(
             z: pf.tracks[k].1.iter().map(|z| z - z0).collect(),
         });
     }
-    let looks_like_psd = ["iso8608:", "sayers:", "wong:", "table:"]
-        .iter()
-        .any(|p| spec.starts_with(p));
-    if looks_like_psd {
+    if is_spectrum(spec) {
         let psd = psd_arg(spec)?;
         let dx = 0.05;
         let len = (length * 1.05 + 10.0).max(20.0);
@@ -239,11 +243,8 @@ fn build_inputs(model: &Model, a: &SimulateArgs, duration: f64) -> Result<Inputs
             let left = road_profile(r, a, length, false)?;
             let mut right = match &a.road_right {
                 Some(rr) => road_profile(rr, a, length, true)?,
-                None if r.starts_with("file:")
-                    || ["iso8608:", "sayers:", "wong:", "table:"]
-                        .iter()
-                        .any(|p| r.starts_with(p)) =>
-                {
+                // A file or a synthesised road has its own right track.
+                None if r.starts_with("file:") || is_spectrum(r) => {
                     road_profile(r, a, length, true)?
                 }
                 None => left.clone(),

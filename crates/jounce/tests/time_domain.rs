@@ -426,20 +426,19 @@ fn explicit_methods_refuse_unstable_steps() {
     let src = presets::source("sdof-base").unwrap();
     let undamped = src.replace("damping = 471.23889803846896", "damping = 0.0");
     let m = Model::from_toml(&undamped).unwrap();
+    // The closed-form limits below are those of the undamped oscillator.
+    assert_eq!(m.damping[(0, 0)], 0.0, "the preset's damping line changed");
     let om = (m.stiffness[(0, 0)] / m.mass[(0, 0)]).sqrt();
-    let zeta = m.damping[(0, 0)] / (2.0 * (m.stiffness[(0, 0)] * m.mass[(0, 0)]).sqrt());
     for (method, limit) in [
         (Method::Rk4, 2.0 * 2f64.sqrt() / om),
         (Method::Central, 2.0 / om),
     ] {
         let got = jounce::time::simulate::stability_limit(&m, &method).unwrap();
-        if zeta == 0.0 {
-            assert!(
-                (got / limit - 1.0).abs() < 1e-6,
-                "{}: {got} vs {limit}",
-                method.name()
-            );
-        }
+        assert!(
+            (got / limit - 1.0).abs() < 1e-6,
+            "{}: {got} vs {limit}",
+            method.name()
+        );
         let s = spec(method, got * 1.01, 10.0 * got, m.dof_names());
         match simulate(&m, &no_inputs(), &s, &mut |_| {}) {
             Err(SimError::StepTooLarge { limit: l, .. }) => assert_eq!(l, got),
