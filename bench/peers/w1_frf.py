@@ -52,6 +52,10 @@ def ensure_environment():
     os.execve(str(py), [str(py), script, *sys.argv[1:]], env)
 
 
+# glibc malloc settings equal to jounce's `mallopt` calls (crates/jounce-cli/src/main.rs).
+TUNED_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(1 << 30)}
+
+
 def jounce_binary():
     exe = ROOT / "target" / "release" / "jounce"
     subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli"], cwd=ROOT)
@@ -69,21 +73,11 @@ def best_of(fn, repeat):
     return times[0], times[len(times) // 2]
 
 
-def main():
-    ensure_environment()
+def build_peers(exe):
+    """The peers' model (from jounce's exported matrices) and the three peer functions."""
     import numpy as np
     import control
-    from threadpoolctl import threadpool_info
 
-    repeat = 5
-    out_json = None
-    args = sys.argv[1:]
-    if "--repeat" in args:
-        repeat = int(args[args.index("--repeat") + 1])
-    if "--json" in args:
-        out_json = args[args.index("--json") + 1]
-
-    exe = jounce_binary()
     mats = json.loads(subprocess.check_output([exe, "matrices", "full-car-10dof", "--format", "json"]))
     M = np.array(mats["mass"])
     C = np.array(mats["damping"])
@@ -122,6 +116,36 @@ def main():
         H = np.asarray(r.complex)  # (outputs, inputs, N)
         return np.einsum("oin,i->no", H, phase)
 
+    return mats, {"numpy batched solve": batched, "numpy modal": modal, "python-control": pycontrol}
+
+
+def main():
+    ensure_environment()
+    import numpy as np
+    import control
+    from threadpoolctl import threadpool_info
+
+    repeat = 5
+    out_json = None
+    args = sys.argv[1:]
+    if "--repeat" in args:
+        repeat = int(args[args.index("--repeat") + 1])
+    if "--json" in args:
+        out_json = args[args.index("--json") + 1]
+
+    if "--inner-modal" in args:
+        # Child run (see TUNED_MALLOC below): time numpy modal only and print JSON.
+        points = int(args[args.index("--inner-modal") + 1])
+        exe = str(ROOT / "target" / "release" / "jounce")
+        modal = build_peers(exe)[1]["numpy modal"]
+        f = np.logspace(np.log10(0.1), np.log10(30.0), points)
+        print(json.dumps(best_of(lambda: modal(f), repeat)))
+        return
+
+    exe = jounce_binary()
+    mats, peers = build_peers(exe)
+    names = mats["dofs"]
+
     def jounce_time(points):
         res = json.loads(
             subprocess.check_output([exe, "bench", "w1", "--points", str(points), "--repeat", str(max(repeat, 10))])
@@ -136,14 +160,12 @@ def main():
              "--to", "30", "--points", "10000", "--format", "json"]
         )
     )
-    names = mats["dofs"]
     Yj = np.stack([np.array(jr["outputs"][d]["real"]) + 1j * np.array(jr["outputs"][d]["imag"]) for d in names], axis=1)
     # Scale per unit class (translations in m, rotations in rad): DOFs that are zero by symmetry
     # (lateral, under a vertical road) are compared at the scale of their class.
     rot = np.array([d.split(".")[1] in ("roll", "pitch", "yaw") for d in names])
     peak = np.abs(Yj).max(axis=0)
     scale = np.where(rot, peak[rot].max(), peak[~rot].max())
-    peers = {"numpy batched solve": batched, "numpy modal": modal, "python-control": pycontrol}
     accuracy = {}
     for name, fn in peers.items():
         Y = fn(f10)
@@ -158,15 +180,25 @@ def main():
             reps = repeat if points <= 10_000 or name != "python-control" else max(2, repeat // 2)
             pmin, pmed = best_of(lambda: fn(f), reps)
             rows.append((name, points, pmin, pmed, pmin / jmin))
+        # jounce's CLI tunes glibc malloc at start-up (mallopt: blocks up to 32 MiB from the heap,
+        # freed memory kept), so repeated results are not page-faulted in again. The same tuning
+        # for numpy (through glibc's environment variables, read at process start) in a child.
+        env = dict(os.environ, **TUNED_MALLOC)
+        out = subprocess.check_output(
+            [sys.executable, str(Path(__file__).resolve()), "--repeat", str(repeat), "--inner-modal", str(points)],
+            env=env,
+        )
+        pmin, pmed = json.loads(out)
+        rows.append(("numpy modal, malloc as jounce", points, pmin, pmed, pmin / jmin))
 
     blas = [f"{i.get('internal_api')} {i.get('version')} {i.get('architecture')} threads={i.get('num_threads')}"
             for i in threadpool_info()]
     print(f"W1 frequency response, full-car-10dof, 10 outputs; numpy {np.__version__}, control {control.__version__}")
     print("BLAS:", "; ".join(blas))
-    print(f"{'implementation':<22}{'points':>9}{'min s':>11}{'median s':>11}{'peer/jounce':>13}")
+    print(f"{'implementation':<31}{'points':>9}{'min s':>11}{'median s':>11}{'peer/jounce':>13}")
     for name, points, tmin, tmed, ratio in rows:
         r = "" if ratio is None else f"{ratio:12.1f}x"
-        print(f"{name:<22}{points:>9}{tmin:>11.4f}{tmed:>11.4f} {r}")
+        print(f"{name:<31}{points:>9}{tmin:>11.5f}{tmed:>11.5f} {r}")
     print("max |peer - jounce| / max|jounce| per DOF, 10k grid:")
     for name, err in accuracy.items():
         print(f"  {name:<22}{err:.2e}")

@@ -381,6 +381,9 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
         }
         Ok(t.elapsed().as_secs_f64())
     };
+    // The first call of the process also pays the thread pool's start and the page faults of
+    // fresh memory (later calls reuse freed memory: see `tune_allocator` in main.rs).
+    let first_call_s = run(false)?;
     let mut stats = |warm: bool| -> Result<(f64, f64), CliError> {
         run(warm)?;
         let mut times = (0..repeat.max(1))
@@ -399,6 +402,7 @@ pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Resu
         "repeat": repeat.max(1),
         "min_s": min_s,
         "median_s": median_s,
+        "first_call_s": first_call_s,
         "reused_buffers_min_s": warm_min_s,
         "reused_buffers_median_s": warm_median_s,
         "threads": rayon_threads(),

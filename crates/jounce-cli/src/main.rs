@@ -176,7 +176,24 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
     }
 }
 
+/// glibc returns large freed blocks to the operating system (they are `mmap`ed, and the heap is
+/// trimmed above 128 KiB), so every large result of a repeated computation (a `--vary` family,
+/// a speed sweep, a benchmark loop) is page-faulted in again; on a virtual machine the faults of
+/// a 16 MB result cost more than computing it. Serve blocks up to 32 MiB (glibc's largest
+/// threshold) from the heap and keep up to 1 GiB of freed memory for re-use. Other platforms
+/// keep their allocator's defaults.
+fn tune_allocator() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: `mallopt` only changes allocator parameters; it is called before any thread
+    // starts. A refused value leaves the default in place, which is harmless.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+    }
+}
+
 fn main() -> ExitCode {
+    tune_allocator();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -35,6 +35,19 @@ fn w1(c: &mut Criterion) {
                 black_box(frf.response(&exc, &chans, f, Method::Modal).unwrap())
             })
         });
+        // The design-study path: one result reused across calls. (The fresh-result variant
+        // above also measures the allocator: glibc hands a 16 MB result back to the kernel on
+        // free and page-faults it in again; the CLI tunes that away, this process does not.)
+        g.bench_with_input(BenchmarkId::new("modal_reused", points), &f, |b, f| {
+            let frf = FrequencyResponse::new(&model).unwrap();
+            let mut r = frf.response(&exc, &chans, f, Method::Modal).unwrap();
+            b.iter(|| {
+                let frf = FrequencyResponse::new(&model).unwrap();
+                frf.response_into(&exc, &chans, f, Method::Modal, &mut r)
+                    .unwrap();
+                black_box(&r);
+            })
+        });
         if points == 10_000 {
             g.bench_with_input(BenchmarkId::new("direct", points), &f, |b, f| {
                 let frf = FrequencyResponse::new(&model).unwrap();

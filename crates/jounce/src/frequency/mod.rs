@@ -5,7 +5,9 @@
 //! - **Modal superposition** (default): one eigen-decomposition of the state matrix
 //!   `A = V Λ V⁻¹`, then per frequency only O(modes × (inputs + outputs)) work:
 //!   `η_k = (G f(ω))_k / (jω − λ_k)`, `Q = V_q η`, where `G = V⁻¹[0; M⁻¹]` and `f(ω)` the
-//!   generalised force of the input.
+//!   generalised force of the input. On CPUs with AVX2/FMA the sum runs in the fused kernel of
+//!   `fused.rs` (conjugate mode pairs, outputs summed while a block's modal coordinates are in
+//!   cache); elsewhere as a matrix product (faer).
 //! - **Direct solve** of `(K − ω²M + jωC) Q = f(ω)` at each frequency (small complex LU with
 //!   partial pivoting in a reused buffer). Used as the cross-check, and automatically when the
 //!   eigenvectors are ill-conditioned (defective or nearly defective `A`).
@@ -17,6 +19,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod excitation;
+mod fused;
 pub mod grid;
 pub mod ride;
 pub mod sweep;
@@ -222,8 +225,14 @@ impl<'m> FrequencyResponse<'m> {
         method: Method,
         out: &mut Response,
     ) -> Result<(), FrfError> {
-        if let Some(f) = frequency_hz.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
-            return Err(FrfError::BadFrequency(*f));
+        // Branch-free first (it vectorises; NaN fails both comparisons), the culprit only on
+        // failure.
+        let ok = frequency_hz
+            .iter()
+            .fold(true, |ok, f| ok & (*f >= 0.0) & (*f <= f64::MAX));
+        if !ok {
+            let f = frequency_hz.iter().find(|f| !(f.is_finite() && **f >= 0.0));
+            return Err(FrfError::BadFrequency(*f.expect("a bad value was seen")));
         }
         let terms = excitation.terms(self.model);
         let used = match method {
@@ -245,34 +254,65 @@ impl<'m> FrequencyResponse<'m> {
         // chunking, so results do not depend on the thread count. Every element is overwritten,
         // so reused buffers need no clearing.
         const CHUNK: usize = 512;
-        let zero = c64::new(0.0, 0.0);
         out.values.resize_with(no, Vec::new);
-        out.values.par_iter_mut().for_each(|v| v.resize(nf, zero));
+        out.values.truncate(no);
         let nchunks = nf.div_ceil(CHUNK);
-        let mut slices: Vec<Vec<&mut [c64]>> =
-            (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
-        for v in out.values.iter_mut() {
-            for (c, sl) in v.chunks_mut(CHUNK).enumerate() {
-                slices[c].push(sl);
-            }
-        }
         // Few, large jobs: each creates its scratch once (rayon calls `init` per job).
         let per_job = nchunks.div_ceil(4 * rayon::current_num_threads()).max(1);
-        let work = slices
-            .into_par_iter()
-            .zip(frequency_hz.par_chunks(CHUNK))
-            .with_min_len(per_job);
-        match used {
-            Method::Modal => {
-                let basis = self.modal.as_ref().expect("checked above");
-                let prep = self.prepare_modal(basis, &terms, outputs);
-                work.for_each_init(ModalScratch::default, |scratch, (mut outs, fs)| {
-                    modal_kernel(&terms, &prep, fs, &mut outs, scratch)
-                });
+        let fused = used == Method::Modal && fused::available() && !force_matmul_kernel();
+        if fused {
+            // The fused kernel stores every element of every output before reading any, so the
+            // results are written into uninitialised capacity (no zero-fill pass over them).
+            let mut slices: Vec<Vec<&mut [std::mem::MaybeUninit<c64>]>> =
+                (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
+            for v in out.values.iter_mut() {
+                v.clear();
+                v.reserve_exact(nf);
+                for (c, sl) in v.spare_capacity_mut()[..nf].chunks_mut(CHUNK).enumerate() {
+                    slices[c].push(sl);
+                }
             }
-            _ => work.for_each(|(mut outs, fs)| {
-                direct_kernel(self.model, &terms, outputs, fs, &mut outs)
-            }),
+            let basis = self.modal.as_ref().expect("checked above");
+            let prep = self.prepare_modal(basis, &terms, outputs);
+            let fp = fused::FusedPrep::new(&prep, &terms);
+            slices
+                .into_par_iter()
+                .zip(frequency_hz.par_chunks(CHUNK))
+                .with_min_len(per_job)
+                .for_each_init(fused::FusedScratch::default, |scratch, (mut outs, fs)| {
+                    fused::kernel(&fp, &terms, fs, &mut outs, scratch)
+                });
+            for v in out.values.iter_mut() {
+                // SAFETY: `fused::kernel` wrote all `nf` elements of every output (each chunk's
+                // frequencies, every output group; it panics, leaving the length 0, otherwise).
+                unsafe { v.set_len(nf) };
+            }
+        } else {
+            let zero = c64::new(0.0, 0.0);
+            out.values.par_iter_mut().for_each(|v| v.resize(nf, zero));
+            let mut slices: Vec<Vec<&mut [c64]>> =
+                (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
+            for v in out.values.iter_mut() {
+                for (c, sl) in v.chunks_mut(CHUNK).enumerate() {
+                    slices[c].push(sl);
+                }
+            }
+            let work = slices
+                .into_par_iter()
+                .zip(frequency_hz.par_chunks(CHUNK))
+                .with_min_len(per_job);
+            match used {
+                Method::Modal => {
+                    let basis = self.modal.as_ref().expect("checked above");
+                    let prep = self.prepare_modal(basis, &terms, outputs);
+                    work.for_each_init(ModalScratch::default, |scratch, (mut outs, fs)| {
+                        modal_kernel(&terms, &prep, fs, &mut outs, scratch)
+                    });
+                }
+                _ => work.for_each(|(mut outs, fs)| {
+                    direct_kernel(self.model, &terms, outputs, fs, &mut outs)
+                }),
+            }
         }
         let unit = excitation.unit();
         out.frequency_hz.clear();
@@ -382,6 +422,23 @@ impl<'m> FrequencyResponse<'m> {
             pa,
         }
     }
+}
+
+// Tests of the fallback kernel on CPUs that have AVX2 switch the fused kernel off here.
+#[cfg(test)]
+thread_local! {
+    static MATMUL_KERNEL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+#[cfg(test)]
+fn force_matmul_kernel() -> bool {
+    MATMUL_KERNEL.with(|c| c.get())
+}
+
+#[cfg(not(test))]
+#[inline(always)]
+fn force_matmul_kernel() -> bool {
+    false
 }
 
 struct ModalPrep {
@@ -693,6 +750,57 @@ pub fn solve_in_place(a: &mut [c64], b: &mut [c64], n: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fused (AVX2) kernel and the matrix-product kernel are two codings of the same sum:
+    /// they agree to rounding on every preset, channel and kind of input, on a grid whose
+    /// length is odd and not a multiple of the fused kernel's block (its tail paths).
+    #[test]
+    fn fused_kernel_equals_matrix_product_kernel() {
+        if !fused::available() {
+            eprintln!("no AVX2/FMA: only the matrix-product kernel exists here");
+            return;
+        }
+        let f = FrequencyGrid::Log {
+            from: 0.05,
+            to: 60.0,
+            points: 301,
+        }
+        .frequencies()
+        .unwrap();
+        for name in crate::model::presets::names() {
+            let m = crate::model::presets::load(name).unwrap().unwrap();
+            let frf = FrequencyResponse::new(&m).unwrap();
+            let chans: Vec<_> = m.channels.iter().collect();
+            let mut excitations: Vec<Excitation> =
+                (0..m.contacts.len()).map(Excitation::Contact).collect();
+            for speed in [RoadSpeed::Fixed(20.0), RoadSpeed::Wavelength(4.5)] {
+                for tracks in [TrackCoupling::InPhase, TrackCoupling::LeftOnly] {
+                    excitations.push(Excitation::Road { speed, tracks });
+                }
+            }
+            excitations.push(Excitation::force_at(&m, 0, m.bodies[0].cg, [0.0, 0.0, 1.0]));
+            for exc in &excitations {
+                let a = frf.response(exc, &chans, &f, Method::Modal).unwrap();
+                MATMUL_KERNEL.with(|c| c.set(true));
+                let b = frf.response(exc, &chans, &f, Method::Modal).unwrap();
+                MATMUL_KERNEL.with(|c| c.set(false));
+                for o in 0..chans.len() {
+                    // Same-unit scale, as in the modal-vs-direct test.
+                    let scale = (0..chans.len())
+                        .filter(|p| chans[*p].unit == chans[o].unit)
+                        .flat_map(|p| b.values[p].iter().map(|z| z.norm()))
+                        .fold(0.0, f64::max);
+                    for (x, y) in a.values[o].iter().zip(&b.values[o]) {
+                        assert!(
+                            (x - y).norm() <= 1e-11 * scale.max(1e-300),
+                            "{name} {} {exc:?}: fused {x} vs matmul {y}",
+                            chans[o].name
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn small_solver_agrees_with_faer() {
