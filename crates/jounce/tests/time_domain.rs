@@ -705,3 +705,65 @@ fn accelerating_speed_places_features_in_time() {
         );
     }
 }
+
+/// The exact method runs in real modal coordinates when every output is linear in the state (a
+/// block-diagonal step, outputs by one matrix product per block) and with the dense step
+/// otherwise (here forced by also recording an element load). Both must give the same
+/// displacements and velocities to rounding, on every linear preset, with delayed contacts,
+/// two tracks and an output interval of several steps.
+#[test]
+fn exact_method_modal_path_equals_dense_path() {
+    let shape = Shape::Chirp {
+        amplitude: 0.02,
+        from: 0.5 / 15.0,
+        to: 12.0 / 15.0,
+        length: 15.0 * 6.0,
+        at: 0.3,
+    };
+    let bump = Shape::Bump {
+        kind: jounce::road::shapes::BumpKind::HalfSine,
+        height: 0.05,
+        length: 0.4,
+        at: 20.0,
+    };
+    let inputs = Inputs {
+        road: Some(RoadInput {
+            left: Profile::Shape(shape),
+            right: Profile::Scaled(Box::new(Profile::Shape(bump)), 0.7),
+            speed: SpeedProfile::Constant(15.0),
+            start: 0.0,
+        }),
+        forces: vec![],
+    };
+    let mut checked = 0;
+    for name in presets::names() {
+        let m = preset(name);
+        if m.is_nonlinear() || m.contacts.is_empty() {
+            continue;
+        }
+        let mut outputs = m.dof_names();
+        outputs.extend(m.dof_names().iter().map(|d| format!("{d}.vel")));
+        outputs.retain(|c| m.channel(c).is_some());
+        let mut s = spec(Method::Exact, 5e-4, 6.0, outputs.clone());
+        s.output_dt = 2e-3;
+        let fast = run(&m, &inputs, &s);
+        s.outputs.push(format!("{}.load", m.elements[0].name));
+        let dense = run(&m, &inputs, &s);
+        assert_eq!(fast.integrator.steps, dense.integrator.steps);
+        for c in 0..outputs.len() {
+            let peak = dense.stats[c].max.abs().max(dense.stats[c].min.abs());
+            for k in 0..fast.time.len() {
+                assert!(
+                    (fast.values[c][k] - dense.values[c][k]).abs() <= 1e-10 * peak.max(1e-300),
+                    "{name} {} at {} s: modal {} vs dense {}",
+                    outputs[c],
+                    fast.time[k],
+                    fast.values[c][k],
+                    dense.values[c][k]
+                );
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} linear presets with a road");
+}

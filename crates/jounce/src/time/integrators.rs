@@ -8,6 +8,7 @@
 use faer::{c64, Mat};
 use serde::Serialize;
 
+use super::modal_exact::ModalForm;
 use super::system::System;
 use super::{Discretization, Hold};
 
@@ -139,19 +140,23 @@ fn finite(x: &[f64]) -> bool {
 // ---------------------------------------------------------------------------------------------
 // Exact discretisation
 
+/// Does the CPU have AVX2 and FMA (checked once)?
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn has_fma() -> bool {
+    use std::sync::OnceLock;
+    static FMA: OnceLock<bool> = OnceLock::new();
+    *FMA.get_or_init(|| {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    })
+}
+
 /// `y = W·z` with `W` column-major (`y.len()` rows): a sum of column axpys, which vectorises
 /// (a row-wise dot product would not: Rust keeps floating-point sums in order). Uses AVX2+FMA
 /// when the CPU has them (checked once, at run time), plain SSE2 otherwise.
 fn gemv_columns(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        use std::sync::OnceLock;
-        static FMA: OnceLock<bool> = OnceLock::new();
-        let fma = *FMA.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-        });
-        if fma {
+        if has_fma() {
             // SAFETY: the CPU supports AVX2 and FMA (checked above).
             unsafe { gemv_columns_fma(w, z, bias, y) };
             return;
@@ -254,6 +259,8 @@ pub struct Exact {
     k: u64,
     t0: f64,
     stats: Stats,
+    /// The same step in real modal coordinates, when the modal basis is well conditioned.
+    modal: Option<ModalForm>,
 }
 
 impl Exact {
@@ -296,6 +303,7 @@ impl Exact {
                 };
             }
         }
+        let modal = ModalForm::new(&a, &w, &bias, m);
         let ns = sys.n_road_sources();
         let delayed: Vec<Delayed> = sys
             .delayed_sources(dt)
@@ -316,7 +324,34 @@ impl Exact {
             k: 0,
             t0: 0.0,
             stats: Stats::default(),
+            modal,
         })
+    }
+
+    /// The step in real modal coordinates (block-diagonal), if the model's modal basis is well
+    /// conditioned; see [`ModalForm`].
+    pub fn modal_form(&self) -> Option<&ModalForm> {
+        self.modal.as_ref()
+    }
+
+    /// Number of input values per step (the used columns of `u`).
+    pub fn n_inputs(&self) -> usize {
+        self.used.len()
+    }
+
+    /// The inputs of steps `from, from + 1, …` (times `t0 + i·dt`) into the rows of `out`
+    /// (`n_inputs()` values each). Steps must be requested in order, each once, from 0: delayed
+    /// road sources replay earlier values.
+    pub fn fill_inputs(&mut self, sys: &mut System, from: u64, out: &mut [f64]) {
+        let s = self.y.len();
+        let m = self.used.len();
+        if m == 0 {
+            return;
+        }
+        for (r, row) in out.chunks_exact_mut(m).enumerate() {
+            self.inputs(sys, from + r as u64, s);
+            row.copy_from_slice(&self.z[s..s + m]);
+        }
     }
 
     /// Inputs at step `i` (time t0 + i·dt) into `out` (the used columns of u).

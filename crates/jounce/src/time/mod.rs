@@ -5,6 +5,7 @@
 
 pub mod inputs;
 pub mod integrators;
+pub mod modal_exact;
 pub mod simulate;
 pub mod system;
 

@@ -322,6 +322,142 @@ pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
     }
 }
 
+/// Output rows `(c0, c)` with `y = c0 + c·x` over the state `x = [q; q̇]`, if every probe is
+/// linear in the state alone (no accelerations, road values or element laws).
+fn state_rows(probes: &[Probe], n: usize) -> Option<Vec<(f64, Vec<f64>)>> {
+    probes
+        .iter()
+        .map(|p| match p {
+            Probe::State { index, offset } => {
+                let mut c = vec![0.0; 2 * n];
+                c[*index] = 1.0;
+                Some((*offset, c))
+            }
+            Probe::Linear {
+                c0,
+                q,
+                qd,
+                qdd,
+                w,
+                wd,
+            } if qdd.is_empty() && w.is_empty() && wd.is_empty() => {
+                let mut c = vec![0.0; 2 * n];
+                for &(i, a) in q {
+                    c[i] += a;
+                }
+                for &(i, a) in qd {
+                    c[n + i] += a;
+                }
+                Some((*c0, c))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Recorded samples per block of the modal fast path.
+const MODAL_BLOCK: usize = 512;
+
+/// The exact method in real modal coordinates ([`ModalForm`](super::modal_exact::ModalForm)) for outputs linear in the state:
+/// the inputs of a block of steps are sampled first, the block-diagonal recurrence runs over
+/// them, and the recorded modal states become the outputs by one product with `C·T`.
+/// Same results as the dense step to rounding (tested), several times faster.
+#[allow(clippy::too_many_arguments)]
+fn simulate_modal(
+    sys: &mut System,
+    mut exact: Exact,
+    spec: &SimSpec,
+    rows: &[(f64, Vec<f64>)],
+    units: Vec<String>,
+    x0: &[f64],
+    stability: Option<f64>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
+    let every = (spec.output_dt / spec.dt).round().max(1.0) as usize;
+    let samples = (spec.duration / spec.output_dt + 1e-9).floor() as usize + 1;
+    let m = exact.n_inputs();
+    let form = exact.modal_form().expect("checked by the caller").clone();
+    let sp = form.len();
+    let np = rows.len();
+    // Outputs = (recorded modal states, one row per sample) · (C·T)ᵀ, a small matrix product.
+    let ct = faer::Mat::<f64>::from_fn(sp, np, {
+        let r: Vec<Vec<f64>> = rows.iter().map(|(_, c)| form.output_row(c)).collect();
+        move |j, p| r[p][j]
+    });
+    let mut z = vec![0.0; sp];
+    form.to_modal(x0, &mut z);
+    let mut time = Vec::with_capacity(samples);
+    let mut values: Vec<Vec<f64>> = (0..np).map(|_| Vec::with_capacity(samples)).collect();
+    // Sample 0: the initial state.
+    for (p, ((c0, _), v)) in rows.iter().zip(values.iter_mut()).enumerate() {
+        v.push(c0 + (0..sp).map(|j| ct[(j, p)] * z[j]).sum::<f64>());
+    }
+    time.push(0.0);
+    let mut u = vec![0.0; (MODAL_BLOCK * every + 1) * m];
+    let mut zs = vec![0.0; sp * MODAL_BLOCK];
+    let mut y = faer::Mat::<f64>::zeros(MODAL_BLOCK, np);
+    exact.fill_inputs(sys, 0, &mut u[..m]);
+    let mut done = 1;
+    let mut step: u64 = 0;
+    while done < samples {
+        let nb = (samples - done).min(MODAL_BLOCK);
+        let steps = nb * every;
+        // Row 0 holds the inputs at the block's start (the last row of the previous block).
+        if m > 0 {
+            if step > 0 {
+                // Every block but the last is full, so its end row is the buffer's last.
+                let last = u.len() - m;
+                u.copy_within(last.., 0);
+            }
+            exact.fill_inputs(sys, step + 1, &mut u[m..(steps + 1) * m]);
+        }
+        form.run(&mut z, &u, steps, every, &mut zs);
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(SimError::Diverged((done + nb - 1) as f64 * spec.output_dt));
+        }
+        let zb = faer::MatRef::from_row_major_slice(&zs[..nb * sp], nb, sp);
+        faer::linalg::matmul::matmul(
+            y.as_mut().subrows_mut(0, nb),
+            faer::Accum::Replace,
+            zb,
+            ct.as_ref(),
+            1.0,
+            faer::Par::Seq,
+        );
+        for (p, ((c0, _), v)) in rows.iter().zip(values.iter_mut()).enumerate() {
+            let col = y
+                .col(p)
+                .try_as_col_major()
+                .expect("owned matrix")
+                .as_slice();
+            v.extend(col[..nb].iter().map(|x| x + c0));
+        }
+        time.extend((done..done + nb).map(|k| k as f64 * spec.output_dt));
+        done += nb;
+        step += steps as u64;
+        progress(done as f64 / samples as f64);
+    }
+    let stats = values
+        .iter()
+        .map(|v| channel_stats(&time, v, spec.settling_band))
+        .collect();
+    Ok(SimResult {
+        time,
+        names: spec.outputs.clone(),
+        units,
+        values,
+        stats,
+        events: Vec::new(),
+        integrator: Stats {
+            steps: step,
+            rejected: 0,
+        },
+        evaluations: sys.evaluations(),
+        stability_limit: stability,
+        method: spec.method.name(),
+    })
+}
+
 /// Largest number of recorded values (samples × (channels + time)) a run may keep: 2.4 GB.
 const MAX_VALUES: f64 = 3e8;
 
@@ -384,25 +520,6 @@ pub fn simulate(
             });
         }
     }
-    let mut integ: Box<dyn Integrator> = match spec.method {
-        Method::Exact => Box::new(Exact::new(&sys, spec.dt, &nonlinear)?),
-        Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
-        Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
-        Method::Dopri5(tol) => {
-            // An adaptive method sees the inputs only where it samples them: never step over a
-            // bump or pulse (largest step = the inputs' shortest time scale unless given) and
-            // land on every input corner.
-            let (scale, corners) = sys.input_features(spec.duration);
-            let mut tol = tol;
-            if !tol.max_step.is_finite() && scale.is_finite() {
-                tol.max_step = scale;
-            }
-            let mut dp = DormandPrince::new(tol, 2 * n);
-            dp.set_breakpoints(corners);
-            Box::new(dp)
-        }
-    };
-
     let qs: Vec<f64> = match &model.equilibrium {
         Some(eq) => eq.displacement.clone(),
         None => vec![0.0; n],
@@ -423,17 +540,6 @@ pub fn simulate(
         }
     };
     let (probes, units) = probes(model, &spec.outputs, &qs)?;
-    let needs_road = probes.iter().any(|p| match p {
-        Probe::Linear { w, wd, .. } => !w.is_empty() || !wd.is_empty(),
-        Probe::Force { .. } => true,
-        Probe::State { .. } => false,
-    });
-    let nc = model.contacts.len();
-    let (mut w_buf, mut wd_buf) = (vec![0.0; nc], vec![0.0; nc]);
-    let needs_acc = probes
-        .iter()
-        .any(|p| matches!(p, Probe::Linear { qdd, .. } if !qdd.is_empty()));
-
     let samples = (spec.duration / spec.output_dt + 1e-9).floor() + 1.0;
     let values_kept = samples * (probes.len() + 1) as f64;
     if values_kept > MAX_VALUES {
@@ -445,6 +551,48 @@ pub fn simulate(
             values_kept * 8.0 / 1e9
         )));
     }
+    let mut exact = match spec.method {
+        Method::Exact => Some(Exact::new(&sys, spec.dt, &nonlinear)?),
+        _ => None,
+    };
+    if let Some(e) = exact.take_if(|e| e.modal_form().is_some()) {
+        match state_rows(&probes, n) {
+            Some(rows) => {
+                return simulate_modal(&mut sys, e, spec, &rows, units, &x0, stability, progress)
+            }
+            None => exact = Some(e),
+        }
+    }
+    let mut integ: Box<dyn Integrator> = match spec.method {
+        Method::Exact => Box::new(exact.take().expect("built above")),
+        Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
+        Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
+        Method::Dopri5(tol) => {
+            // An adaptive method sees the inputs only where it samples them: never step over a
+            // bump or pulse (largest step = the inputs' shortest time scale unless given) and
+            // land on every input corner.
+            let (scale, corners) = sys.input_features(spec.duration);
+            let mut tol = tol;
+            if !tol.max_step.is_finite() && scale.is_finite() {
+                tol.max_step = scale;
+            }
+            let mut dp = DormandPrince::new(tol, 2 * n);
+            dp.set_breakpoints(corners);
+            Box::new(dp)
+        }
+    };
+
+    let needs_road = probes.iter().any(|p| match p {
+        Probe::Linear { w, wd, .. } => !w.is_empty() || !wd.is_empty(),
+        Probe::Force { .. } => true,
+        Probe::State { .. } => false,
+    });
+    let nc = model.contacts.len();
+    let (mut w_buf, mut wd_buf) = (vec![0.0; nc], vec![0.0; nc]);
+    let needs_acc = probes
+        .iter()
+        .any(|p| matches!(p, Probe::Linear { qdd, .. } if !qdd.is_empty()));
+
     let steps = samples as usize - 1;
     let mut time = Vec::with_capacity(steps + 1);
     // (not `vec![Vec::with_capacity(..); n]`: cloning a Vec drops its capacity)
