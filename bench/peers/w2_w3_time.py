@@ -13,7 +13,7 @@ W3 - nonlinear 7-DOF (cubic springs eps = 50 1/m^2, tires that lift off), 200 s 
      vs solve_ivp RK45 (rtol 1e-6) and numpy RK4 at 1 ms; accuracy of every result against
      DOP853 rtol 1e-10.
 
-Usage: python3 bench/peers/w2_w3_time.py [--quick] [--json OUT]
+Usage: python3 bench/peers/w2_w3_time.py [--quick] [--w2-only] [--json OUT]
   --quick runs the slow numpy RK4 peer on the first 20 s only and scales its time by 10.
 """
 import json
@@ -253,6 +253,10 @@ def main():
     print(f"W2 ratios: lsim/jounce = {r2['scipy_lsim_s'] / r2['jounce_exact_s']:.1f}x, "
           f"forced_response/jounce = {r2['control_forced_response_s'] / r2['jounce_exact_s']:.1f}x, "
           f"RK45/jounce = {r2['solve_ivp_rk45_s'] / r2['jounce_exact_s']:.0f}x")
+    if "--w2-only" in args:
+        if out_json:
+            Path(out_json).write_text(json.dumps({"w2": r2}, indent=1))
+        return
     r3 = w3(exe, out, quick)
     print("W3", json.dumps(r3, indent=1))
     for m in ["rk4", "dopri5_rtol1e-6", "dopri5_rtol1e-5", "dopri5_rtol1e-4"]:

@@ -130,6 +130,47 @@ pub(crate) fn parse_sum<T>(
 
 /// Phase of a linear chirp from `from` to `to` cycles/m over `length`, at `s` into it (rad).
 #[inline]
+/// `A·sin θ(s)` and its slope `A·θ'(s)/(2π)·2π cos θ` on `s = s0 + i·ds` with
+/// `θ(s) = 2π(n₀ s + κ s²/2)` inside `[lo, hi)`; outside, `direct(s)` (the shape's own value).
+fn rotate_quadratic(
+    (s0, ds): (f64, f64),
+    (n0, kappa): (f64, f64),
+    amplitude: f64,
+    (lo, hi): (f64, f64),
+    z: &mut [f64],
+    slope: &mut [f64],
+    direct: impl Fn(f64) -> (f64, f64),
+) {
+    const ANCHOR: usize = 64;
+    let two_pi = 2.0 * PI;
+    let theta = |s: f64| two_pi * (n0 * s + 0.5 * kappa * s * s);
+    // e^{jε}: the constant change of the phase increment.
+    let (se, ce) = (two_pi * kappa * ds * ds).sin_cos();
+    let (mut pr, mut pi, mut qr, mut qi) = (0.0, 0.0, 0.0, 0.0);
+    let mut since = ANCHOR; // samples since the last anchor (ANCHOR: re-anchor now)
+    for (i, (zi, si)) in z.iter_mut().zip(slope.iter_mut()).enumerate() {
+        let s = s0 + i as f64 * ds;
+        if !(lo..hi).contains(&s) {
+            (*zi, *si) = direct(s);
+            since = ANCHOR;
+            continue;
+        }
+        if since >= ANCHOR {
+            let th = theta(s);
+            (pi, pr) = th.sin_cos();
+            // θ(s + ds) − θ(s), written so it is not a difference of two large phases.
+            (qi, qr) = (two_pi * ds * (n0 + kappa * (s + 0.5 * ds))).sin_cos();
+            since = 0;
+        }
+        *zi = amplitude * pi;
+        *si = amplitude * two_pi * (n0 + kappa * s) * pr;
+        // p ← p·q, q ← q·e^{jε}
+        (pr, pi) = (pr * qr - pi * qi, pr * qi + pi * qr);
+        (qr, qi) = (qr * ce - qi * se, qr * se + qi * ce);
+        since += 1;
+    }
+}
+
 fn chirp_phase(from: f64, to: f64, length: f64, s: f64) -> f64 {
     2.0 * PI * (from * s + (to - from) * s * s / (2.0 * length))
 }
@@ -315,6 +356,50 @@ impl Shape {
         }
     }
 
+    /// Elevation and slope at `x0 + i·dx` for every `i < z.len()`, into `z` and `slope`: what
+    /// [`Self::elevation_slope`] gives at each point, but sines and chirps (whose phase is
+    /// quadratic in the sample index) advance by a rotation `e^{jθᵢ₊₁} = e^{jθᵢ}·e^{jδᵢ}`,
+    /// `e^{jδᵢ₊₁} = e^{jδᵢ}·e^{jε}`, re-anchored with `sin_cos` every 64 samples: two
+    /// `sin_cos` per 64 samples instead of 64, equal to the direct values to the rounding of
+    /// the phase itself (a few `|θ|·ε` of the amplitude; tested).
+    pub fn sample_uniform(&self, x0: f64, dx: f64, z: &mut [f64], slope: &mut [f64]) {
+        let n = z.len().min(slope.len());
+        match *self {
+            Shape::Sine {
+                wavelength,
+                amplitude,
+            } => rotate_quadratic(
+                (x0, dx),
+                (1.0 / wavelength, 0.0),
+                amplitude,
+                (f64::NEG_INFINITY, f64::INFINITY),
+                &mut z[..n],
+                &mut slope[..n],
+                |x| self.elevation_slope(x),
+            ),
+            Shape::Chirp {
+                amplitude,
+                from,
+                to,
+                length,
+                at,
+            } => rotate_quadratic(
+                (x0 - at, dx),
+                (from, (to - from) / length),
+                amplitude,
+                (0.0, length),
+                &mut z[..n],
+                &mut slope[..n],
+                |x| self.elevation_slope(x + at),
+            ),
+            _ => {
+                for (i, (zi, si)) in z.iter_mut().zip(slope.iter_mut()).enumerate() {
+                    (*zi, *si) = self.elevation_slope(x0 + i as f64 * dx);
+                }
+            }
+        }
+    }
+
     /// Elevation and slope at `x` together (one `sin_cos` for sines and chirps; the hot path of
     /// time-domain road inputs).
     #[inline]
@@ -396,6 +481,71 @@ impl Shape {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The rotation sampler equals direct evaluation: over W2's 2000 m chirp at 0.02 m
+    /// (100,001 samples, phases up to 3,000 rad), across a chirp's start and end, and on a sine.
+    #[test]
+    fn uniform_sampler_equals_direct_evaluation() {
+        let chirp = Shape::Chirp {
+            amplitude: 0.01,
+            from: 0.5 / 20.0,
+            to: 10.0 / 20.0,
+            length: 2000.0,
+            at: 0.0,
+        };
+        let short = Shape::Chirp {
+            amplitude: 0.02,
+            from: 0.1,
+            to: 2.0,
+            length: 30.0,
+            at: 5.0,
+        };
+        let sine = Shape::Sine {
+            wavelength: 4.5,
+            amplitude: 0.05,
+        };
+        for (shape, x0, dx, n) in [
+            (&chirp, -1.3, 0.02, 100_001),
+            (&short, 0.0, 0.0137, 4000),
+            (&sine, 12.3, 0.01, 50_000),
+        ] {
+            let (mut z, mut sl) = (vec![0.0; n], vec![0.0; n]);
+            shape.sample_uniform(x0, dx, &mut z, &mut sl);
+            let (mut zmax, mut smax) = (0.0f64, 0.0f64);
+            for i in 0..n {
+                let (a, b) = shape.elevation_slope(x0 + i as f64 * dx);
+                zmax = zmax.max((z[i] - a).abs());
+                smax = smax.max((sl[i] - b).abs());
+            }
+            // The direct value itself is uncertain by |θ|·ε at phase θ (sin of a 3,000 rad
+            // argument): allow four times that, plus 1e-13.
+            let (amp, top_slope, theta) = match shape {
+                Shape::Chirp {
+                    amplitude,
+                    from,
+                    to,
+                    length,
+                    ..
+                } => (
+                    *amplitude,
+                    amplitude * 2.0 * PI * to,
+                    chirp_phase(*from, *to, *length, *length),
+                ),
+                Shape::Sine {
+                    amplitude,
+                    wavelength,
+                } => (
+                    *amplitude,
+                    amplitude * 2.0 * PI / wavelength,
+                    2.0 * PI * (x0 + n as f64 * dx) / wavelength,
+                ),
+                _ => unreachable!(),
+            };
+            let rel = 1e-13 + 4.0 * theta * f64::EPSILON;
+            assert!(zmax <= rel * amp, "{shape:?}: elevation off by {zmax:e}");
+            assert!(smax <= rel * top_slope, "{shape:?}: slope off by {smax:e}");
+        }
+    }
 
     fn integral(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
         let n = 200_000;

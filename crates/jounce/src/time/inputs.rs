@@ -40,6 +40,26 @@ impl Profile {
         }
     }
 
+    /// Elevations and slopes at `x0 + i·dx` for `i < z.len()`: [`Self::at`] at each point
+    /// (shapes by their uniform-grid sampler, see [`Shape::sample_uniform`]).
+    pub fn sample_uniform(&self, x0: f64, dx: f64, z: &mut [f64], slope: &mut [f64]) {
+        match self {
+            Profile::Shape(s) => s.sample_uniform(x0, dx, z, slope),
+            Profile::Scaled(p, k) => {
+                p.sample_uniform(x0, dx, z, slope);
+                for (a, b) in z.iter_mut().zip(slope.iter_mut()) {
+                    *a *= k;
+                    *b *= k;
+                }
+            }
+            _ => {
+                for (i, (zi, si)) in z.iter_mut().zip(slope.iter_mut()).enumerate() {
+                    (*zi, *si) = self.at(x0 + i as f64 * dx);
+                }
+            }
+        }
+    }
+
     /// Elevation (m) and slope (m/m) at distance `x`.
     pub fn at(&self, x: f64) -> (f64, f64) {
         match self {
@@ -318,6 +338,34 @@ impl BoundInputs {
             let (e, slope) = p.at(r.start + s - lag);
             z[k] = e;
             zd[k] = slope * v;
+        }
+    }
+
+    /// Source `k` at `t0 + i·dt` for `i < z.len()` (elevation, vertical velocity), as
+    /// [`Self::sources_at`] gives it at each time; at constant speed by the profile's
+    /// uniform-grid sampler.
+    pub(crate) fn source_uniform(&self, k: usize, t0: f64, dt: f64, z: &mut [f64], zd: &mut [f64]) {
+        let Some(r) = &self.road else {
+            z.fill(0.0);
+            zd.fill(0.0);
+            return;
+        };
+        let (p, lag) = &self.sources[k];
+        match r.speed {
+            SpeedProfile::Constant(v) => {
+                p.sample_uniform(r.start + v * t0 - lag, v * dt, z, zd);
+                for d in zd.iter_mut() {
+                    *d *= v;
+                }
+            }
+            _ => {
+                for (i, (zi, di)) in z.iter_mut().zip(zd.iter_mut()).enumerate() {
+                    let (s, v) = r.speed.at(t0 + i as f64 * dt);
+                    let (e, slope) = p.at(r.start + s - lag);
+                    *zi = e;
+                    *di = slope * v;
+                }
+            }
         }
     }
 

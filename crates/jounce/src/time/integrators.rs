@@ -261,6 +261,8 @@ pub struct Exact {
     stats: Stats,
     /// The same step in real modal coordinates, when the modal basis is well conditioned.
     modal: Option<ModalForm>,
+    /// Road sources sampled over a block of steps (`fill_inputs`): elevations, then velocities.
+    block: Vec<f64>,
 }
 
 impl Exact {
@@ -325,6 +327,7 @@ impl Exact {
             t0: 0.0,
             stats: Stats::default(),
             modal,
+            block: Vec::new(),
         })
     }
 
@@ -340,17 +343,43 @@ impl Exact {
     }
 
     /// The inputs of steps `from, from + 1, …` (times `t0 + i·dt`) into the rows of `out`
-    /// (`n_inputs()` values each). Steps must be requested in order, each once, from 0: delayed
-    /// road sources replay earlier values.
+    /// (`n_inputs()` values each). Road sources are sampled a block at a time on the uniform
+    /// grid (every source directly, including those the step-by-step path replays from a
+    /// donor), forces at each step.
     pub fn fill_inputs(&mut self, sys: &mut System, from: u64, out: &mut [f64]) {
-        let s = self.y.len();
         let m = self.used.len();
         if m == 0 {
             return;
         }
+        let rows = out.len() / m;
+        let ns = self.ns;
+        let t0 = self.t0 + from as f64 * self.dt;
+        self.block.resize(2 * ns * rows, 0.0);
+        let (zb, zdb) = self.block.split_at_mut(ns * rows);
+        for k in 0..ns {
+            let r = k * rows..(k + 1) * rows;
+            sys.road_source_uniform(k, t0, self.dt, &mut zb[r.clone()], &mut zdb[r]);
+        }
+        self.skip.fill(true);
+        let forces = sys.n_forces() > 0;
+        if !forces {
+            // Only the constant input follows the road sources.
+            let t = self.t0 + from as f64 * self.dt;
+            sys.linear_inputs(t, &mut self.ua, &self.skip);
+        }
         for (r, row) in out.chunks_exact_mut(m).enumerate() {
-            self.inputs(sys, from + r as u64, s);
-            row.copy_from_slice(&self.z[s..s + m]);
+            if forces {
+                let t = self.t0 + (from + r as u64) as f64 * self.dt;
+                // Forces and the constant input; every road source is skipped, then filled.
+                sys.linear_inputs(t, &mut self.ua, &self.skip);
+            }
+            for k in 0..ns {
+                self.ua[k] = zb[k * rows + r];
+                self.ua[ns + k] = zdb[k * rows + r];
+            }
+            for (o, &j) in row.iter_mut().zip(&self.used) {
+                *o = self.ua[j];
+            }
         }
     }
 

@@ -254,21 +254,24 @@ fn has_stops(model: &Model) -> bool {
         .any(|e| e.law.bump_stop.is_some() || e.law.rebound_stop.is_some())
 }
 
-/// Summary statistics of a sampled channel.
-pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
-    let n = y.len().max(1) as f64;
-    // Four independent accumulators: the sums are latency-bound otherwise.
+/// Min, max, sum and sum of squares in one pass.
+#[inline(always)]
+fn moments_generic(y: &[f64]) -> (f64, f64, f64, f64) {
+    // Eight independent accumulators: the sums are latency-bound otherwise. (`if` rather than
+    // `f64::min`: the comparison form vectorises; the values are finite here or the run has
+    // been refused as diverged.)
+    const L: usize = 8;
     let (mut mn, mut mx, mut su, mut sq2) = (
-        [f64::INFINITY; 4],
-        [f64::NEG_INFINITY; 4],
-        [0.0; 4],
-        [0.0; 4],
+        [f64::INFINITY; L],
+        [f64::NEG_INFINITY; L],
+        [0.0; L],
+        [0.0; L],
     );
-    let mut chunks = y.chunks_exact(4);
+    let mut chunks = y.chunks_exact(L);
     for c in &mut chunks {
-        for l in 0..4 {
-            mn[l] = mn[l].min(c[l]);
-            mx[l] = mx[l].max(c[l]);
+        for l in 0..L {
+            mn[l] = if c[l] < mn[l] { c[l] } else { mn[l] };
+            mx[l] = if c[l] > mx[l] { c[l] } else { mx[l] };
             su[l] += c[l];
             sq2[l] += c[l] * c[l];
         }
@@ -279,10 +282,77 @@ pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
         su[l] += v;
         sq2[l] += v * v;
     }
-    let min = mn.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = mx.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let sum: f64 = su.iter().sum();
-    let sq: f64 = sq2.iter().sum();
+    (
+        mn.iter().copied().fold(f64::INFINITY, f64::min),
+        mx.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        su.iter().sum(),
+        sq2.iter().sum(),
+    )
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn moments_avx2(y: &[f64]) -> (f64, f64, f64, f64) {
+    use std::arch::x86_64::*;
+    let n8 = y.len() / 8 * 8;
+    let p = y.as_ptr();
+    let (mut mn0, mut mn1) = (_mm256_set1_pd(f64::INFINITY), _mm256_set1_pd(f64::INFINITY));
+    let (mut mx0, mut mx1) = (
+        _mm256_set1_pd(f64::NEG_INFINITY),
+        _mm256_set1_pd(f64::NEG_INFINITY),
+    );
+    let (mut s0, mut s1, mut q0, mut q1) = (
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+        _mm256_setzero_pd(),
+    );
+    let mut i = 0;
+    while i < n8 {
+        let a = _mm256_loadu_pd(p.add(i));
+        let b = _mm256_loadu_pd(p.add(i + 4));
+        mn0 = _mm256_min_pd(mn0, a);
+        mn1 = _mm256_min_pd(mn1, b);
+        mx0 = _mm256_max_pd(mx0, a);
+        mx1 = _mm256_max_pd(mx1, b);
+        s0 = _mm256_add_pd(s0, a);
+        s1 = _mm256_add_pd(s1, b);
+        q0 = _mm256_fmadd_pd(a, a, q0);
+        q1 = _mm256_fmadd_pd(b, b, q1);
+        i += 8;
+    }
+    let lanes = |v: __m256d| -> [f64; 4] { std::mem::transmute(v) };
+    let (mut mn, mut mx, mut su, mut sq) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0.0);
+    for l in 0..4 {
+        mn = mn.min(lanes(mn0)[l]).min(lanes(mn1)[l]);
+        mx = mx.max(lanes(mx0)[l]).max(lanes(mx1)[l]);
+        su += lanes(s0)[l] + lanes(s1)[l];
+        sq += lanes(q0)[l] + lanes(q1)[l];
+    }
+    for v in &y[n8..] {
+        mn = mn.min(*v);
+        mx = mx.max(*v);
+        su += v;
+        sq += v * v;
+    }
+    (mn, mx, su, sq)
+}
+
+fn moments(y: &[f64]) -> (f64, f64, f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if super::integrators::has_fma() {
+            // SAFETY: the CPU has AVX2 and FMA (checked at run time).
+            return unsafe { moments_avx2(y) };
+        }
+    }
+    moments_generic(y)
+}
+
+/// Summary statistics of a sampled channel.
+pub fn channel_stats(time: &[f64], y: &[f64], band: f64) -> ChannelStats {
+    let n = y.len().max(1) as f64;
+    let (min, max, sum, sq) = moments(y);
     let peak = max.abs().max(min.abs());
     let peak_time = time
         .iter()

@@ -320,6 +320,16 @@ impl System {
         self.inputs.delayed_copies(dt)
     }
 
+    /// Road source `k` (elevation, vertical velocity) at `t0 + i·dt` for `i < z.len()`.
+    pub fn road_source_uniform(&self, k: usize, t0: f64, dt: f64, z: &mut [f64], zd: &mut [f64]) {
+        self.inputs.source_uniform(k, t0, dt, z, zd)
+    }
+
+    /// Number of force inputs.
+    pub fn n_forces(&self) -> usize {
+        self.minv_forces.len()
+    }
+
     /// Number of distinct road sources (the first block of `u`).
     pub fn n_road_sources(&self) -> usize {
         self.inputs.n_sources()
