@@ -507,25 +507,43 @@ fn simulate_modal(
         step += steps as u64;
         progress(done as f64 / samples as f64);
     }
+    let integrator = Stats {
+        steps: step,
+        rejected: 0,
+    };
+    Ok(SimResult {
+        events: Vec::new(),
+        integrator,
+        evaluations: sys.evaluations(),
+        stability_limit: stability,
+        ..recorded(spec, time, values, units)
+    })
+}
+
+/// A result with its channels' statistics; events, step counts and the stability limit are
+/// the caller's.
+fn recorded(
+    spec: &SimSpec,
+    time: Vec<f64>,
+    values: Vec<Vec<f64>>,
+    units: Vec<String>,
+) -> SimResult {
     let stats = values
         .iter()
         .map(|v| channel_stats(&time, v, spec.settling_band))
         .collect();
-    Ok(SimResult {
+    SimResult {
         time,
         names: spec.outputs.clone(),
         units,
         values,
         stats,
         events: Vec::new(),
-        integrator: Stats {
-            steps: step,
-            rejected: 0,
-        },
-        evaluations: sys.evaluations(),
-        stability_limit: stability,
+        integrator: Stats::default(),
+        evaluations: 0,
+        stability_limit: None,
         method: spec.method.name(),
-    })
+    }
 }
 
 /// Largest number of recorded values (samples × (channels + time)) a run may keep: 2.4 GB.
@@ -732,20 +750,11 @@ pub fn simulate(
         }
     }
     progress(1.0);
-    let stats = values
-        .iter()
-        .map(|v| channel_stats(&time, v, spec.settling_band))
-        .collect();
     Ok(SimResult {
-        time,
-        names: spec.outputs.clone(),
-        units,
-        values,
-        stats,
         events,
         integrator: integ.stats(),
         evaluations: sys.evaluations(),
         stability_limit: stability,
-        method: spec.method.name(),
+        ..recorded(spec, time, values, units)
     })
 }
