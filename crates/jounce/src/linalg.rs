@@ -2,6 +2,24 @@
 
 use faer::Mat;
 
+/// Does the CPU have AVX2 and FMA (checked once)? The hand-vectorised kernels (the fused
+/// frequency-response sum, the exact time step, the channel statistics) are chosen by it.
+pub(crate) fn has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::sync::OnceLock;
+        static FMA: OnceLock<bool> = OnceLock::new();
+        *FMA.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Matrix exponential `e^A` by scaling and squaring with a Taylor series: `A` is scaled by
 /// `2^-s` until its 1-norm is below 0.5, the series is summed to machine precision (at most 30
 /// terms), then squared `s` times. Relative accuracy about `2^s` ulps (tested against closed

@@ -73,19 +73,7 @@ pub(super) struct FusedScratch {
 
 /// Does this CPU run the fused kernel?
 pub(super) fn available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::sync::OnceLock;
-        static OK: OnceLock<bool> = OnceLock::new();
-        *OK.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    crate::linalg::has_avx2_fma()
 }
 
 impl FusedPrep {

@@ -140,23 +140,13 @@ fn finite(x: &[f64]) -> bool {
 // ---------------------------------------------------------------------------------------------
 // Exact discretisation
 
-/// Does the CPU have AVX2 and FMA (checked once)?
-#[cfg(target_arch = "x86_64")]
-pub(crate) fn has_fma() -> bool {
-    use std::sync::OnceLock;
-    static FMA: OnceLock<bool> = OnceLock::new();
-    *FMA.get_or_init(|| {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    })
-}
-
 /// `y = W·z` with `W` column-major (`y.len()` rows): a sum of column axpys, which vectorises
 /// (a row-wise dot product would not: Rust keeps floating-point sums in order). Uses AVX2+FMA
 /// when the CPU has them (checked once, at run time), plain SSE2 otherwise.
 fn gemv_columns(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if has_fma() {
+        if crate::linalg::has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 and FMA (checked above).
             unsafe { gemv_columns_fma(w, z, bias, y) };
             return;
