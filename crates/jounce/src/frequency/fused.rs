@@ -174,6 +174,14 @@ impl FusedPrep {
     }
 }
 
+#[cfg(test)]
+impl FusedPrep {
+    /// Number of conjugate pairs found.
+    pub(super) fn pairs(&self) -> usize {
+        self.slots.iter().filter(|s| s.1.is_some()).count()
+    }
+}
+
 /// Group modes into conjugate pairs `(k, Some(k̄))` whose eigenvalues and output gains are
 /// conjugate to rounding; every other mode is a slot of its own.
 fn pair_modes(lambda: &[c64], gains: &[Vec<c64>]) -> Vec<(usize, Option<usize>)> {

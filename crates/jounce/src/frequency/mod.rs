@@ -751,6 +751,32 @@ pub fn solve_in_place(a: &mut [c64], b: &mut [c64], n: usize) {
 mod tests {
     use super::*;
 
+    /// The fused kernel's speed rests on pairing every complex mode with its conjugate (half the
+    /// multiply–adds): on every preset all excited complex modes must pair up.
+    #[test]
+    fn conjugate_modes_pair_up_on_every_preset() {
+        for name in crate::model::presets::names() {
+            let m = crate::model::presets::load(name).unwrap().unwrap();
+            let frf = FrequencyResponse::new(&m).unwrap();
+            let chans: Vec<_> = m.channels.iter().collect();
+            let exc = Excitation::Road {
+                speed: RoadSpeed::Fixed(20.0),
+                tracks: TrackCoupling::LeftOnly,
+            };
+            let terms = exc.terms(&m);
+            let basis = frf.modal.as_ref().unwrap();
+            let prep = frf.prepare_modal(basis, &terms, &chans);
+            let fp = fused::FusedPrep::new(&prep, &terms);
+            let complex = prep.lambda.iter().filter(|l| l.im != 0.0).count();
+            let pairs = fp.pairs();
+            assert_eq!(
+                2 * pairs,
+                complex,
+                "{name}: {pairs} pairs of {complex} complex modes"
+            );
+        }
+    }
+
     /// The fused (AVX2) kernel and the matrix-product kernel are two codings of the same sum:
     /// they agree to rounding on every preset, channel and kind of input, on a grid whose
     /// length is odd and not a multiple of the fused kernel's block (its tail paths).

@@ -312,3 +312,28 @@ impl ModalForm {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::model::presets;
+    use crate::time::inputs::Inputs;
+    use crate::time::integrators::Exact;
+    use crate::time::system::System;
+
+    /// Every linear preset has a well-conditioned real modal basis, so the exact method takes
+    /// the block-diagonal path on all of them (the equality of the two paths is tested in
+    /// `tests/time_domain.rs`).
+    #[test]
+    fn every_linear_preset_has_a_modal_form() {
+        for name in presets::names() {
+            let m = presets::load(name).unwrap().unwrap();
+            if m.is_nonlinear() {
+                continue;
+            }
+            let inputs = Inputs::chirp_road(0.01, 0.5, 10.0, 10.0, 20.0, 0.8);
+            let sys = System::new(&m, &inputs).unwrap();
+            let e = Exact::new(&sys, 1e-3, &[]).unwrap();
+            assert!(e.modal_form().is_some(), "{name}: no modal form");
+        }
+    }
+}
