@@ -710,7 +710,7 @@ fn accelerating_speed_places_features_in_time() {
 /// block-diagonal step, outputs by one matrix product per block) and with the dense step
 /// otherwise (here forced by also recording an element load). Both must give the same
 /// displacements and velocities to rounding, on every linear preset, with delayed contacts,
-/// two tracks and an output interval of several steps.
+/// two tracks and output intervals of several steps.
 #[test]
 fn exact_method_modal_path_equals_dense_path() {
     let shape = Shape::Chirp {
@@ -744,23 +744,35 @@ fn exact_method_modal_path_equals_dense_path() {
         let mut outputs = m.dof_names();
         outputs.extend(m.dof_names().iter().map(|d| format!("{d}.vel")));
         outputs.retain(|c| m.channel(c).is_some());
-        let mut s = spec(Method::Exact, 5e-4, 6.0, outputs.clone());
-        s.output_dt = 2e-3;
-        let fast = run(&m, &inputs, &s);
-        s.outputs.push(format!("{}.load", m.elements[0].name));
-        let dense = run(&m, &inputs, &s);
-        assert_eq!(fast.integrator.steps, dense.integrator.steps);
-        for c in 0..outputs.len() {
-            let peak = dense.stats[c].max.abs().max(dense.stats[c].min.abs());
-            for k in 0..fast.time.len() {
-                assert!(
-                    (fast.values[c][k] - dense.values[c][k]).abs() <= 1e-10 * peak.max(1e-300),
-                    "{name} {} at {} s: modal {} vs dense {}",
-                    outputs[c],
-                    fast.time[k],
-                    fast.values[c][k],
-                    dense.values[c][k]
-                );
+        // Output every 4 steps (full 512-sample blocks), and every 500 steps (blocks shortened
+        // to bound the input buffer, several of them).
+        for (dt, output_dt, duration) in [(5e-4, 2e-3, 6.0), (1e-4, 0.05, 12.0)] {
+            let mut s = spec(Method::Exact, dt, duration, outputs.clone());
+            s.output_dt = output_dt;
+            let fast = run(&m, &inputs, &s);
+            s.outputs.push(format!("{}.load", m.elements[0].name));
+            let dense = run(&m, &inputs, &s);
+            assert_eq!(fast.integrator.steps, dense.integrator.steps);
+            assert_eq!(fast.time, dense.time);
+            // Channels are deviations from the static equilibrium, but both paths carry the
+            // full state (mkbg sags 4.9 m): allow a rounding per step of that size too.
+            let sag = m.equilibrium.as_ref().map_or(0.0, |e| {
+                e.displacement.iter().fold(0.0f64, |a, q| a.max(q.abs()))
+            });
+            let drift = fast.integrator.steps as f64 * 4.0 * f64::EPSILON * sag;
+            for c in 0..outputs.len() {
+                let peak = dense.stats[c].max.abs().max(dense.stats[c].min.abs());
+                for k in 0..fast.time.len() {
+                    assert!(
+                        (fast.values[c][k] - dense.values[c][k]).abs()
+                            <= 1e-10 * peak.max(1e-300) + drift,
+                        "{name} {} at {} s: modal {} vs dense {}",
+                        outputs[c],
+                        fast.time[k],
+                        fast.values[c][k],
+                        dense.values[c][k]
+                    );
+                }
             }
         }
         checked += 1;

@@ -425,8 +425,10 @@ fn state_rows(probes: &[Probe], n: usize) -> Option<Vec<(f64, Vec<f64>)>> {
         .collect()
 }
 
-/// Recorded samples per block of the modal fast path.
+/// Recorded samples per block of the modal fast path (fewer when each sample spans many steps:
+/// a block holds at most `MODAL_STEPS` steps of inputs, unless one sample needs more).
 const MODAL_BLOCK: usize = 512;
+const MODAL_STEPS: usize = 1 << 16;
 
 /// The exact method in real modal coordinates ([`ModalForm`](super::modal_exact::ModalForm)) for outputs linear in the state:
 /// the inputs of a block of steps are sampled first, the block-diagonal recurrence runs over
@@ -463,14 +465,15 @@ fn simulate_modal(
         v.push(c0 + (0..sp).map(|j| ct[(j, p)] * z[j]).sum::<f64>());
     }
     time.push(0.0);
-    let mut u = vec![0.0; (MODAL_BLOCK * every + 1) * m];
-    let mut zs = vec![0.0; sp * MODAL_BLOCK];
-    let mut y = faer::Mat::<f64>::zeros(MODAL_BLOCK, np);
+    let block = (MODAL_STEPS / every).clamp(1, MODAL_BLOCK);
+    let mut u = vec![0.0; (block * every + 1) * m];
+    let mut zs = vec![0.0; sp * block];
+    let mut y = faer::Mat::<f64>::zeros(block, np);
     exact.fill_inputs(sys, 0, &mut u[..m]);
     let mut done = 1;
     let mut step: u64 = 0;
     while done < samples {
-        let nb = (samples - done).min(MODAL_BLOCK);
+        let nb = (samples - done).min(block);
         let steps = nb * every;
         // Row 0 holds the inputs at the block's start (the last row of the previous block).
         if m > 0 {
