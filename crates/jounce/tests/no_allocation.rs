@@ -31,11 +31,15 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations(model: &str, method: Method, duration: f64) -> usize {
+/// Allocations of one run; `acc` adds an acceleration channel, which takes the exact method off
+/// its modal path (outputs linear in the state only) onto the dense step.
+fn allocations(model: &str, method: Method, duration: f64, acc: bool) -> usize {
     let m = presets::load(model).unwrap().unwrap();
     let inputs = Inputs::chirp_road(0.005, 0.5, 3.0, 10.0, 20.0, 0.8);
     let mut outputs = m.dof_names();
-    outputs.push(format!("{}.acc", m.dof_names()[0]));
+    if acc {
+        outputs.push(format!("{}.acc", m.dof_names()[0]));
+    }
     let spec = SimSpec {
         duration,
         dt: 1e-3,
@@ -70,15 +74,24 @@ fn integrators_do_not_allocate_per_step() {
         ),
     ] {
         for method in methods {
-            allocations(model, method, 1.0); // one-time initialisation (thread pools, caches)
-            let short = allocations(model, method, 2.0);
-            let long = allocations(model, method, 4.0);
-            assert_eq!(
-                short,
-                long,
-                "{model} {}: {short} vs {long} allocations",
-                method.name()
-            );
+            // The exact method also without the acceleration channel: its modal path, with
+            // 4 and 8 blocks of recorded samples.
+            let variants: &[bool] = if method == Method::Exact {
+                &[true, false]
+            } else {
+                &[true]
+            };
+            for &acc in variants {
+                allocations(model, method, 1.0, acc); // one-time initialisation (thread pools)
+                let short = allocations(model, method, 2.0, acc);
+                let long = allocations(model, method, 4.0, acc);
+                assert_eq!(
+                    short,
+                    long,
+                    "{model} {} (acceleration channel: {acc}): {short} vs {long} allocations",
+                    method.name()
+                );
+            }
         }
     }
 }

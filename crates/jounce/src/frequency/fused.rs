@@ -55,7 +55,7 @@ pub(super) struct FusedPrep {
     table: Vec<[f64; 4]>,
     no: usize,
     /// Polynomial part per output: `None` for the constant-phase terms (phase folded in),
-    /// `Some(t)` for varying term `t`; coefficients of 1, jω, (jω)².
+    /// `Some(v)` for the `v`-th varying term; coefficients of 1, jω, (jω)².
     poly: Vec<Vec<(Option<usize>, [c64; 3])>>,
 }
 
@@ -148,7 +148,8 @@ impl FusedPrep {
                         }
                         None => {
                             if c.iter().any(|z| *z != zero) {
-                                out.push((Some(t), c));
+                                let v = varying.iter().position(|&x| x == t).expect("listed");
+                                out.push((Some(v), c));
                             }
                         }
                     }
@@ -267,9 +268,8 @@ pub(super) fn kernel(
             }
         }
         for (o, terms_o) in fp.poly.iter().enumerate() {
-            for &(t, c) in terms_o {
+            for &(v, c) in terms_o {
                 let dst = &mut out[o][off..off + len];
-                let v = t.map(|t| fp.varying.iter().position(|&x| x == t).expect("listed"));
                 for (i, (y, &w)) in dst.iter_mut().zip(&s.w).enumerate() {
                     // SAFETY: `accumulate` stored this element above.
                     let y = unsafe { y.assume_init_mut() };

@@ -144,16 +144,8 @@ impl<'m> FrequencyResponse<'m> {
             let lambda: Vec<c64> = evd.S().column_vector().iter().copied().collect();
             let lu = v.partial_piv_lu();
             let vinv = lu.inverse();
-            let norm = |m: &Mat<c64>| {
-                let mut s = 0.0;
-                for j in 0..m.ncols() {
-                    for i in 0..m.nrows() {
-                        s += m[(i, j)].norm_sqr();
-                    }
-                }
-                s.sqrt()
-            };
-            let condition = norm(&v) * norm(&vinv);
+            // Frobenius norms.
+            let condition = v.norm_l2() * vinv.norm_l2();
             if !condition.is_finite() {
                 return Err(FrfError::IllConditioned(condition));
             }
@@ -259,23 +251,24 @@ impl<'m> FrequencyResponse<'m> {
         let nchunks = nf.div_ceil(CHUNK);
         // Few, large jobs: each creates its scratch once (rayon calls `init` per job).
         let per_job = nchunks.div_ceil(4 * rayon::current_num_threads()).max(1);
-        let fused = used == Method::Modal && fused::available() && !force_matmul_kernel();
-        if fused {
+        let prep = match used {
+            Method::Modal => {
+                let basis = self.modal.as_ref().expect("checked above");
+                Some(self.prepare_modal(basis, &terms, outputs))
+            }
+            _ => None,
+        };
+        let fused = prep.is_some() && fused::available() && !force_matmul_kernel();
+        if let (Some(prep), true) = (&prep, fused) {
             // The fused kernel stores every element of every output before reading any, so the
             // results are written into uninitialised capacity (no zero-fill pass over them).
-            let mut slices: Vec<Vec<&mut [std::mem::MaybeUninit<c64>]>> =
-                (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
-            for v in out.values.iter_mut() {
+            let rows = out.values.iter_mut().map(|v| {
                 v.clear();
                 v.reserve_exact(nf);
-                for (c, sl) in v.spare_capacity_mut()[..nf].chunks_mut(CHUNK).enumerate() {
-                    slices[c].push(sl);
-                }
-            }
-            let basis = self.modal.as_ref().expect("checked above");
-            let prep = self.prepare_modal(basis, &terms, outputs);
-            let fp = fused::FusedPrep::new(&prep, &terms);
-            slices
+                &mut v.spare_capacity_mut()[..nf]
+            });
+            let fp = fused::FusedPrep::new(prep, &terms);
+            by_chunk(rows, nchunks, no, CHUNK)
                 .into_par_iter()
                 .zip(frequency_hz.par_chunks(CHUNK))
                 .with_min_len(per_job)
@@ -290,26 +283,17 @@ impl<'m> FrequencyResponse<'m> {
         } else {
             let zero = c64::new(0.0, 0.0);
             out.values.par_iter_mut().for_each(|v| v.resize(nf, zero));
-            let mut slices: Vec<Vec<&mut [c64]>> =
-                (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
-            for v in out.values.iter_mut() {
-                for (c, sl) in v.chunks_mut(CHUNK).enumerate() {
-                    slices[c].push(sl);
-                }
-            }
-            let work = slices
+            let rows = out.values.iter_mut().map(|v| v.as_mut_slice());
+            let work = by_chunk(rows, nchunks, no, CHUNK)
                 .into_par_iter()
                 .zip(frequency_hz.par_chunks(CHUNK))
                 .with_min_len(per_job);
-            match used {
-                Method::Modal => {
-                    let basis = self.modal.as_ref().expect("checked above");
-                    let prep = self.prepare_modal(basis, &terms, outputs);
-                    work.for_each_init(ModalScratch::default, |scratch, (mut outs, fs)| {
-                        modal_kernel(&terms, &prep, fs, &mut outs, scratch)
-                    });
-                }
-                _ => work.for_each(|(mut outs, fs)| {
+            match &prep {
+                Some(prep) => work
+                    .for_each_init(ModalScratch::default, |scratch, (mut outs, fs)| {
+                        modal_kernel(&terms, prep, fs, &mut outs, scratch)
+                    }),
+                None => work.for_each(|(mut outs, fs)| {
                     direct_kernel(self.model, &terms, outputs, fs, &mut outs)
                 }),
             }
@@ -422,6 +406,22 @@ impl<'m> FrequencyResponse<'m> {
             pa,
         }
     }
+}
+
+/// Each output row cut into chunks of `chunk` frequencies, regrouped per chunk: `[chunk][output]`.
+fn by_chunk<'a, T>(
+    rows: impl Iterator<Item = &'a mut [T]>,
+    nchunks: usize,
+    no: usize,
+    chunk: usize,
+) -> Vec<Vec<&'a mut [T]>> {
+    let mut out: Vec<Vec<&mut [T]>> = (0..nchunks).map(|_| Vec::with_capacity(no)).collect();
+    for row in rows {
+        for (c, sl) in row.chunks_mut(chunk).enumerate() {
+            out[c].push(sl);
+        }
+    }
+    out
 }
 
 // Tests of the fallback kernel on CPUs that have AVX2 switch the fused kernel off here.

@@ -350,18 +350,12 @@ impl Exact {
             let r = k * rows..(k + 1) * rows;
             sys.road_source_uniform(k, t0, self.dt, &mut zb[r.clone()], &mut zdb[r]);
         }
-        self.skip.fill(true);
         let forces = sys.n_forces() > 0;
-        if !forces {
-            // Only the constant input follows the road sources.
-            let t = self.t0 + from as f64 * self.dt;
-            sys.linear_inputs(t, &mut self.ua, &self.skip);
-        }
+        // Without forces only the constant input follows the road sources: set it once.
+        sys.non_road_inputs(t0, &mut self.ua);
         for (r, row) in out.chunks_exact_mut(m).enumerate() {
-            if forces {
-                let t = self.t0 + (from + r as u64) as f64 * self.dt;
-                // Forces and the constant input; every road source is skipped, then filled.
-                sys.linear_inputs(t, &mut self.ua, &self.skip);
+            if forces && r > 0 {
+                sys.non_road_inputs(self.t0 + (from + r as u64) as f64 * self.dt, &mut self.ua);
             }
             for k in 0..ns {
                 self.ua[k] = zb[k * rows + r];

@@ -26,10 +26,9 @@ pub struct ModalForm {
     sp: usize,
     /// Inputs per step.
     m: usize,
-    /// `x = T z`, column-major s × sp (the padding columns are zero).
-    t: Vec<f64>,
-    /// `T⁻¹`, row-major sp × s.
-    tinv: Vec<f64>,
+    /// `x = T z` (s × s; the padding coordinate, if any, is not part of it).
+    t: Mat<f64>,
+    tinv: Mat<f64>,
     /// `Φ_z`: diagonal and the entry coupling `i` to its partner `i ^ 1` (zero for a real mode).
     diag: Vec<f64>,
     off: Vec<f64>,
@@ -86,16 +85,7 @@ impl ModalForm {
         }
         let tm = Mat::<f64>::from_fn(s, s, |i, j| cols[j][i]);
         let tinv = tm.partial_piv_lu().inverse();
-        let fro = |m: &Mat<f64>| -> f64 {
-            let mut x = 0.0;
-            for j in 0..m.ncols() {
-                for i in 0..m.nrows() {
-                    x += m[(i, j)] * m[(i, j)];
-                }
-            }
-            x.sqrt()
-        };
-        let cond = fro(&tm) * fro(&tinv);
+        let cond = tm.norm_l2() * tinv.norm_l2();
         if !(cond.is_finite() && cond <= CONDITION_LIMIT) {
             return None;
         }
@@ -139,24 +129,12 @@ impl ModalForm {
             g1.extend(project(&|j| w[(s + m + c) * s + j]));
         }
         let bias = project(&|j| bias[j]);
-        let mut t = vec![0.0; s * sp];
-        for j in 0..s {
-            for i in 0..s {
-                t[j * s + i] = tm[(i, j)];
-            }
-        }
-        let mut ti = vec![0.0; sp * s];
-        for i in 0..s {
-            for j in 0..s {
-                ti[i * s + j] = tinv[(i, j)];
-            }
-        }
         Some(ModalForm {
             s,
             sp,
             m,
-            t,
-            tinv: ti,
+            t: tm,
+            tinv,
             diag,
             off,
             g0,
@@ -175,14 +153,11 @@ impl ModalForm {
         self.sp == 0
     }
 
-    /// `z = T⁻¹ x`.
+    /// `z = T⁻¹ x` (the padding coordinate zero).
     pub fn to_modal(&self, x: &[f64], z: &mut [f64]) {
-        for (i, zi) in z.iter_mut().enumerate() {
-            *zi = if i < self.s {
-                (0..self.s).map(|j| self.tinv[i * self.s + j] * x[j]).sum()
-            } else {
-                0.0
-            };
+        z.fill(0.0);
+        for (i, zi) in z.iter_mut().enumerate().take(self.s) {
+            *zi = (0..self.s).map(|j| self.tinv[(i, j)] * x[j]).sum();
         }
     }
 
@@ -191,11 +166,7 @@ impl ModalForm {
     pub fn output_row(&self, c: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; self.sp];
         for (j, o) in out.iter_mut().enumerate().take(self.s) {
-            *o = c
-                .iter()
-                .zip(&self.t[j * self.s..(j + 1) * self.s])
-                .map(|(a, b)| a * b)
-                .sum();
+            *o = (0..self.s).map(|i| c[i] * self.t[(i, j)]).sum();
         }
         out
     }

@@ -14,7 +14,7 @@ use super::integrators::{
     central_limit, rk4_limit, CentralDifference, DormandPrince, Event, Exact, Integrator, Rk4,
     SimError, Stats, Tolerance,
 };
-use super::system::System;
+use super::system::{sparse, System};
 use crate::model::state_space::StateSpace;
 use crate::model::{element_matrices, Element, Model, Quantity};
 
@@ -130,14 +130,6 @@ enum Probe {
     },
     /// Force of element `e` from its law, minus `offset`.
     Force { e: usize, offset: f64 },
-}
-
-fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
-    v.iter()
-        .enumerate()
-        .filter(|(_, x)| **x != 0.0)
-        .map(|(i, x)| (i, *x))
-        .collect()
 }
 
 /// Channel names a simulation can record: the model's channels plus `ELEMENT.load`.
@@ -430,10 +422,10 @@ fn state_rows(probes: &[Probe], n: usize) -> Option<Vec<(f64, Vec<f64>)>> {
 const MODAL_BLOCK: usize = 512;
 const MODAL_STEPS: usize = 1 << 16;
 
-/// The exact method in real modal coordinates ([`ModalForm`](super::modal_exact::ModalForm)) for outputs linear in the state:
-/// the inputs of a block of steps are sampled first, the block-diagonal recurrence runs over
-/// them, and the recorded modal states become the outputs by one product with `C·T`.
-/// Same results as the dense step to rounding (tested), several times faster.
+/// The exact method in real modal coordinates ([`ModalForm`](super::modal_exact::ModalForm))
+/// for outputs linear in the state: the inputs of a block of steps are sampled first, the
+/// block-diagonal recurrence runs over them, and the recorded modal states become the outputs
+/// by one product with `C·T`. Same results as the dense step to rounding (tested).
 #[allow(clippy::too_many_arguments)]
 fn simulate_modal(
     sys: &mut System,

@@ -71,7 +71,8 @@ pub struct System {
     evaluations: u64,
 }
 
-fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
+/// The nonzero entries of `v` as (index, value).
+pub(crate) fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
     v.iter()
         .enumerate()
         .filter(|(_, x)| **x != 0.0)
@@ -339,10 +340,18 @@ impl System {
     /// with `skip[k]` are not evaluated (the caller fills them).
     pub fn linear_inputs(&mut self, t: f64, u: &mut [f64], skip: &[bool]) {
         let ns = self.inputs.n_sources();
-        let nf = self.p.len();
         let (z, rest) = u.split_at_mut(ns);
-        let (zd, rest) = rest.split_at_mut(ns);
+        let (zd, _) = rest.split_at_mut(ns);
         self.inputs.sources_at(t, z, zd, skip);
+        self.non_road_inputs(t, u);
+    }
+
+    /// The part of [`Self::linear_inputs`] after the road sources: forces at `t` and the
+    /// constant input.
+    pub fn non_road_inputs(&mut self, t: f64, u: &mut [f64]) {
+        let ns = self.inputs.n_sources();
+        let nf = self.p.len();
+        let rest = &mut u[2 * ns..];
         self.inputs.force_values(t, &mut self.p);
         rest[..nf].copy_from_slice(&self.p);
         rest[nf] = 1.0;
