@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{jounce, json};
+use common::{floats, jounce, json};
 
 #[test]
 fn presets_json_lists_every_required_preset() {
@@ -156,12 +156,7 @@ fn weighting_json_interface() {
         "--format",
         "json",
     ]);
-    let m: Vec<f64> = v["magnitude"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let m = floats(&v["magnitude"]);
     // ISO 2631-1 Table 3: 0.482, 0.967, 1.036, 0.768.
     for (got, want) in m.iter().zip([0.482, 0.967, 1.036, 0.768]) {
         assert!((got - want).abs() < 0.0015, "{got} vs {want}");

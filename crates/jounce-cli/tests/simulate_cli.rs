@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{jounce, json};
+use common::{floats, jounce, json};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("jounce-sim-{}", std::process::id()));
@@ -202,18 +202,8 @@ fn statics_and_element_curves_of_the_nonlinear_example() {
         "--format",
         "json",
     ]);
-    let xs: Vec<f64> = c["deflection_m"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    let ys: Vec<f64> = c["force_n"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let xs = floats(&c["deflection_m"]);
+    let ys = floats(&c["force_n"]);
     assert!(ys.windows(2).all(|w| w[1] > w[0]));
     let k = xs.iter().position(|x| *x >= d).unwrap();
     let interp = ys[k - 1] + (ys[k] - ys[k - 1]) * (d - xs[k - 1]) / (xs[k] - xs[k - 1]);
@@ -231,12 +221,7 @@ fn statics_and_element_curves_of_the_nonlinear_example() {
         "--format",
         "json",
     ]);
-    let ys: Vec<f64> = c["force_n"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let ys = floats(&c["force_n"]);
     assert!(
         (ys[0] + 1400.0).abs() < 1e-6 && (ys[2] - 450.0).abs() < 1e-6,
         "{ys:?}"
