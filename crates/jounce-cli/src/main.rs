@@ -11,6 +11,7 @@ mod parquet_out;
 mod plot;
 mod road;
 mod simulate;
+mod write;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -112,6 +112,142 @@ impl From<toml::de::Error> for ModelError {
     }
 }
 
+/// A problem in a text input other than a model file (a road profile, a recording, a spectrum
+/// table): what is wrong, the 1-based line if known, and the fix.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{message}", line.map(|l| format!("line {l}: ")).unwrap_or_default())]
+pub struct DataError {
+    /// 1-based line of the offending row, if known.
+    pub line: Option<usize>,
+    /// What is wrong, in one sentence.
+    pub message: String,
+    /// How to fix it.
+    pub help: Option<String>,
+}
+
+impl DataError {
+    /// An error at a line (`None`: the whole input).
+    pub fn at(line: Option<usize>, message: impl Into<String>) -> Self {
+        DataError {
+            line,
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    /// Add a hint on how to fix the problem.
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+
+    /// Render for people: `file:line: error: message` and the hint on its own line.
+    pub fn render(&self, file: &str) -> String {
+        let mut out = match self.line {
+            Some(l) => format!("{file}:{l}: error: {}\n", self.message),
+            None => format!("{file}: error: {}\n", self.message),
+        };
+        if let Some(h) = &self.help {
+            out.push_str(&format!("  = help: {h}\n"));
+        }
+        out
+    }
+}
+
+/// Every way a study ([`crate::study`]) can fail: one enum for the crate, each layer's own error
+/// kept as the [`std::error::Error::source`]. Messages name request fields (`speed`, `tracks`),
+/// never a front end's flags; a front end maps [`Error::Invalid::field`] to its own argument name.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The model description is invalid (file position in the span).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A text input (profile, recording, spectrum table) is malformed.
+    #[error(transparent)]
+    Data(#[from] DataError),
+    /// A request value is invalid: `field` names it, `message` says why, `help` gives the fix.
+    #[error("{field}: {message}")]
+    Invalid {
+        /// The request field (snake_case, as in the request struct).
+        field: String,
+        /// What is wrong with it.
+        message: String,
+        /// How to fix it.
+        help: Option<String>,
+    },
+    /// A quantity string could not be read.
+    #[error(transparent)]
+    Unit(#[from] crate::units::UnitError),
+    /// Modal analysis failed.
+    #[error("modal analysis failed: {0}")]
+    Modal(#[from] crate::modal::ModalError),
+    /// Frequency response failed.
+    #[error(transparent)]
+    Frequency(#[from] crate::frequency::FrfError),
+    /// Time-domain simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] crate::time::integrators::SimError),
+    /// Exact (Lyapunov) covariance failed.
+    #[error(transparent)]
+    Covariance(#[from] crate::spectral::covariance::CovarianceError),
+    /// A failure with the study's context (what it was doing) around the cause.
+    #[error("{context}: {source}")]
+    Context {
+        /// What the study was doing.
+        context: String,
+        /// Why it failed.
+        #[source]
+        source: Box<Error>,
+    },
+}
+
+impl Error {
+    /// A bad request value.
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Invalid {
+            field: field.into(),
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    /// A bad request value with the fix.
+    pub fn invalid_with_help(
+        field: impl Into<String>,
+        message: impl Into<String>,
+        help: impl Into<String>,
+    ) -> Self {
+        Error::Invalid {
+            field: field.into(),
+            message: message.into(),
+            help: Some(help.into()),
+        }
+    }
+
+    /// Wrap with what the study was doing.
+    pub fn context(self, context: impl Into<String>) -> Self {
+        Error::Context {
+            context: context.into(),
+            source: Box::new(self),
+        }
+    }
+
+    /// The fix, if this error (or its innermost cause) carries one.
+    pub fn help(&self) -> Option<&str> {
+        match self {
+            Error::Model(e) => e.help.as_deref(),
+            Error::Data(e) => e.help.as_deref(),
+            Error::Invalid { help, .. } => help.as_deref(),
+            Error::Context { source, .. } => source.help(),
+            _ => None,
+        }
+    }
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -46,8 +46,9 @@ pub mod modal;
 pub mod model;
 pub mod road;
 pub mod spectral;
+pub mod study;
 pub mod time;
 pub mod units;
 
-pub use error::ModelError;
+pub use error::{DataError, Error, ModelError};
 pub use model::Model;

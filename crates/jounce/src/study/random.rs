@@ -1,0 +1,1 @@
+//! Response of channels to a random road at a speed (spectral method, two tracks).

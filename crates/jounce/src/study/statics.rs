@@ -1,0 +1,1 @@
+//! Static equilibrium under gravity and the characteristic curves of element laws.
