@@ -97,6 +97,20 @@ impl Weighting {
             .find(|w| w.name().eq_ignore_ascii_case(s))
     }
 
+    /// The ISO 2631-1 weighting for health and comfort of a seated person by axis (Table 1 and
+    /// 4.2 of the standard): Wk for vertical (z), Wd for horizontal (x, y), We for rotations
+    /// (roll, pitch, yaw). `axis` is an axis name (`z`, `pitch`) or a channel name whose last
+    /// part before an optional `.acc` is one (`seat_driver.z.acc`, `body.pitch`); anything else
+    /// is taken as vertical. The one rule every study uses.
+    pub fn for_axis(axis: &str) -> Weighting {
+        let base = axis.strip_suffix(".acc").unwrap_or(axis);
+        match base.rsplit('.').next().unwrap_or(base) {
+            "x" | "y" => Weighting::Wd,
+            "roll" | "pitch" | "yaw" => Weighting::We,
+            _ => Weighting::Wk,
+        }
+    }
+
     /// Parameters as in ISO 8041 (verified set of the shared reference).
     pub fn params(self) -> Params {
         let p = |f1, f2, f3, f4, q4, f5, q5, f6, q6, k| Params {
@@ -253,5 +267,15 @@ mod tests {
                 "wf at {fi}: {got} vs {t}"
             );
         }
+    }
+
+    #[test]
+    fn axis_rule_of_iso_2631_1() {
+        assert_eq!(Weighting::for_axis("z"), Weighting::Wk);
+        assert_eq!(Weighting::for_axis("seat_driver.z.acc"), Weighting::Wk);
+        assert_eq!(Weighting::for_axis("x"), Weighting::Wd);
+        assert_eq!(Weighting::for_axis("seat.y.acc"), Weighting::Wd);
+        assert_eq!(Weighting::for_axis("body.pitch.acc"), Weighting::We);
+        assert_eq!(Weighting::for_axis("roll"), Weighting::We);
     }
 }
