@@ -74,6 +74,32 @@ fn residual(elements: &[Element], fg: &[f64], q: &[f64], r: &mut [f64]) -> f64 {
     r.iter().fold(0.0, |m, x| m.max(x.abs()))
 }
 
+/// Whether `r` is zero to the precision `r(q)` can be evaluated at `q`: per DOF, the rounding of
+/// its terms `|F_g| + Σₑ |gₑ|·(|Fₑ| + kₑ·Σⱼ|gₑⱼ·qⱼ|)` (a compression is a difference of
+/// displacements, so a stiff element turns the rounding of `q` into force), with a margin; or
+/// below a relative 1e-9 of the largest load. An absolute tolerance refused equilibria of stiff
+/// models (a 1e13 N/m suspension balances to 1e-5 N of a 4.5 kN load, which is rounding).
+fn balanced(elements: &[Element], fg: &[f64], q: &[f64], r: &[f64], scale: f64) -> bool {
+    let mut bound: Vec<f64> = fg.iter().map(|f| f.abs()).collect();
+    for e in elements {
+        let d = e.compression(q, &[]);
+        let (f, k, _) = e.law.tangent(d, 0.0);
+        let spread: f64 = e
+            .dof_gradient
+            .iter()
+            .zip(q)
+            .map(|(g, x)| (g * x).abs())
+            .sum();
+        let term = f.abs() + k.abs() * spread;
+        for (b, g) in bound.iter_mut().zip(&e.dof_gradient) {
+            *b += g.abs() * term;
+        }
+    }
+    r.iter()
+        .zip(&bound)
+        .all(|(ri, b)| ri.abs() <= 1e-9 * scale.max(1.0) || ri.abs() <= 1e3 * f64::EPSILON * b)
+}
+
 /// Newton's method on `r(q) = 0` from `q = 0`.
 pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoEquilibrium> {
     let n = fg.len();
@@ -135,8 +161,7 @@ pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoE
             break;
         }
     }
-    let balanced = norm <= 1e-9 * scale.max(1.0);
-    if !balanced {
+    if !balanced(elements, fg, &q, &r, scale) {
         return Err(NoEquilibrium(format!(
             "Newton's method stopped with a force imbalance of {norm:.3e} N after {iterations} \
              iterations (a spring too soft to carry its load, or stops and lift-off that leave no \
@@ -156,4 +181,33 @@ pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoE
         residual: norm,
         iterations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::{presets, Model};
+
+    /// A very stiff suspension: the equilibrium exists (the sprung mass barely compresses the
+    /// suspension), and the tire carries the whole weight, k·δ = (m_s + m_u)·g.
+    #[test]
+    fn stiff_suspension_balances_to_rounding() {
+        let src = presets::source("quarter-car")
+            .unwrap()
+            .replace("stiffness = \"22 kN/m\"", "stiffness = 1e13");
+        let m = Model::from_toml(&src).unwrap();
+        let s = super::static_state(&m).expect("an equilibrium");
+        let tire = m.element_index("tire").unwrap();
+        let susp = m.element_index("susp").unwrap();
+        let w = (454.5 + 45.45) * m.gravity;
+        assert!((s.element_force[tire] - w).abs() < 1e-6 * w);
+        assert!((s.element_force[susp] - 454.5 * m.gravity).abs() < 1e-6 * w);
+        assert!((s.element_deflection[tire] - w / 176e3).abs() < 1e-9);
+    }
+
+    /// No element carries the load: refused, not balanced by the rounding rule.
+    #[test]
+    fn no_equilibrium_is_still_refused() {
+        let elements = vec![];
+        assert!(super::solve(&elements, &[-100.0]).is_err());
+    }
 }
