@@ -60,7 +60,7 @@ impl ModelError {
                     .rfind('\n')
                     .map_or(0, |i| i + 1);
                 let line_end = line_start + text.len();
-                let end = span.end.clamp(span.start, line_end);
+                let end = span.end.min(line_end).max(span.start);
                 let carets = source
                     .get(span.start.min(source.len())..end)
                     .map_or(1, |s| s.chars().count())
@@ -274,5 +274,17 @@ mod tests {
         );
         assert!(r.contains("2 | mass = -5\n  |        ^^\n"), "{r}");
         assert!(r.contains("= help: fix it"), "{r}");
+    }
+
+    /// A span that starts past the visible line (at the `\r` of a CRLF ending, which
+    /// `str::lines` strips) renders one caret instead of panicking (found by `jounce-fuzz model`).
+    #[test]
+    fn render_of_a_span_at_a_line_ending() {
+        let src = "a = 1\r\nb = 2\r\n";
+        let at = src.find('\r').unwrap();
+        let e = ModelError::at(Some(at..at + 2), "here");
+        let r = e.render("f.toml", src);
+        assert!(r.starts_with("f.toml:1:6: error: here\n"), "{r}");
+        assert!(r.contains("1 | a = 1\n  |      ^\n"), "{r}");
     }
 }

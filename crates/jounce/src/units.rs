@@ -201,6 +201,11 @@ pub enum UnitError {
         /// The text as written.
         text: String,
     },
+    /// The number is finite but its value in SI units is not (`1e308 h` in seconds).
+    Overflow {
+        /// The text as written.
+        text: String,
+    },
 }
 
 impl fmt::Display for UnitError {
@@ -223,6 +228,9 @@ impl fmt::Display for UnitError {
                 write!(f, "; accepted units: {}", dim.accepted())
             }
             UnitError::NotFinite { text } => write!(f, "`{text}` is not a finite number"),
+            UnitError::Overflow { text } => {
+                write!(f, "`{text}` is too large: it overflows in SI units")
+            }
         }
     }
 }
@@ -319,7 +327,10 @@ pub fn parse_quantity(text: &str, dim: Dimension) -> Result<f64, UnitError> {
         return Ok(value);
     }
     match lookup(dim, unit) {
-        Some(factor) => Ok(value * factor),
+        Some(factor) if (value * factor).is_finite() => Ok(value * factor),
+        Some(_) => Err(UnitError::Overflow {
+            text: text.to_string(),
+        }),
         None => Err(UnitError::UnknownUnit {
             unit: unit.to_string(),
             dim,
@@ -547,5 +558,15 @@ mod tests {
             parse_quantity("2E-3 m", Dimension::Length).unwrap(),
             0.002
         ));
+    }
+
+    /// A finite number whose SI value overflows is refused, never returned as infinity (found
+    /// by `jounce-fuzz quantity`: `1e308h` read as inf s).
+    #[test]
+    fn overflow_in_si_units_is_refused() {
+        let e = parse_quantity("1e308h", Dimension::Time).unwrap_err();
+        assert!(matches!(e, UnitError::Overflow { .. }), "{e:?}");
+        assert!(e.to_string().contains("overflows"));
+        assert_eq!(parse_quantity("1e300 h", Dimension::Time).unwrap(), 3.6e303);
     }
 }

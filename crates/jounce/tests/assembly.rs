@@ -171,3 +171,16 @@ stiffness = "10 lbf/in"
     let expect = 100.0 * 0.45359237 * 9.80665 / (32.174 * 0.3048);
     assert!((m.bodies[0].mass - expect).abs() < 1e-9 * expect);
 }
+
+/// A stiffness too large to compute with overflows in `k·arm²`: the model is refused with the
+/// reason, never assembled with infinite entries (found by `jounce-fuzz model`: it hit the
+/// symmetry assertion, a panic).
+#[test]
+fn overflowing_values_are_refused_not_assembled() {
+    let src = jounce::model::presets::source("half-car")
+        .unwrap()
+        .replace("stiffness = \"16812 N/m\"", "stiffness = 1e308");
+    let e = jounce::Model::from_toml(&src).unwrap_err();
+    assert!(e.message.contains("non-finite entry"), "{}", e.message);
+    assert!(e.help.unwrap().contains("units and magnitudes"));
+}

@@ -808,7 +808,32 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         road_stiffness,
         road_damping,
     } = element_matrices(elements.iter().map(|e| (e, e.stiffness, e.damping)), n, nc);
-    for (mname, m) in [("M", &mass), ("C", &damping), ("K", &stiffness)] {
+    for (mname, m) in [
+        ("M", &mass),
+        ("C", &damping),
+        ("K", &stiffness),
+        ("Ku", &road_stiffness),
+        ("Cu", &road_damping),
+    ] {
+        // Values too large to compute with (a 1e308 kg mass, a point 1e308 m away) overflow to
+        // infinity or NaN in the products: refuse the model instead of computing with them.
+        if let Some((i, j)) = (0..m.nrows())
+            .flat_map(|i| (0..m.ncols()).map(move |j| (i, j)))
+            .find(|&(i, j)| !m[(i, j)].is_finite())
+        {
+            return Err(ModelError::at(
+                None,
+                format!(
+                    "the assembled {mname} matrix has a non-finite entry at ({}, {}): a mass, inertia, stiffness, damping or position in the model is too large to compute with",
+                    i + 1,
+                    j + 1
+                ),
+            )
+            .with_help("check the units and magnitudes of the values (e.g. 1e308, or a position in mm written as m)"));
+        }
+        if mname.starts_with('K') && mname.len() > 1 || mname == "Cu" {
+            continue;
+        }
         for i in 0..n {
             for j in 0..i {
                 let (a, b) = (m[(i, j)], m[(j, i)]);

@@ -260,6 +260,10 @@ pub enum Track {
     Center,
 }
 
+/// The largest coordinate a model point may have, m: 10 km (a vehicle-train is some 100 m long;
+/// beyond this the products of arms overflow or lose all precision).
+pub const MAX_COORDINATE: f64 = 1e4;
+
 /// A position `[x, y, z]`, each a length.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Position(pub [f64; 3]);
@@ -272,6 +276,11 @@ impl<'de> Deserialize<'de> for Position {
                 "a position is an array [x, y, z] of three lengths, got {} value{}",
                 v.len(),
                 if v.len() == 1 { "" } else { "s" }
+            )));
+        }
+        if let Some(x) = v.iter().map(|l| l.0).find(|x| x.abs() > MAX_COORDINATE) {
+            return Err(serde::de::Error::custom(format!(
+                "a coordinate of {x:e} m is not plausible for a point of a vehicle (at most {MAX_COORDINATE:e} m from the origin); check the unit"
             )));
         }
         Ok(Position([v[0].0, v[1].0, v[2].0]))
