@@ -3,10 +3,10 @@
 
 R1 Welch PSD: a class-C profile synthesized by `jounce road synth` (10 km at 0.01 m, 1,000,001
    samples), Hann segments of 4096 samples, 50 % overlap, linear detrend.
-   jounce: `jounce bench welch`; peer: scipy.signal.welch on the same samples.
+   jounce: `jounce-bench welch`; peer: scipy.signal.welch on the same samples.
 R2 random response: full-car-10dof on ISO 8608 class C at 80 km/h, independent tracks, RMS of
    the 10 DOF accelerations on 10,000 log-spaced frequencies 0.05-100 Hz.
-   jounce: `jounce bench random`; peer: numpy modal FRF per track + PSD + trapezoid, built from
+   jounce: `jounce-bench random`; peer: numpy modal FRF per track + PSD + trapezoid, built from
    `jounce matrices full-car-10dof --format json`.
 Both peers' results are compared with jounce's (`jounce road psd`, `jounce random`).
 
@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from w1_frf import ensure_environment, jounce_binary, best_of  # noqa: E402
+from w1_frf import ensure_environment, bench_binary, jounce_binary, best_of  # noqa: E402
 
 
 def main():
@@ -45,7 +45,7 @@ def main():
     _, p_sc = scipy.signal.welch(z, fs=100.0, window="hann", nperseg=nper, noverlap=nper // 2, detrend="linear")
     pj = np.array(first["psd"])
     welch_err = float(np.max(np.abs(p_sc[1:] - pj[1:]) / p_sc[1:].max()))
-    res = json.loads(subprocess.check_output([exe, "bench", "welch", "--points", str(len(z)), "--repeat", "10"]))
+    res = json.loads(subprocess.check_output([bench_binary(), "welch", "--points", str(len(z)), "--repeat", "10"]))
     sc_min, sc_med = best_of(lambda: scipy.signal.welch(z, fs=100.0, window="hann", nperseg=4096,
                                                         noverlap=2048, detrend="linear"), repeat)
 
@@ -86,7 +86,7 @@ def main():
     rms_j = np.array([jr["outputs"][f"{d}.acc"]["rms"] for d in mats["dofs"]])
     finite = rms_j > 1e-9 * rms_j.max()
     random_err = float(np.max(np.abs(rms_np[finite] - rms_j[finite]) / rms_j[finite]))
-    rj = json.loads(subprocess.check_output([exe, "bench", "random", "--points", "10000", "--repeat", "10"]))
+    rj = json.loads(subprocess.check_output([bench_binary(), "random", "--points", "10000", "--repeat", "10"]))
     np_min, np_med = best_of(numpy_random, repeat)
 
     print(f"numpy {np.__version__}, scipy {scipy.__version__}")

@@ -5,7 +5,7 @@ speed (all four wheels, left = right, rear delayed by the wheelbase, i.e. the fi
 2*pi*2.6/4.5), on 10,000 and 100,000 log-spaced frequencies from 0.1 to 30 Hz.
 
 jounce and its peers do the same work in one run on the same machine:
-  - jounce:              `jounce bench w1` (modal superposition; eigen-decomposition included)
+  - jounce:              `jounce-bench w1` (modal superposition; eigen-decomposition included)
   - numpy batched solve: np.linalg.solve on (N, 10, 10) dynamic-stiffness matrices
   - numpy modal:         one np.linalg.eig of the state matrix, vectorised pole-residue sum
   - python-control:      control.frequency_response of the state-space model
@@ -52,14 +52,20 @@ def ensure_environment():
     os.execve(str(py), [str(py), script, *sys.argv[1:]], env)
 
 
-# glibc malloc settings equal to jounce's `mallopt` calls (crates/jounce-cli/src/main.rs).
+# glibc malloc settings equal to the `mallopt` calls of `jounce` and `jounce-bench` (their main.rs).
 TUNED_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_": str(1 << 30)}
 
 
 def jounce_binary():
+    """Build the `jounce` CLI and the `jounce-bench` harness (release); the CLI's path."""
     exe = ROOT / "target" / "release" / "jounce"
-    subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli"], cwd=ROOT)
+    subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli", "-p", "jounce-bench"], cwd=ROOT)
     return str(exe)
+
+
+def bench_binary():
+    """The `jounce-bench` harness (crates/jounce-bench), built by `jounce_binary()`."""
+    return str(ROOT / "target" / "release" / "jounce-bench")
 
 
 def best_of(fn, repeat):
@@ -148,7 +154,7 @@ def main():
 
     def jounce_time(points):
         res = json.loads(
-            subprocess.check_output([exe, "bench", "w1", "--points", str(points), "--repeat", str(max(repeat, 10))])
+            subprocess.check_output([bench_binary(), "w1", "--points", str(points), "--repeat", str(max(repeat, 10))])
         )
         return res["min_s"], res["median_s"]
 

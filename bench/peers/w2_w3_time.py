@@ -4,12 +4,12 @@ time-domain response, jounce against its Python peers in one run on the same mac
 
 W2 - linear 10-DOF (`full-car-10dof`), 100 s at 1 ms, chirp 0.5 -> 10 Hz of 10 mm, right track
      0.8x left, rear delayed 0.13 s, all DOF displacements at 1 ms.
-     jounce `bench w2` (exact discretisation, first-order hold) vs scipy.signal.lsim,
+     `jounce-bench w2` (exact discretisation, first-order hold) vs scipy.signal.lsim,
      control.forced_response and solve_ivp RK45 (rtol 1e-6, atol 1e-9) on the same A, B (from
      `jounce matrices`), with the same road input arrays.
 W3 - nonlinear 7-DOF (cubic springs eps = 50 1/m^2, tires that lift off), 200 s chirp of 20 mm,
      V = 20 m/s. The Python model is written here from the workload text (not from jounce), so
-     the comparison also checks jounce's nonlinear assembly. jounce `bench w3 --method dopri5|rk4`
+     the comparison also checks jounce's nonlinear assembly. `jounce-bench w3 --method dopri5|rk4`
      vs solve_ivp RK45 (rtol 1e-6) and numpy RK4 at 1 ms; accuracy of every result against
      DOP853 rtol 1e-10.
 
@@ -26,7 +26,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 sys.path.insert(0, str(HERE))
-from w1_frf import ensure_environment, jounce_binary  # noqa: E402
+from w1_frf import ensure_environment, bench_binary, jounce_binary  # noqa: E402
 
 
 def jounce_json(exe, *args):
@@ -75,7 +75,7 @@ def w2(exe, out):
     C = np.hstack([np.eye(n), np.zeros((n, n))])
     D = np.zeros((n, 2 * nc))
 
-    jr = jounce_json(exe, "bench", "w2", "--repeat", "5")
+    jr = jounce_json(bench_binary(), "w2", "--repeat", "5")
     res = {"jounce_exact_s": jr["median_s"]}
     # jounce's own series for the accuracy comparison.
     csv = out / "w2_jounce.csv"
@@ -175,7 +175,7 @@ def w3(exe, out, quick):
         variants.append((f"dopri5_rtol{rtol}", f"dopri5:{rtol}",
                          ["--method", "dopri5", "--rtol", rtol, "--atol", str(float(rtol) * 1e-3)]))
     for name, bm, _ in variants:
-        jr = jounce_json(exe, "bench", "w3", "--method", bm, "--repeat", "3")
+        jr = jounce_json(bench_binary(), "w3", "--method", bm, "--repeat", "3")
         res[f"jounce_{name}_s"] = jr["median_s"]
         res[f"jounce_{name}_results"] = jr["results"]
     outs = ["body.z", "body.roll", "body.pitch"] + [f"tire_{c}.load" for c in ["fl", "fr", "rl", "rr"]]

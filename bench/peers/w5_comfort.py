@@ -2,7 +2,7 @@
 """Workload W5: comfort metrics on a long recording, jounce and scipy/numpy in one run.
 
 3 axes at 1 kHz (x, y weighted Wd, z weighted Wk), signal = two sines + uniform noise per axis,
-a_w, VDV, MTVV (1 s linear running RMS) and crest factor. jounce (`jounce bench w5`) generates
+a_w, VDV, MTVV (1 s linear running RMS) and crest factor. jounce (`jounce-bench w5`) generates
 the samples on the fly and streams them through its filters; the peer builds the arrays with
 numpy and filters them with scipy.signal.sosfilt using jounce's own second-order sections
 (`jounce weighting … --fs 1000 --format json`), so both run the same filter. Times include
@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from w1_frf import ensure_environment, jounce_binary  # noqa: E402
+from w1_frf import ensure_environment, bench_binary, jounce_binary  # noqa: E402
 
 
 def main():
@@ -31,7 +31,7 @@ def main():
     fs = 1000.0
     n = int(hours * 3600 * fs)
     exe = jounce_binary()
-    j = json.loads(subprocess.check_output([exe, "bench", "w5", "--points", str(n)]))
+    j = json.loads(subprocess.check_output([bench_binary(), "w5", "--points", str(n)]))
 
     sos = {w: np.array(json.loads(subprocess.check_output(
         [exe, "weighting", w, "--frequencies", "1", "--fs", "1000", "--format", "json"]))["digital"]["sos"])

@@ -1,6 +1,5 @@
 //! `jounce`: vehicle ride and vibration analysis from the command line.
 
-mod bench_time;
 mod comfort;
 mod commands;
 mod family;
@@ -113,21 +112,6 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
-    /// Time a library kernel on a standard workload (see BENCHMARKS.md); prints JSON.
-    Bench {
-        /// Workload: `w1` (frequency response of all DOFs of full-car-10dof, 4.5 m sinusoidal
-        /// road swept through speed, log grid 0.1–30 Hz).
-        workload: String,
-        /// Number of frequencies.
-        #[arg(long, default_value_t = 100_000)]
-        points: usize,
-        /// Timed repetitions (after one warm-up).
-        #[arg(long, default_value_t = 20)]
-        repeat: usize,
-        /// Algorithm: modal or direct.
-        #[arg(long, default_value = "modal")]
-        method: String,
-    },
     /// Export M, C, K, the road-input matrices, the state-space form and the channel rows.
     Matrices {
         /// Model file or preset name.
@@ -164,12 +148,6 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
             plot,
         } => commands::weighting(&name, frequencies, fs, format, plot.as_deref()),
         Command::Random(args) => road::random(&args),
-        Command::Bench {
-            workload,
-            points,
-            repeat,
-            method,
-        } => commands::bench(&workload, points, repeat, &method),
         Command::Matrices { model, format, out } => {
             commands::matrices(&model, format, out.as_deref())
         }

@@ -1,25 +1,16 @@
 //! Time-domain workloads of BENCHMARKS.md: W2 (linear 10-DOF, 100 s chirp, exact discretisation)
 //! and W3 (nonlinear 7-DOF with cubic springs and lift-off tires, 200 s chirp).
 
-use jounce::model::presets;
 use jounce::time::inputs::Inputs;
 use jounce::time::integrators::Tolerance;
 use jounce::time::simulate::{simulate, Method, SimSpec};
-use jounce::Model;
 use serde_json::json;
 
-use crate::commands::time_it;
-use crate::io::CliError;
+use crate::{preset, time_it};
 
-fn preset(name: &str) -> Result<Model, CliError> {
-    presets::load(name)
-        .expect("built-in preset")
-        .map_err(|e| CliError::new(e.message))
-}
-
-/// `jounce bench w2|w3 [--method …]`: prints JSON with the timings and the workload's results.
-pub fn run(workload: &str, repeat: usize, method: &str) -> Result<(), CliError> {
-    let err = |e: String| CliError::new(format!("error: {e}"));
+/// `jounce-bench w2|w3 [--method …]`: prints JSON with the timings and the workload's results.
+pub fn run(workload: &str, repeat: usize, method: &str) -> Result<(), String> {
+    let err = |e: String| format!("error: {e}");
     let (model, inputs, spec) = match workload {
         "w2" => {
             let m = preset("full-car-10dof")?;
