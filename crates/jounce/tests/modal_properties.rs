@@ -1,7 +1,8 @@
 //! Modal analysis checked two ways, and invariants on random valid models.
 
 use faer::Mat;
-use jounce::modal::{modes, undamped};
+use jounce::linalg::eigen::undamped;
+use jounce::modal::modes;
 use jounce::model::presets;
 use jounce::Model;
 use proptest::prelude::*;

@@ -73,7 +73,7 @@ pub(super) struct FusedScratch {
 
 /// Does this CPU run the fused kernel?
 pub(super) fn available() -> bool {
-    crate::linalg::has_avx2_fma()
+    crate::linalg::simd::has_avx2_fma()
 }
 
 impl FusedPrep {

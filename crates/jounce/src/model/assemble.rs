@@ -14,7 +14,7 @@ use super::{
     Model, Track,
 };
 use crate::error::ModelError;
-use crate::modal::undamped;
+use crate::linalg::eigen::undamped;
 use crate::units::{parse_quantity, Dimension, STANDARD_GRAVITY};
 
 fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {

@@ -11,7 +11,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 
 use super::{Channel, Model};
-use crate::modal::ModalError;
+use crate::linalg::eigen::EigenError;
 
 /// `ẋ = A x + B u` with state and input names.
 #[derive(Debug, Clone)]
@@ -32,13 +32,13 @@ pub struct StateSpace {
 
 impl StateSpace {
     /// Build from an assembled model.
-    pub fn from_model(model: &Model) -> Result<StateSpace, ModalError> {
+    pub fn from_model(model: &Model) -> Result<StateSpace, EigenError> {
         let n = model.n_dofs();
         let nc = model.contacts.len();
         let llt = model
             .mass
             .llt(Side::Lower)
-            .map_err(|_| ModalError::MassNotPositiveDefinite)?;
+            .map_err(|_| EigenError::MassNotPositiveDefinite)?;
         let minv_k = llt.solve(&model.stiffness);
         let minv_c = llt.solve(&model.damping);
         let minv_ku = llt.solve(&model.road_stiffness);

@@ -146,7 +146,7 @@ fn finite(x: &[f64]) -> bool {
 fn gemv_columns(w: &[f64], z: &[f64], bias: &[f64], y: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if crate::linalg::has_avx2_fma() {
+        if crate::linalg::simd::has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 and FMA (checked above).
             unsafe { gemv_columns_fma(w, z, bias, y) };
             return;

@@ -180,7 +180,7 @@ impl ModalForm {
         assert!(zs.len() >= self.sp * (steps / every));
         #[cfg(target_arch = "x86_64")]
         {
-            if crate::linalg::has_avx2_fma() {
+            if crate::linalg::simd::has_avx2_fma() {
                 // SAFETY: the CPU has AVX2 and FMA (checked at run time).
                 unsafe { self.run_fma(z, u, steps, every, zs) };
                 return;

@@ -333,7 +333,7 @@ unsafe fn moments_avx2(y: &[f64]) -> (f64, f64, f64, f64) {
 fn moments(y: &[f64]) -> (f64, f64, f64, f64) {
     #[cfg(target_arch = "x86_64")]
     {
-        if crate::linalg::has_avx2_fma() {
+        if crate::linalg::simd::has_avx2_fma() {
             // SAFETY: the CPU has AVX2 and FMA (checked at run time).
             return unsafe { moments_avx2(y) };
         }

@@ -1,24 +1,11 @@
-//! Small dense helpers on top of faer.
+//! Small dense helpers on top of faer: the matrix exponential ([`expm`]), the undamped
+//! generalised symmetric eigenproblem `K φ = ω² M φ` ([`eigen`]), and the one place where CPU
+//! features are detected for the hand-vectorised kernels (`simd`).
+
+pub mod eigen;
+pub(crate) mod simd;
 
 use faer::Mat;
-
-/// Does the CPU have AVX2 and FMA (checked once)? The hand-vectorised kernels (the fused
-/// frequency-response sum, the exact time step, the channel statistics) are chosen by it.
-pub(crate) fn has_avx2_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::sync::OnceLock;
-        static FMA: OnceLock<bool> = OnceLock::new();
-        *FMA.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
 
 /// Matrix exponential `e^A` by scaling and squaring with a Taylor series: `A` is scaled by
 /// `2^-s` until its 1-norm is below 0.5, the series is summed to machine precision (at most 30
