@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use jounce::modal::corners::{corner_estimates, CornerEstimate};
 use jounce::modal::{modes as modal_modes, ModalResult, ModeKind};
 use jounce::model::state_space::StateSpace;
 use jounce::model::{mat_rows, presets, Model};
+use jounce::ride::corners::{corner_estimates, CornerEstimate};
 use serde_json::json;
 
 use crate::io::{csv_string, load_model, write_output, CliError, Table};

@@ -1,7 +1,7 @@
 //! `--vary`: parameter families (S0's figures), one model per value.
 
-use jounce::modal::corners::{corner_estimates, find_corners};
 use jounce::model::{presets, VehicleSpec};
+use jounce::ride::corners::{corner_estimates, find_corners};
 use jounce::units::{parse_quantity, Damping, Dimension, Mass, Stiffness};
 use jounce::Model;
 use toml::Spanned;

@@ -3,12 +3,12 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use jounce::frequency::ride::{resolve, RideGain};
 use jounce::frequency::sweep::sinusoidal_road;
 use jounce::frequency::{
     Excitation, FrequencyGrid, FrequencyResponse, Method, RoadSpeed, TrackCoupling,
 };
 use jounce::model::{Channel, Model};
+use jounce::ride::gains::{resolve, RideGain};
 use jounce::units::{parse_quantity, Dimension};
 use serde_json::{json, Map, Value};
 

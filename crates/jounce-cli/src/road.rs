@@ -4,12 +4,12 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use jounce::frequency::{FrequencyGrid, FrequencyResponse};
-use jounce::road::analysis::classify;
 use jounce::road::profile::{check, resample, uniform_spacing};
 use jounce::road::psd::ISO8608_CLASSES;
 use jounce::road::synth::{synthesize, SynthMethod, SynthSpec, TrackModel};
 use jounce::road::RoadPsd;
 use jounce::spectral::random::{random_response, RandomRoad};
+use jounce::spectral::roughness::classify;
 use jounce::spectral::welch::{welch, Detrend};
 use jounce::units::{parse_quantity, Dimension};
 use serde_json::{json, Map, Value};
@@ -406,7 +406,7 @@ fn classify_cmd(a: &ProfileArgs) -> Result<(), CliError> {
 fn psd(a: &ProfileArgs) -> Result<(), CliError> {
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
-    let nper = jounce::road::analysis::segment_length(p.x.len(), p.dx);
+    let nper = jounce::spectral::roughness::segment_length(p.x.len(), p.dx);
     let mut ests = Vec::new();
     for (l, z) in &p.tracks {
         let w = welch(z, 1.0 / p.dx, nper.min(z.len()), Detrend::Linear)
@@ -671,7 +671,7 @@ fn iri_cmd(a: &IriArgs) -> Result<(), CliError> {
     }
     let mut results = Vec::new();
     for (label, z) in &p.tracks {
-        let r = jounce::road::iri::iri(z, p.dx, seg)
+        let r = jounce::ride::iri::iri(z, p.dx, seg)
             .map_err(|e| CliError::new(format!("{name}: error: {e}")))?;
         results.push((label.clone(), r));
     }

@@ -285,7 +285,7 @@ proptest! {
 
 #[test]
 fn named_ride_gains_of_the_quarter_car_match_closed_forms() {
-    use jounce::frequency::ride::{resolve, RideGain};
+    use jounce::ride::gains::{resolve, RideGain};
     let m = preset("quarter-car");
     let (ms, mus, ks, kt, cs) = (454.5, 45.45, 22_000.0, 176_000.0, 1897.2717253993956);
     let (mu, c, k1, k2) = (mus / ms, cs / ms, kt / ms, ks / ms);

@@ -6,10 +6,10 @@ use jounce::frequency::{
     Excitation, FrequencyGrid, FrequencyResponse, Method, RoadSpeed, TrackCoupling,
 };
 use jounce::model::presets;
-use jounce::road::analysis::{classify, octave_means};
 use jounce::road::synth::{synthesize, SynthMethod, SynthSpec, TrackModel};
 use jounce::road::RoadPsd;
 use jounce::spectral::random::{random_response, RandomRoad};
+use jounce::spectral::roughness::{classify, octave_means};
 use jounce::spectral::welch::{welch, Detrend};
 
 fn spec(length: f64, dx: f64, seed: u64) -> SynthSpec {
@@ -248,7 +248,7 @@ mod iri {
 
     use jounce::frequency::{Excitation, FrequencyResponse, Method};
     use jounce::model::presets;
-    use jounce::road::iri::{iri, IRI_SPEED};
+    use jounce::ride::iri::{iri, IRI_SPEED};
 
     #[test]
     fn flat_and_constant_slope_profiles_have_zero_iri() {

@@ -2,9 +2,9 @@
 
 use std::f64::consts::PI;
 
-use jounce::modal::corners::corner_estimates;
 use jounce::modal::modes;
 use jounce::model::presets;
+use jounce::ride::corners::corner_estimates;
 use jounce::units::{parse_quantity, Dimension};
 use jounce::Model;
 

@@ -21,7 +21,6 @@
 pub mod excitation;
 mod fused;
 pub mod grid;
-pub mod ride;
 pub mod sweep;
 
 use faer::linalg::matmul::matmul;

@@ -1,12 +1,11 @@
 //! Modal analysis: undamped natural frequencies and M-orthonormal mode shapes from the generalised
 //! symmetric problem `K φ = ω² M φ` (solved in [`crate::linalg::eigen`]), and damped (complex)
-//! modes from the eigenvalues of the first-order state matrix. Each damped mode is paired with the undamped mode it resembles most
-//! (modal assurance criterion weighted by M), so a table can show both side by side.
+//! modes from the eigenvalues of the first-order state matrix. Each damped mode is paired with the
+//! undamped mode it resembles most (modal assurance criterion weighted by M), so a table can show
+//! both side by side.
 //!
 //! Corner estimates after Gillespie and the course notes (ride rate, static deflection, wheel hop)
-//! are in [`corners`].
-
-pub mod corners;
+//! are in [`crate::ride::corners`].
 
 use faer::linalg::solvers::Solve;
 use faer::{c64, Mat, Side};

@@ -1,9 +1,8 @@
-//! Roads: roughness spectra ([`psd`]), random profile synthesis ([`synth`]) and profile analysis
-//! ([`analysis`]). Conventions for PSDs (one-sided, cycles/m) are stated in [`psd`] and
-//! `docs/roads.md`.
+//! Roads, the input layer: roughness spectra ([`psd`]), random profile synthesis ([`synth`]),
+//! profiles ([`profile`]) and shapes ([`shapes`]). Conventions for PSDs (one-sided, cycles/m) are
+//! stated in [`psd`] and `docs/roads.md`. Analyses of a profile live above this layer: its
+//! PSD and ISO 8608 class in `spectral::roughness`, its IRI (a vehicle on it) in `ride::iri`.
 
-pub mod analysis;
-pub mod iri;
 pub mod profile;
 pub mod psd;
 pub mod shapes;

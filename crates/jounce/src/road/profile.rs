@@ -1,4 +1,4 @@
-//! Measured or synthetic longitudinal profiles: checks and resampling.
+//! Measured or synthetic longitudinal profiles: checks, resampling, moving average.
 
 /// Why a profile cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -70,6 +70,21 @@ pub fn resample(x: &[f64], z: &[f64], dx: f64) -> Result<(Vec<f64>, Vec<f64>), P
         zs.push(z[j] + t * (z[j + 1] - z[j]));
     }
     Ok((xs, zs))
+}
+
+/// The moving average of `k` samples (k = 1: unchanged).
+pub fn moving_average(z: &[f64], k: usize) -> Vec<f64> {
+    if k <= 1 {
+        return z.to_vec();
+    }
+    let mut out = Vec::with_capacity(z.len().saturating_sub(k - 1));
+    let mut sum: f64 = z[..k].iter().sum();
+    out.push(sum / k as f64);
+    for i in k..z.len() {
+        sum += z[i] - z[i - k];
+        out.push(sum / k as f64);
+    }
+    out
 }
 
 #[cfg(test)]

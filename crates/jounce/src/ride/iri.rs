@@ -9,9 +9,10 @@
 
 use serde::Serialize;
 
-use crate::modal::corners::find_corners;
 use crate::model::state_space::StateSpace;
 use crate::model::{presets, Dof, Model};
+use crate::ride::corners::find_corners;
+use crate::road::profile::moving_average;
 use crate::time::{Discretization, Hold};
 
 /// IRI reference speed, m/s (80 km/h).
@@ -36,21 +37,6 @@ pub struct Iri {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
 pub struct IriError(pub String);
-
-/// The moving average of `k` samples (k = 1: unchanged).
-pub fn moving_average(z: &[f64], k: usize) -> Vec<f64> {
-    if k <= 1 {
-        return z.to_vec();
-    }
-    let mut out = Vec::with_capacity(z.len().saturating_sub(k - 1));
-    let mut sum: f64 = z[..k].iter().sum();
-    out.push(sum / k as f64);
-    for i in k..z.len() {
-        sum += z[i] - z[i - k];
-        out.push(sum / k as f64);
-    }
-    out
-}
 
 /// IRI of a uniformly sampled profile (spacing `dx`), with segments of `segment` metres (the
 /// whole profile if `None`).

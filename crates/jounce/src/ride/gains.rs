@@ -13,8 +13,8 @@
 
 use serde::Serialize;
 
-use super::Excitation;
-use crate::modal::corners::{find_corners, Corner};
+use super::corners::{find_corners, Corner};
+use crate::frequency::Excitation;
 use crate::model::channels::{point_gradient, Channel, LinearForm, Quantity};
 use crate::model::statics::static_state;
 use crate::model::Model;

@@ -1,9 +1,10 @@
-//! Analysis of a road profile: PSD, ISO 8608 class, RMS elevation.
+//! Roughness of a road profile: PSD, octave-band means, ISO 8608 class, RMS elevation (the
+//! profile's spectral analysis, above the road input layer).
 
 use serde::Serialize;
 
-use super::psd::{iso8608_class_of, ISO8608_N0};
-use crate::spectral::welch::{welch, Detrend, WelchError, WelchPsd};
+use super::welch::{welch, Detrend, WelchError, WelchPsd};
+use crate::road::psd::{iso8608_class_of, ISO8608_N0};
 
 /// ISO 8608 classification band, cycles/m.
 pub const CLASS_BAND: (f64, f64) = (0.011, 2.83);

@@ -1,0 +1,11 @@
+//! Vehicle-domain helpers on top of the analyses: corners found from a model's topology and their
+//! ride estimates ([`corners`]), named ride gains per corner for the frequency response
+//! ([`gains`]), and the International Roughness Index, the golden car driven over a profile
+//! ([`iri`]).
+//!
+//! This layer sits above `model`, `modal`, `frequency`, `road` and `time` and nothing below
+//! depends on it (`tools/module-cycles.py` checks the module graph).
+
+pub mod corners;
+pub mod gains;
+pub mod iri;
