@@ -44,6 +44,7 @@ pub mod frequency;
 pub mod linalg;
 pub mod modal;
 pub mod model;
+mod par;
 pub mod ride;
 pub mod road;
 pub mod spectral;

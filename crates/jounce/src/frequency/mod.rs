@@ -13,7 +13,8 @@
 //!   eigenvectors are ill-conditioned (defective or nearly defective `A`).
 //!
 //! A channel `y = a·q + b·q̇ + c·q̈ + d·w + e·ẇ` becomes `Y = (a + jωb − ω²c)·Q + (d + jωe)·W`.
-//! Work is split over frequencies with rayon; results do not depend on the number of threads.
+//! Work is split over frequencies with rayon (feature `parallel`, on by default; sequential
+//! without it); results do not depend on the number of threads.
 
 // Index loops mirror the matrix formulas (rows, modes, terms) and are kept for readability.
 #![allow(clippy::needless_range_loop)]
@@ -28,7 +29,6 @@ use faer::linalg::solvers::DenseSolveCore;
 #[cfg(test)]
 use faer::linalg::solvers::Solve;
 use faer::{Accum, Mat, Par, Side};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use excitation::Term;
@@ -37,6 +37,7 @@ pub use faer::c64;
 pub use grid::FrequencyGrid;
 
 use crate::model::{Channel, Model};
+use crate::par::prelude::*;
 
 /// Which algorithm to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -249,7 +250,9 @@ impl<'m> FrequencyResponse<'m> {
         out.values.truncate(no);
         let nchunks = nf.div_ceil(CHUNK);
         // Few, large jobs: each creates its scratch once (rayon calls `init` per job).
-        let per_job = nchunks.div_ceil(4 * rayon::current_num_threads()).max(1);
+        let per_job = nchunks
+            .div_ceil(4 * crate::par::current_num_threads())
+            .max(1);
         let prep = match used {
             Method::Modal => {
                 let basis = self.modal.as_ref().expect("checked above");

@@ -186,7 +186,7 @@ pub fn synthesize(psd: &RoadPsd, spec: &SynthSpec) -> Result<Profile2, SynthErro
                     })
                     .sum()
             };
-            use rayon::prelude::*;
+            use crate::par::prelude::*;
             let left = x.par_iter().map(|&xi| sum(xi, false)).collect();
             let right = x.par_iter().map(|&xi| sum(xi, true)).collect();
             (left, right)
