@@ -38,6 +38,7 @@
 #![warn(missing_docs)]
 
 pub mod comfort;
+pub mod diagnostic;
 pub mod error;
 pub mod excitation;
 pub mod frequency;
@@ -52,5 +53,6 @@ pub mod study;
 pub mod time;
 pub mod units;
 
-pub use error::{DataError, Error, ModelError};
+pub use diagnostic::{DataError, ModelError};
+pub use error::Error;
 pub use model::Model;

@@ -13,7 +13,7 @@ use super::{
     element_matrices, Body, Contact, Dof, DofRef, Element, ElementKind, ElementMatrices, Endpoint,
     Model, Track,
 };
-use crate::error::ModelError;
+use crate::diagnostic::ModelError;
 use crate::linalg::eigen::undamped;
 use crate::units::{parse_quantity, Dimension, STANDARD_GRAVITY};
 

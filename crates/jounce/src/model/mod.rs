@@ -18,7 +18,7 @@ use serde::Serialize;
 pub use channels::{Channel, LinearForm, Quantity};
 pub use spec::{Dof, ElementKind, Track, VehicleSpec};
 
-use crate::error::ModelError;
+use crate::diagnostic::ModelError;
 
 /// A rigid body after validation, SI units.
 #[derive(Debug, Clone, Serialize)]

@@ -2,7 +2,7 @@
 //! `jounce show NAME` prints it so a user can copy and edit it.
 
 use super::Model;
-use crate::error::ModelError;
+use crate::diagnostic::ModelError;
 
 /// (name, TOML text) of every preset, in the order `jounce presets` lists them.
 pub const PRESETS: &[(&str, &str)] = &[

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 pub use super::laws::Interpolation;
-use crate::error::ModelError;
+use crate::diagnostic::ModelError;
 use crate::units::{Acceleration, Damping, Force, Inertia, InverseArea, Length, Mass, Stiffness};
 
 /// A whole model file.
