@@ -184,3 +184,19 @@ fn overflowing_values_are_refused_not_assembled() {
     assert!(e.message.contains("non-finite entry"), "{}", e.message);
     assert!(e.help.unwrap().contains("units and magnitudes"));
 }
+
+/// A 1e15 N/m tyre (a stiff link written as a spring) is a wide stiffness spread, not a rigid-body
+/// mode: the model assembles, and its body mode is the rigid-tyre closed form √(ks/ms)/2π
+/// (ride rate ks·kt/(ks+kt) = ks to 2e-11). Judged on ω² the check called it "no stiffness path
+/// to ground", since the lowest ω² was below 1e-10 of the highest.
+#[test]
+fn stiffness_spread_is_not_a_rigid_body_mode() {
+    let src = presets::source("quarter-car")
+        .unwrap()
+        .replace("stiffness = \"176 kN/m\"", "stiffness = 1e15");
+    let m = Model::from_toml(&src).expect("a stiff tyre is a valid model");
+    let modal = jounce::modal::modes(&m).unwrap();
+    let body = (22_000.0f64 / 454.5).sqrt() / (2.0 * std::f64::consts::PI);
+    let got = modal.modes[0].undamped_hz;
+    assert!((got - body).abs() < 1e-3 * body, "{got} vs {body}");
+}

@@ -888,21 +888,47 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
 }
 
 /// Error if K is singular: some combination of DOFs has no stiffness path to ground.
+///
+/// Singularity is judged on the Jacobi-scaled stiffness `K̃ = D K D`, `D = diag(K)^-½`, whose
+/// eigenvalues lie in `[0, n]` whatever the units: a singular `K̃` has an eigenvalue at rounding
+/// level (≈ n·ε), while a wide spread of stiffnesses (a 1e15 N/m tyre under a 20 kN/m spring)
+/// leaves it well conditioned. Judging on `ω²` of `K φ = ω² M φ` instead called such models
+/// rigid, because their lowest `ω²` fell below a fixed fraction of the highest.
 fn check_rigid_body_modes(model: &Model, spec: &VehicleSpec) -> Result<(), ModelError> {
-    let modes = undamped(&model.mass, &model.stiffness).map_err(|e| {
+    let k = &model.stiffness;
+    let n = k.nrows();
+    let d: Vec<f64> = (0..n)
+        .map(|i| {
+            let kii = k[(i, i)];
+            if kii > 0.0 {
+                1.0 / kii.sqrt()
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let scaled = Mat::<f64>::from_fn(n, n, |i, j| d[i] * k[(i, j)] * d[j]);
+    let modes = undamped(&Mat::<f64>::identity(n, n), &scaled).map_err(|e| {
         ModelError::at(
             None,
             format!("modal analysis failed while checking the model: {e}"),
         )
     })?;
-    let Some(max) = modes.omega2.iter().cloned().reduce(f64::max) else {
-        return Ok(());
-    };
-    for (k, w2) in modes.omega2.iter().enumerate() {
-        if *w2 > 1e-10 * max.max(f64::MIN_POSITIVE) {
+    for (m, lambda) in modes.omega2.iter().enumerate() {
+        if *lambda > 1e-9 {
             continue;
         }
-        let energy = modes.energy_fractions(&model.mass, k);
+        // The null vector in model coordinates, and each DOF's share of its kinetic energy.
+        let phi: Vec<f64> = (0..n).map(|i| d[i] * modes.shapes[(i, m)]).collect();
+        let mphi: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| model.mass[(i, j)] * phi[j]).sum())
+            .collect();
+        let total: f64 = phi.iter().zip(&mphi).map(|(a, b)| a * b).sum();
+        let energy: Vec<f64> = phi
+            .iter()
+            .zip(&mphi)
+            .map(|(a, b)| if total > 0.0 { a * b / total } else { 0.0 })
+            .collect();
         let mut involved: Vec<(usize, f64)> = energy
             .iter()
             .enumerate()
