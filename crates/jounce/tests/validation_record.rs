@@ -1,0 +1,913 @@
+//! The numbers quoted in `docs/validation.md` that no other test asserts, each against jounce's
+//! library computation, so the record cannot drift from the code. Where the record claims
+//! agreement with a published value, the published value is written here as printed and the
+//! agreement is asserted within the stated percentage (or to the printed digits); where it quotes
+//! what jounce prints, the value is asserted to half a unit of the last quoted digit.
+//!
+//! One test per section of the record; the test names are the ones the record cites.
+
+use std::f64::consts::PI;
+
+use jounce::comfort::iso2631_1985::{exceeded, Boundary, Direction};
+use jounce::frequency::sweep::sinusoidal_road;
+use jounce::frequency::{c64, Excitation, FrequencyResponse, Method, TrackCoupling};
+use jounce::modal::corners::{corner_estimates, quarter_car_frequencies};
+use jounce::modal::{modes, ModeKind};
+use jounce::model::presets;
+use jounce::time::inputs::Inputs;
+use jounce::time::integrators::Tolerance;
+use jounce::time::simulate::{simulate, Method as SimMethod, SimResult, SimSpec};
+use jounce::units::{parse_quantity, Dimension};
+use jounce::Model;
+
+fn preset(name: &str) -> Model {
+    presets::load(name)
+        .expect("preset exists")
+        .expect("preset is valid")
+}
+
+fn preset_edited(name: &str, edits: &[(&str, &str)]) -> Model {
+    let mut src = presets::source(name).expect("preset exists").to_string();
+    for (from, to) in edits {
+        assert!(src.contains(from), "{name}: `{from}` not in the preset");
+        src = src.replace(from, to);
+    }
+    Model::from_toml(&src).expect("edited preset is valid")
+}
+
+/// Unit of the last digit of a quoted number ("1.4243" → 1e-4, "1.49e-6" → 1e-8, "17" → 1).
+fn last_digit(quoted: &str) -> (f64, f64) {
+    let q = quoted.trim_start_matches(['−', '-']);
+    let neg = q.len() != quoted.len();
+    let (mant, exp) = match q.split_once('e') {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap()),
+        None => (q, 0),
+    };
+    let decimals = mant.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    let v: f64 = mant.parse::<f64>().unwrap() * 10f64.powi(exp);
+    (if neg { -v } else { v }, 10f64.powi(exp - decimals))
+}
+
+/// `value` rounds to `quoted` (half a unit of its last digit, plus rounding slack).
+fn quoted(what: &str, value: f64, quoted: &str) {
+    let (q, u) = last_digit(quoted);
+    assert!(
+        (value - q).abs() <= 0.5 * u * (1.0 + 1e-9) + 1e-12 * q.abs(),
+        "{what}: jounce {value} does not round to the quoted {quoted}"
+    );
+}
+
+/// A number printed in a paper equals jounce's value rounded *or truncated* to the printed digits:
+/// printed − ½ unit ≤ |value| < printed + 1 unit (on magnitudes, so signs truncate towards zero).
+fn printed(what: &str, value: f64, printed: &str) {
+    let (p, u) = last_digit(printed);
+    let (v, p) = (value.abs(), p.abs());
+    assert!(
+        v >= p - 0.5 * u * (1.0 + 1e-9) && v < p + u,
+        "{what}: jounce {value} neither rounds nor truncates to the printed {printed}"
+    );
+}
+
+/// Within one unit of the printed value's last digit, either side.
+fn within_one_unit(what: &str, value: f64, printed: &str) {
+    let (p, u) = last_digit(printed);
+    assert!(
+        (value - p).abs() <= u * (1.0 + 1e-9),
+        "{what}: {value} is more than one unit from the printed {printed}"
+    );
+}
+
+/// The difference `100·(a/b − 1)` rounds to the quoted percentage.
+fn percent(what: &str, a: f64, b: f64, quoted_pct: &str) {
+    quoted(what, 100.0 * (a / b - 1.0), quoted_pct);
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+fn min(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::INFINITY, f64::min)
+}
+
+fn max(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+}
+
+fn argmax(v: &[f64]) -> usize {
+    (0..v.len()).fold(0, |b, i| if v[i] > v[b] { i } else { b })
+}
+
+/// The course notes' characteristic equation by the plain quadratic formula, Hz.
+fn quarter_car_roots_hz(ms: f64, mus: f64, ks: f64, kt: f64) -> [f64; 2] {
+    let (a, b, c) = (ms * mus, ms * ks + ms * kt + mus * ks, ks * kt);
+    let d = (b * b - 4.0 * a * c).sqrt();
+    [
+        ((b - d) / (2.0 * a)).sqrt() / (2.0 * PI),
+        ((b + d) / (2.0 * a)).sqrt() / (2.0 * PI),
+    ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// Quarter car of the course notes (S0)
+
+#[test]
+fn quarter_car_record() {
+    let m = preset("quarter-car");
+    let body = &m.bodies[m.body_index("body").unwrap()];
+    let wheel = &m.bodies[m.body_index("wheel").unwrap()];
+    let ks = m.elements[m.element_index("susp").unwrap()].stiffness;
+    let kt = m.elements[m.element_index("tire").unwrap()].stiffness;
+    assert_eq!(
+        (body.mass, wheel.mass, ks, kt),
+        (454.5, 45.45, 22_000.0, 176_000.0)
+    );
+    let r = modes(&m).unwrap();
+    let c = &corner_estimates(&m)[0];
+    let (f1, f2) = (r.modes[0].undamped_hz, r.modes[1].undamped_hz);
+    quoted("fn1 exact", f1, "1.0433");
+    quoted("fn2 exact", f2, "10.5113");
+    quoted("ride Hz", c.ride_hz, "1.044");
+    quoted("RR", c.ride_rate_n_per_m, "19555.6");
+    quoted("wheel hop Hz", c.wheel_hop_hz, "10.50");
+    // Against the notes' printed values.
+    percent("fn1 vs S0", f1, 1.045, "-0.16");
+    percent("fn2 vs S0", f2, 10.54, "-0.27");
+    percent("fn-s vs S0", c.ride_hz, 1.045, "-0.10");
+    percent("fn-us vs S0", c.wheel_hop_hz, 10.53, "-0.24");
+    // The notes' ω do not satisfy their equation with the listed parameters.
+    quoted(
+        "ω1²ω2²·ms·mus",
+        6.563f64.powi(2) * 66.19f64.powi(2) * 454.5 * 45.45 / 1e9,
+        "3.90",
+    );
+    quoted("ks·kt", ks * kt / 1e9, "3.872");
+    // 1000 lb and 100 lb converted exactly: closed form, and jounce's own corner formula.
+    let exact = quarter_car_roots_hz(453.59, 45.359, ks, kt);
+    quoted("fn1, 453.59 kg", exact[0], "1.0444");
+    quoted("fn2, 45.359 kg", exact[1], "10.522");
+    let lib = quarter_car_frequencies(453.59, 45.359, ks, kt);
+    assert!((lib[0] / exact[0] - 1.0).abs() < 1e-12 && (lib[1] / exact[1] - 1.0).abs() < 1e-12);
+    assert!(
+        exact[0] < 1.045 && exact[1] < 10.54,
+        "still short of the printed values"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gillespie's Mustang (S2)
+
+#[test]
+fn mustang_record() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/gillespie-mustang.toml"
+    );
+    let m = Model::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let lbf_in = parse_quantity("1 lbf/in", Dimension::Stiffness).unwrap();
+    quoted("N/m per lbf/in", lbf_in, "175.127");
+    let c = corner_estimates(&m);
+    let (front, rear) = (&c[0], &c[1]);
+    quoted("front RR", front.ride_rate_n_per_m, "22372.6");
+    quoted("rear RR", rear.ride_rate_n_per_m, "16163.5");
+    quoted(
+        "front RR lbf/in",
+        front.ride_rate_n_per_m / lbf_in,
+        "127.75",
+    );
+    quoted("rear RR lbf/in", rear.ride_rate_n_per_m / lbf_in, "92.30");
+    quoted("front ride Hz", front.ride_hz, "1.143");
+    quoted("rear ride Hz", rear.ride_hz, "1.112");
+    quoted("front 2-DOF", front.quarter_car_hz[0], "1.142");
+    quoted("rear 2-DOF", rear.quarter_car_hz[0], "1.111");
+    let r = modes(&m).unwrap();
+    quoted("mode 1 (rear)", r.modes[0].undamped_hz, "1.1115");
+    quoted("mode 2 (front)", r.modes[1].undamped_hz, "1.1420");
+    // Gillespie's 0.159·√(RR·g/W) in his units (g = 386.09 in/s²).
+    let g_in = 9.80665 / 0.0254;
+    let rr_f = 143.0 * 1198.0 / (143.0 + 1198.0);
+    let rr_r = 100.0 * 1198.0 / (100.0 + 1198.0);
+    quoted("g in/s²", g_in, "386.09");
+    let est_f = 0.159 * (rr_f * g_in / 957.0_f64).sqrt();
+    let est_r = 0.159 * (rr_r * g_in / 730.0_f64).sqrt();
+    quoted("0.159 front", est_f, "1.141");
+    quoted("0.159 rear", est_r, "1.111");
+    // Both readings round to the printed 1.14 and 1.11 Hz.
+    for (v, p) in [
+        (est_f, "1.14"),
+        (front.ride_hz, "1.14"),
+        (est_r, "1.11"),
+        (rear.ride_hz, "1.11"),
+    ] {
+        quoted("Gillespie's printed fn", v, p);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10-DOF full car: Table 1 as printed, seat positions, Table 2
+
+#[test]
+fn printed_table_1_stiffness() {
+    let m = preset_edited(
+        "full-car-10dof",
+        &[
+            ("\"15 kN/m\"", "\"1500 N/m\""),
+            ("\"17 kN/m\"", "\"1700 N/m\""),
+        ],
+    );
+    let r = modes(&m).unwrap();
+    let by = |dof: &str| r.modes.iter().find(|md| md.dominant_dof == dof).unwrap();
+    for (dof, hz) in [
+        ("body.roll", "0.2683"),
+        ("body.z", "0.3423"),
+        ("body.pitch", "0.3531"),
+    ] {
+        let md = by(dof);
+        quoted(dof, md.undamped_hz, hz);
+        assert_eq!(md.kind, ModeKind::Overdamped, "{dof}");
+    }
+    quoted("rear wheel hop", by("wheel_rl.z").undamped_hz, "11.9030");
+    quoted("front wheel hop", by("wheel_fl.z").undamped_hz, "15.9632");
+    // The wheel-hop frequencies fix the suspension rates (body still): ks = m·ω² − kt.
+    let ks = |mass: f64, f: f64| mass * (2.0 * PI * f).powi(2) - 250_000.0;
+    quoted("front ks", ks(25.0, 16.38), "14806");
+    quoted("rear ks", ks(45.0, 12.26), "17026");
+}
+
+#[test]
+fn seat_position_readings() {
+    let printed_hz = [
+        0.695, 0.823, 1.019, 1.068, 2.147, 2.524, 12.26, 12.26, 16.38, 16.38,
+    ];
+    let worst = |driver: [f64; 2], rear: [f64; 2]| {
+        let m = preset_edited(
+            "full-car-10dof",
+            &[
+                (
+                    "seat_driver = [0.25, 0.3, 0.0]",
+                    &format!("seat_driver = [{:?}, {:?}, 0.0]", driver[0], driver[1]),
+                ),
+                (
+                    "seat_passenger = [-1.4, 0.0, 0.0]",
+                    &format!("seat_passenger = [{:?}, {:?}, 0.0]", rear[0], rear[1]),
+                ),
+                (
+                    "cg = [0.25, 0.3, 0.2]",
+                    &format!("cg = [{:?}, {:?}, 0.2]", driver[0], driver[1]),
+                ),
+                (
+                    "cg = [-1.4, 0.0, 0.2]",
+                    &format!("cg = [{:?}, {:?}, 0.2]", rear[0], rear[1]),
+                ),
+            ],
+        );
+        let r = modes(&m).unwrap();
+        r.modes
+            .iter()
+            .zip(printed_hz)
+            .map(|(md, p)| 100.0 * (md.undamped_hz / p - 1.0).abs())
+            .fold(0.0, f64::max)
+    };
+    let (d, e, b) = (0.25, 0.3, 1.4);
+    quoted("(+d, +e), (−b, 0)", worst([d, e], [-b, 0.0]), "0.097");
+    quoted("(+d, −e), (−b, 0)", worst([d, -e], [-b, 0.0]), "0.097");
+    quoted("(+e, +d), (−b, 0)", worst([e, d], [-b, 0.0]), "0.39");
+    quoted("(+d, +e), (−d, 0)", worst([d, e], [-d, 0.0]), "12.1");
+    quoted("(+d, +e), (−d, −e)", worst([d, e], [-d, -e]), "12.3");
+    quoted("both at the CG", worst([0.0, 0.0], [0.0, 0.0]), "13.5");
+    // The preset's undamped frequencies as the mode table prints them.
+    let r = modes(&preset("full-car-10dof")).unwrap();
+    let table = [
+        "0.6954", "0.8238", "1.0199", "1.0683", "2.1479", "2.5249", "12.2604", "12.2639",
+        "16.3866", "16.3882",
+    ];
+    for (md, q) in r.modes.iter().zip(table) {
+        quoted("undamped Hz", md.undamped_hz, q);
+    }
+    quoted(
+        "lateral closed form",
+        (4.0 * 5250.0 / 1100.0_f64).sqrt() / (2.0 * PI),
+        "0.6954",
+    );
+}
+
+#[test]
+fn table_2_poles_undamped_and_pole_moduli() {
+    let r = modes(&preset("full-car-10dof")).unwrap();
+    assert_eq!(r.modes.len(), 10);
+    assert!(!r.proportional_damping);
+    // S1 Table 2, rows 1–10 as printed.
+    let eig = [
+        ("-50.1732", "85.2545"),
+        ("-50.0541", "88.7848"),
+        ("-27.9950", "67.9251"),
+        ("-27.9130", "70.9737"),
+        ("-2.9204", "15.1975"),
+        ("-1.2065", "13.2896"),
+        ("-3.7684", "5.9332"),
+        ("-2.9495", "6.2609"),
+        ("-2.0384", "4.8773"),
+        ("0.0000", "4.3693"),
+    ];
+    let und_rad = [
+        "4.3693", "5.1761", "6.4079", "6.7125", "13.4955", "15.8647", "77.0346", "77.0564",
+        "102.96", "102.97",
+    ];
+    let und_hz = [
+        "0.695", "0.823", "1.019", "1.068", "2.147", "2.524", "12.26", "12.26", "16.38", "16.38",
+    ];
+    let damped_rad = [
+        "4.369", "5.286", "6.92", "7.0288", "13.344", "15.4755", "73.468", "76.265", "98.92",
+        "101.922",
+    ];
+    let damped_hz = [
+        "0.6954", "0.841", "1.1015", "1.118", "2.123", "2.463", "11.692", "12.138", "15.744",
+        "16.221",
+    ];
+    // Eigenvalue column: the upper-half-plane poles in the reverse of jounce's mode order,
+    // every one rounding to the printed four decimals.
+    for (row, (re, im)) in eig.iter().enumerate() {
+        let md = &r.modes[9 - row];
+        let pole = md.poles.iter().find(|p| p[1] > 0.0).unwrap();
+        quoted("Re λ", pole[0], re);
+        quoted("Im λ", pole[1], im);
+    }
+    // Undamped columns: jounce's modes in order.
+    for (row, md) in r.modes.iter().enumerate() {
+        printed("undamped rad/s", 2.0 * PI * md.undamped_hz, und_rad[row]);
+        printed("undamped Hz", md.undamped_hz, und_hz[row]);
+    }
+    // Damped columns: |λ| and |λ|/2π of the same poles, sorted ascending by |λ|.
+    let mut by_modulus: Vec<usize> = (0..10).collect();
+    by_modulus.sort_by(|a, b| {
+        r.modes[*a]
+            .pole_hz
+            .unwrap()
+            .total_cmp(&r.modes[*b].pole_hz.unwrap())
+    });
+    assert_eq!(by_modulus, [0, 1, 2, 3, 4, 5, 7, 6, 9, 8]);
+    let ours_rad = [
+        "4.3693", "5.2861", "6.9208", "7.0288", "13.3443", "15.4755", "73.4680", "76.2653",
+        "98.9226", "101.9223",
+    ];
+    let ours_hz = [
+        "0.6954", "0.8413", "1.1015", "1.1187", "2.1238", "2.4630", "11.6928", "12.1380",
+        "15.7440", "16.2214",
+    ];
+    for (row, k) in by_modulus.iter().enumerate() {
+        let md = &r.modes[*k];
+        let pole = md.poles.iter().find(|p| p[1] > 0.0).unwrap();
+        let modulus = pole[0].hypot(pole[1]);
+        assert!((modulus / (2.0 * PI) / md.pole_hz.unwrap() - 1.0).abs() < 1e-12);
+        printed("damped rad/s", modulus, damped_rad[row]);
+        printed("damped Hz", md.pole_hz.unwrap(), damped_hz[row]);
+        quoted("|λ| rad/s", modulus, ours_rad[row]);
+        quoted("|λ|/2π Hz", md.pole_hz.unwrap(), ours_hz[row]);
+    }
+    // The roll mode: |λ|/2π above the undamped frequency with positive damping.
+    let roll = &r.modes[1];
+    assert_eq!(roll.dominant_dof, "body.roll");
+    assert!(roll.pole_hz.unwrap() > roll.undamped_hz && roll.damping_ratio.unwrap() > 0.0);
+    quoted("roll damping ratio", roll.damping_ratio.unwrap(), "0.386");
+    // Im λ/2π and damping ratios as the mode table prints them.
+    let damped = [
+        "0.6954", "0.7762", "0.9964", "0.9443", "2.1151", "2.4188", "11.2958", "10.8106",
+        "14.1305", "13.5687",
+    ];
+    let zeta = [
+        "0.000", "0.386", "0.426", "0.536", "0.090", "0.189", "0.366", "0.381", "0.491", "0.507",
+    ];
+    for (k, md) in r.modes.iter().enumerate() {
+        quoted("damped Hz", md.damped_hz.unwrap(), damped[k]);
+        quoted("damping ratio", md.damping_ratio.unwrap(), zeta[k]);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10-DOF on the sinusoidal road (S1 Table 3)
+
+const DOFS: [&str; 10] = [
+    "body.y",
+    "body.z",
+    "body.roll",
+    "body.pitch",
+    "wheel_fl.z",
+    "wheel_fr.z",
+    "wheel_rl.z",
+    "wheel_rr.z",
+    "seat_driver.z",
+    "seat_passenger.z",
+];
+
+/// Speeds 1, 2, …, 300 km/h in m/s (the paper's grid, as the record argues).
+fn speeds_1_to(top_kmh: usize) -> Vec<f64> {
+    (1..=top_kmh).map(|v| v as f64 / 3.6).collect()
+}
+
+/// (min, max, mean) in the record's units (mm for displacements, rad for angles).
+fn stats(amplitude: &[f64], name: &str) -> (f64, f64, f64) {
+    let s = if name.ends_with("roll") || name.ends_with("pitch") {
+        1.0
+    } else {
+        1e3
+    };
+    let a: Vec<f64> = amplitude.iter().map(|x| x * s).collect();
+    (min(&a), max(&a), mean(&a))
+}
+
+#[test]
+fn table_3_road_as_stated() {
+    let m = preset("full-car-10dof");
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let chans: Vec<_> = DOFS.iter().map(|c| m.channel(c).unwrap()).collect();
+    let v = speeds_1_to(300);
+    let r = sinusoidal_road(&frf, 4.5, 0.05, &v, TrackCoupling::InPhase, &chans).unwrap();
+    let st: Vec<(f64, f64, f64)> = r
+        .outputs
+        .iter()
+        .map(|o| stats(&o.amplitude, &o.name))
+        .collect();
+    // The sweep library agrees with its own statistics.
+    assert!((r.outputs[4].stats.min * 1e3 - st[4].0).abs() < 1e-12);
+    let rec: [(&str, [&str; 3]); 9] = [
+        ("body.z", ["1.4243", "23.5952", "5.1187"]),
+        ("body.roll", ["1.5e-6", "0.0058", "0.00037"]),
+        ("body.pitch", ["0.0017", "0.0555", "0.0119"]),
+        ("wheel_fl.z", ["40.7853", "58.5035", "53.6044"]),
+        ("wheel_fr.z", ["40.7840", "58.4983", "53.6079"]),
+        ("wheel_rl.z", ["26.6647", "73.2795", "55.8336"]),
+        ("wheel_rr.z", ["26.6656", "73.2814", "55.8279"]),
+        ("seat_driver.z", ["0.0315", "101.4484", "6.6532"]),
+        ("seat_passenger.z", ["0.0435", "106.8935", "14.7132"]),
+    ];
+    for (name, q) in rec {
+        let k = DOFS.iter().position(|d| *d == name).unwrap();
+        quoted(&format!("{name} min"), st[k].0, q[0]);
+        quoted(&format!("{name} max"), st[k].1, q[1]);
+        quoted(&format!("{name} mean"), st[k].2, q[2]);
+    }
+    assert_eq!(st[0], (0.0, 0.0, 0.0), "lateral");
+    // As the CLI table prints roll (4 decimals).
+    quoted("roll min (table)", st[2].0, "0.0000");
+    quoted("roll mean (table)", st[2].2, "0.0004");
+    // Verdicts against the paper's printed row.
+    let (bz, roll, pitch, drv) = (st[1], st[2], st[3], st[8]);
+    percent("body mean", bz.2, 5.101, "0.3");
+    percent("body max", bz.1, 24.38, "-3.2");
+    percent("body min", bz.0, 1.257, "13");
+    percent("roll max", roll.1, 0.00667, "-13");
+    percent("roll mean", roll.2, 0.000455, "-19");
+    percent("pitch max", pitch.1, 0.040, "39");
+    percent("driver max", drv.1, 116.8, "-13");
+    percent("driver mean", drv.2, 8.375, "-21");
+    // Front wheels reproduced: each statistic within half a unit of the printed digits … or,
+    // for the mean (which depends on the grid), within 0.02 %.
+    let fl = st[4];
+    printed("front min", fl.0, "40.78");
+    printed("front max", fl.1, "58.5");
+    assert!((fl.2 / 53.61 - 1.0).abs() < 2e-4, "front mean {}", fl.2);
+    // Rear wheels: every statistic 2.42 × the paper's; ratios paper/jounce.
+    let rl = st[6];
+    quoted("rear min ratio", 11.02 / rl.0, "0.4133");
+    quoted("rear max ratio", 30.29 / rl.1, "0.4133");
+    quoted("rear mean ratio", 23.08 / rl.2, "0.4134");
+    for (a, p) in [(rl.0, 11.02), (rl.1, 30.29), (rl.2, 23.08)] {
+        quoted("rear ×", a / p, "2.42");
+    }
+    // Passenger: max 2.0 ×, mean 2.3 × the paper's.
+    quoted("passenger max ×", st[9].1 / 53.31, "2.0");
+    quoted("passenger mean ×", st[9].2 / 6.331, "2.3");
+    // Where the maxima and minima sit.
+    let kmh = |i: usize| v[i] * 3.6;
+    assert_eq!(kmh(argmax(&r.outputs[8].amplitude)).round(), 34.0, "driver");
+    assert_eq!(kmh(argmax(&r.outputs[4].amplitude)).round(), 178.0, "front");
+    assert_eq!(kmh(argmax(&r.outputs[6].amplitude)).round(), 159.0, "rear");
+    let body = &r.outputs[1].amplitude;
+    assert_eq!(
+        body.iter().cloned().fold(f64::INFINITY, f64::min),
+        body[299]
+    );
+    quoted("2.1 Hz at 34 km/h", 34.0 / 3.6 / 4.5, "2.1");
+    quoted("front max at 11.0 Hz", 178.0 / 3.6 / 4.5, "11.0");
+    quoted("rear max at 9.8 Hz", 159.0 / 3.6 / 4.5, "9.8");
+    // The front-wheel minimum is reached at the top speed and tells where the sweep ended.
+    let wheel = [m.channel("wheel_fl.z").unwrap()];
+    let at = |kmh: f64| {
+        let r = sinusoidal_road(
+            &frf,
+            4.5,
+            0.05,
+            &[kmh / 3.6],
+            TrackCoupling::InPhase,
+            &wheel,
+        );
+        r.unwrap().outputs[0].amplitude[0] * 1e3
+    };
+    let to200 = sinusoidal_road(
+        &frf,
+        4.5,
+        0.05,
+        &speeds_1_to(200),
+        TrackCoupling::InPhase,
+        &wheel,
+    )
+    .unwrap();
+    quoted(
+        "front min to 200 km/h",
+        to200.outputs[0].stats.min * 1e3,
+        "50.01",
+    );
+    quoted("18 Hz on 4.5 m", 18.0 * 4.5 * 3.6, "291.6");
+    quoted("front at 291.6 km/h", at(291.6), "42.6");
+    quoted("front at 300 km/h", at(300.0), "40.7853");
+    quoted("300 km/h in Hz", 300.0 / 3.6 / 4.5, "18.52");
+    let c = corner_estimates(&m);
+    quoted("front wheel hop", c[0].wheel_hop_hz, "16.39");
+    // Quasi-static heave: 50 mm·|1.4 + 1.2·e^{−j208°}|/2.6.
+    let th = 2.0 * PI * 2.6 / 4.5;
+    quoted("delay phase °", th.to_degrees(), "208");
+    let closed = 50.0 * ((1.4 + 1.2 * th.cos()).hypot(1.2 * th.sin())) / 2.6;
+    quoted("quasi-static heave, closed form", closed, "12.66");
+    let r0 = sinusoidal_road(
+        &frf,
+        4.5,
+        0.05,
+        &[0.0],
+        TrackCoupling::InPhase,
+        &[m.channel("body.z").unwrap()],
+    )
+    .unwrap();
+    quoted(
+        "heave at 0 km/h",
+        r0.outputs[0].amplitude[0] * 1e3,
+        "12.6587",
+    );
+}
+
+/// Amplitudes (record units) of every DOF with the rear road input `r` × the front one, from
+/// jounce's single-contact responses: 0.05·|H_fl + H_fr + r·(H_rl + H_rr)|.
+fn with_rear_input(frf: &FrequencyResponse, m: &Model, freqs: &[f64], r: c64) -> Vec<Vec<f64>> {
+    let chans: Vec<_> = DOFS.iter().map(|c| m.channel(c).unwrap()).collect();
+    let contact = |name: &str| {
+        let i = m.contacts.iter().position(|c| c.name == name).unwrap();
+        frf.response(&Excitation::Contact(i), &chans, freqs, Method::Auto)
+            .unwrap()
+    };
+    let (fl, fr, rl, rr) = (contact("fl"), contact("fr"), contact("rl"), contact("rr"));
+    (0..DOFS.len())
+        .map(|o| {
+            let s = if DOFS[o].ends_with("roll") || DOFS[o].ends_with("pitch") {
+                0.05
+            } else {
+                50.0
+            };
+            (0..freqs.len())
+                .map(|k| {
+                    let h =
+                        fl.values[o][k] + fr.values[o][k] + r * (rl.values[o][k] + rr.values[o][k]);
+                    s * (h.re * h.re + h.im * h.im).sqrt()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn table_3_with_the_fitted_rear_input() {
+    let m = preset("full-car-10dof");
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let freqs: Vec<f64> = speeds_1_to(300).iter().map(|v| v / 4.5).collect();
+    let a = with_rear_input(&frf, &m, &freqs, c64::new(-0.4135, 0.0));
+    let st = |name: &str| {
+        let k = DOFS.iter().position(|d| *d == name).unwrap();
+        (min(&a[k]), max(&a[k]), mean(&a[k]))
+    };
+    // The paper's Table 3 (S1), min / max / mean / range as printed; the pitch mean (0.0008) is
+    // left out: it is below the printed minimum.
+    let paper: [(&str, [&str; 4]); 8] = [
+        ("body.z", ["1.257", "24.38", "5.101", "23.12"]),
+        ("body.roll", ["1.4e-6", "0.00667", "0.000455", "0.00667"]),
+        ("wheel_fl.z", ["40.78", "58.5", "53.61", "17.72"]),
+        ("wheel_fr.z", ["40.78", "58.5", "53.61", "17.72"]),
+        ("wheel_rl.z", ["11.02", "30.29", "23.08", "19.26"]),
+        ("wheel_rr.z", ["11.03", "30.29", "23.08", "19.27"]),
+        ("seat_driver.z", ["0.030", "116.8", "8.375", "116.8"]),
+        ("seat_passenger.z", ["0.017", "53.31", "6.331", "53.29"]),
+    ];
+    for (name, p) in paper {
+        let (lo, hi, mu) = st(name);
+        within_one_unit(&format!("{name} min"), lo, p[0]);
+        within_one_unit(&format!("{name} max"), hi, p[1]);
+        within_one_unit(&format!("{name} mean"), mu, p[2]);
+        within_one_unit(&format!("{name} range"), hi - lo, p[3]);
+    }
+    let (plo, phi, pmu) = st("body.pitch");
+    within_one_unit("pitch min", plo, "0.0014");
+    within_one_unit("pitch max", phi, "0.040");
+    within_one_unit("pitch range", phi - plo, "0.0386");
+    assert!(pmu > 10.0 * 0.0008, "pitch mean {pmu}");
+    assert_eq!(st("body.y"), (0.0, 0.0, 0.0));
+    // The record's right-hand column.
+    let rec: [(&str, [&str; 3]); 9] = [
+        ("body.z", ["1.257", "24.38", "5.101"]),
+        ("body.roll", ["1.49e-6", "0.00668", "0.000455"]),
+        ("body.pitch", ["0.0015", "0.0401", "0.0085"]),
+        ("wheel_fl.z", ["40.784", "58.505", "53.612"]),
+        ("wheel_rl.z", ["11.025", "30.287", "23.081"]),
+        ("wheel_rr.z", ["11.026", "30.295", "23.082"]),
+        ("seat_driver.z", ["0.0307", "116.79", "8.375"]),
+        ("seat_passenger.z", ["0.0180", "53.31", "6.332"]),
+        ("body.y", ["0", "0", "0"]),
+    ];
+    for (name, q) in rec {
+        let (lo, hi, mu) = st(name);
+        quoted(&format!("{name} min"), lo, q[0]);
+        quoted(&format!("{name} max"), hi, q[1]);
+        quoted(&format!("{name} mean"), mu, q[2]);
+    }
+    // The off-centre driver seat makes z3 and z4 differ by 0.01 mm at the minimum, as printed.
+    assert!(st("wheel_rr.z").0 > st("wheel_rl.z").0);
+    // The driver's amplitude at 34 km/h is the paper's 116.8 mm.
+    let drv = &a[8];
+    assert_eq!(argmax(drv), 33);
+    quoted("driver at 34 km/h", drv[33], "116.8");
+    // The fitted factor: r = −0.4134 + 0.0024i is a least-squares minimum of the relative errors
+    // of the maxima and means (pitch mean excluded) — no neighbour 0.0005 away does better.
+    let targets: [(&str, f64, f64); 7] = [
+        ("body.z", 24.38, 5.101),
+        ("body.roll", 0.00667, 0.000455),
+        ("body.pitch", 0.040, f64::NAN),
+        ("wheel_fl.z", 58.5, 53.61),
+        ("wheel_rl.z", 30.29, 23.08),
+        ("seat_driver.z", 116.8, 8.375),
+        ("seat_passenger.z", 53.31, 6.331),
+    ];
+    let objective = |r: c64| {
+        let a = with_rear_input(&frf, &m, &freqs, r);
+        targets
+            .iter()
+            .map(|(name, mx, mu)| {
+                let k = DOFS.iter().position(|d| d == name).unwrap();
+                let e_max = max(&a[k]) / mx - 1.0;
+                let e_mean = if mu.is_nan() {
+                    0.0
+                } else {
+                    mean(&a[k]) / mu - 1.0
+                };
+                e_max * e_max + e_mean * e_mean
+            })
+            .sum::<f64>()
+    };
+    let best = c64::new(-0.4134, 0.0024);
+    let f0 = objective(best);
+    for (dre, dim) in [(5e-4, 0.0), (-5e-4, 0.0), (0.0, 5e-4), (0.0, -5e-4)] {
+        let f = objective(best + c64::new(dre, dim));
+        assert!(f > f0, "neighbour ({dre}, {dim}) fits better: {f} < {f0}");
+    }
+    quoted("|r|", best.re.hypot(best.im), "0.4134");
+    quoted("arg r °", best.im.atan2(best.re).to_degrees(), "179.7");
+    // The true road: |r| = 1 at 208°, far from the fit.
+    assert!(
+        objective(c64::new(
+            (-2.0 * PI * 2.6 / 4.5).cos(),
+            -(2.0 * PI * 2.6 / 4.5_f64).sin()
+        )) > 100.0 * f0
+    );
+    quoted("rear input mm", 50.0 * 0.4135, "20.7");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Seed S0's 1-DOF random example
+
+#[test]
+fn s0_random_example_record() {
+    let v = 30.0 / 3.6;
+    let s_omega = 100.0 / (2.0 * PI * v); // mm²/(rad/s)
+    quoted("Sg(ω)", s_omega, "1.910");
+    // |H|² of the base-excited 1-DOF from jounce's frequency response (road contact → body.z).
+    let h2 = |m: &Model, omega: &[f64]| -> Vec<f64> {
+        let frf = FrequencyResponse::new(m).unwrap();
+        let f: Vec<f64> = omega.iter().map(|w| w / (2.0 * PI)).collect();
+        let r = frf
+            .response(
+                &Excitation::Contact(0),
+                &[m.channel("body.z").unwrap()],
+                &f,
+                Method::Auto,
+            )
+            .unwrap();
+        r.values[0]
+            .iter()
+            .map(|h| h.re * h.re + h.im * h.im)
+            .collect()
+    };
+    let grid = |to: f64, step: f64| -> Vec<f64> {
+        let n = (to / step).round() as usize;
+        (0..=n).map(|i| i as f64 * step).collect()
+    };
+    let trapezoid = |w: &[f64], y: &[f64]| -> f64 {
+        (1..w.len())
+            .map(|i| 0.5 * (y[i] + y[i - 1]) * (w[i] - w[i - 1]))
+            .sum()
+    };
+    let m = preset("sdof-base");
+    let fine = grid(20.0, 1e-3);
+    let var = trapezoid(&fine, &h2(&m, &fine)) * s_omega;
+    quoted("σ² 0–20 rad/s", var, "145.79");
+    quoted("σ", var.sqrt(), "12.07");
+    quoted("12.25²", 12.25 * 12.25, "150.06");
+    percent("printed above the integral", 12.25 * 12.25, var, "2.9");
+    // Regular grids: the trapezoid rule and rectangle sums give less, not more.
+    let mut rect = Vec::new();
+    for (step, q) in [(2.0, "138.3"), (1.0, "145.3"), (0.5, "145.8")] {
+        let w = grid(20.0, step);
+        let y: Vec<f64> = h2(&m, &w).iter().map(|h| h * s_omega).collect();
+        quoted(&format!("trapezoid, step {step}"), trapezoid(&w, &y), q);
+        let left: f64 = y[..y.len() - 1].iter().sum::<f64>() * step;
+        let right: f64 = y[1..].iter().sum::<f64>() * step;
+        rect.extend([left, right]);
+    }
+    quoted("rectangle sums, lowest", min(&rect), "136.5");
+    quoted("rectangle sums, highest", max(&rect), "146.2");
+    assert!(max(&rect) < 150.0);
+    // Band to 20 Hz (125.7 rad/s), and the infinite band in closed form.
+    quoted("20 Hz in rad/s", 20.0 * 2.0 * PI, "125.7");
+    let to_20hz = grid(40.0 * PI, 1e-3);
+    quoted(
+        "σ² 0–20 Hz",
+        trapezoid(&to_20hz, &h2(&m, &to_20hz)) * s_omega,
+        "146.97",
+    );
+    let (wn, zeta) = (2.0 * PI * 1.5, 0.1);
+    quoted(
+        "σ² infinite band",
+        PI * wn * (1.0 + 4.0 * zeta * zeta) * s_omega / (4.0 * zeta),
+        "147.03",
+    );
+    // What would give 150 mm² over 0–20 rad/s: ζ = 0.0970, or V = 29.16 km/h.
+    let c = 471.238_898_038_468_96_f64;
+    let damped = preset_edited(
+        "sdof-base",
+        &[(
+            "damping = 471.23889803846896",
+            &format!("damping = {:?}", c * 0.970),
+        )],
+    );
+    let var_z = trapezoid(&fine, &h2(&damped, &fine)) * s_omega;
+    quoted("σ² with ζ = 0.0970", var_z, "150.0");
+    let v_needed = 30.0 * var / 150.0; // σ² ∝ 1/V for a white Sg(ω)
+    quoted("V for 150 mm²", v_needed, "29.16");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Seeds S1/S4: seats against the ISO 2631:1985 FDP boundaries
+
+#[test]
+fn seat_comfort_record() {
+    let m = preset("full-car-10dof");
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let names = ["seat_driver.z.acc", "seat_passenger.z.acc", "seat_driver.z"];
+    let chans: Vec<_> = names.iter().map(|c| m.channel(c).unwrap()).collect();
+    let v = speeds_1_to(200);
+    let r = sinusoidal_road(&frf, 4.5, 0.05, &v, TrackCoupling::InPhase, &chans).unwrap();
+    let (drv, pas) = (&r.outputs[0], &r.outputs[1]);
+    let (kd, kp) = (argmax(&drv.amplitude), argmax(&pas.amplitude));
+    assert_eq!(
+        (kd + 1, kp + 1),
+        (34, 36),
+        "km/h of the largest accelerations"
+    );
+    quoted("driver peak", drv.amplitude[kd], "17.6414");
+    quoted("passenger peak", pas.amplitude[kp], "19.4154");
+    quoted("driver RMS", drv.rms[kd], "12.47");
+    quoted("passenger RMS", pas.rms[kp], "13.73");
+    quoted("driver RMS (table)", drv.rms[kd], "12.5");
+    quoted("passenger RMS (table)", pas.rms[kp], "13.7");
+    quoted("34 km/h", r.frequency_hz[kd], "2.10");
+    quoted("36 km/h", r.frequency_hz[kp], "2.22");
+    quoted(
+        "driver amplitude at 34 km/h",
+        r.outputs[2].amplitude[33] * 1e3,
+        "101.4484",
+    );
+    // FDP boundaries from the reference's a_p (24 h 0.14, 1 h 1.18, 1 min 2.80 m/s²), written here
+    // independently of jounce's table: a_p·√(4/f) below 4 Hz, a_p above … within 1–80 Hz.
+    let fdp = |ap: f64, f: f64| {
+        if f < 4.0 {
+            ap * (4.0 / f).sqrt()
+        } else if f <= 8.0 {
+            ap
+        } else {
+            ap * f / 8.0
+        }
+    };
+    let range = |rms: &[f64], ap: f64| -> (usize, usize) {
+        let over: Vec<usize> = (0..v.len())
+            .filter(|&i| {
+                (1.0..=80.0).contains(&r.frequency_hz[i]) && rms[i] > fdp(ap, r.frequency_hz[i])
+            })
+            .map(|i| i + 1)
+            .collect();
+        let (a, b) = (over[0], *over.last().unwrap());
+        assert_eq!(over.len(), b - a + 1, "one contiguous range");
+        (a, b)
+    };
+    assert_eq!(range(&drv.rms, 0.14), (17, 200));
+    assert_eq!(range(&drv.rms, 1.18), (21, 43));
+    assert_eq!(range(&drv.rms, 2.80), (27, 40));
+    assert_eq!(range(&pas.rms, 0.14), (17, 200));
+    assert_eq!(range(&pas.rms, 1.18), (17, 173));
+    assert_eq!(range(&pas.rms, 2.80), (22, 86));
+    // jounce's boundary table agrees at the driver's resonance.
+    assert_eq!(
+        exceeded(
+            Boundary::Fdp,
+            Direction::Vertical,
+            r.frequency_hz[kd],
+            drv.rms[kd]
+        )
+        .len(),
+        9
+    );
+    // Below 16 km/h the excitation is under 1 Hz.
+    assert!(r.frequency_hz[15] < 1.0 && r.frequency_hz[16] > 1.0);
+    // The paper's 116.8 mm at the seat resonance.
+    let a = (2.0 * PI * 2.1_f64).powi(2) * 0.1168 / 2f64.sqrt();
+    quoted("RMS of 116.8 mm at 2.1 Hz", a, "14.4");
+    quoted("1 min FDP at 2.1 Hz", fdp(2.8, 2.1), "3.86");
+    quoted("times the 1 min FDP", a / fdp(2.8, 2.1), "3.7");
+    quoted("24 h FDP at 2.1 Hz", fdp(0.14, 2.1), "0.193");
+    quoted("times the 24 h FDP", a / fdp(0.14, 2.1), "74");
+}
+
+// ---------------------------------------------------------------------------------------------
+// S0 `mkbg`
+
+fn mkbg_run(m: &Model, method: SimMethod) -> SimResult {
+    let inch = 0.0254;
+    let inputs = Inputs::shape_road(
+        jounce::road::shapes::Shape::Sine {
+            wavelength: 2.0 * inch,
+            amplitude: inch,
+        },
+        1.0,
+        2.0 * inch,
+    );
+    let spec = SimSpec {
+        duration: 8.0,
+        dt: 1e-3,
+        output_dt: 1e-3,
+        method,
+        outputs: vec!["support.load".into()],
+        initial: None,
+        settling_band: 0.02,
+    };
+    simulate(m, &inputs, &spec, &mut |_| {}).unwrap()
+}
+
+#[test]
+fn mkbg_record() {
+    let m = preset("mkbg");
+    assert_eq!(m.gravity, 9.80665);
+    quoted("m·g", 10.0 * m.gravity, "98.0665");
+    let rk4 = mkbg_run(&m, SimMethod::Rk4);
+    let s = &rk4.stats[0];
+    quoted("min", s.min, "97.418760");
+    quoted("max", s.max, "98.719676");
+    quoted("rms", s.rms, "98.059924");
+    quoted("peak to peak", s.peak_to_peak, "1.300917");
+    assert!(s.min > 97.0 && s.max < 99.0, "the slides' 97 … 99 N");
+    for method in [
+        SimMethod::Exact,
+        SimMethod::Dopri5(Tolerance::default()),
+        SimMethod::Central,
+    ] {
+        let o = &mkbg_run(&m, method).stats[0];
+        assert!(
+            (o.min - s.min).abs() < 1e-6 && (o.max - s.max).abs() < 1e-6,
+            "{}: {} … {}",
+            method.name(),
+            o.min,
+            o.max
+        );
+    }
+    // With the seed's g = 9.81 m/s².
+    let seed_g = preset_edited(
+        "mkbg",
+        &[("[model]\n", "[model]\ngravity = \"9.81 m/s^2\"\n")],
+    );
+    assert_eq!(seed_g.gravity, 9.81);
+    quoted("m·g, seed", 10.0 * seed_g.gravity, "98.1");
+    let s81 = mkbg_run(&seed_g, SimMethod::Rk4);
+    let s81 = &s81.stats[0];
+    quoted("min, g = 9.81", s81.min, "97.452260");
+    quoted("max, g = 9.81", s81.max, "98.753176");
+    quoted("peak to peak, g = 9.81", s81.peak_to_peak, "1.300917");
+    quoted("shift", s81.min - s.min, "0.0335");
+    quoted("shift", s81.max - s.max, "0.0335");
+    // Closed-form remarks: 1 Hz base, 0.225 Hz natural frequency, ζ, k·zgo.
+    let (mass, k, b): (f64, f64, f64) = (10.0, 20.0, 0.1);
+    quoted("fn", (k / mass).sqrt() / (2.0 * PI), "0.225");
+    quoted("ζ", b / (2.0 * (k * mass).sqrt()), "0.0035");
+    quoted("k·zgo", k * 0.0254, "0.51");
+}
