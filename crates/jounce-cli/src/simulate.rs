@@ -1,30 +1,23 @@
-//! `jounce simulate`: time-domain response to a road at speed and to force inputs.
+//! `jounce simulate`: time-domain response to a road at speed and to force inputs. The command
+//! maps its arguments to a [`SimulateRequest`], runs the study and hands the result to the writers.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use jounce::comfort::assessment::comfort_reactions;
-use jounce::comfort::filter::WeightingFilter;
-use jounce::comfort::metrics::{Accumulator, AxisMetrics};
 use jounce::comfort::weighting::Weighting;
-use jounce::excitation::pulses::Pulse;
-use jounce::frequency::Excitation;
-use jounce::road::shapes::Shape;
-use jounce::road::synth::{synthesize, SynthMethod, SynthSpec};
-use jounce::time::inputs::{ForceInput, Inputs, Profile, RoadInput, SpeedProfile};
-use jounce::time::integrators::Tolerance;
-use jounce::time::simulate::{channel_names, simulate, Method, SimResult, SimSpec};
+use jounce::study::simulate::{
+    ComfortOptions, MeasuredProfile, RoadSpec, SimulateRequest, SimulateResult,
+};
+use jounce::study::{Table, Values};
 use jounce::units::Dimension;
-use jounce::Model;
-use serde_json::json;
 
-use crate::frf::{force_point, quantity};
-use crate::io::{csv_string, load_model, name_list, write_output, CliError, Table};
+use crate::frf::quantity;
+use crate::io::{load_model, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
 use crate::road::{parse_tracks, psd_arg, read_profile};
-use crate::Format;
+use crate::{write, Format};
 
 #[derive(Args)]
 pub struct SimulateArgs {
@@ -122,287 +115,114 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// A road given as a spectrum to synthesise (rather than a shape or a file).
-fn is_spectrum(spec: &str) -> bool {
-    ["iso8608:", "sayers:", "wong:", "table:"]
+/// The CLI's flag for a request field (the rest are `--field` with `-` for `_`).
+fn flag(field: &str) -> Option<String> {
+    let f = match field {
+        "forces" => "--force",
+        "outputs" => "--output",
+        _ => return None,
+    };
+    Some(f.to_string())
+}
+
+/// A library error with the CLI's flag names (`model` names the input in other messages).
+fn lib_error(e: &jounce::Error, model: &str) -> CliError {
+    match e {
+        jounce::Error::Invalid {
+            field,
+            message,
+            help,
+        } if field == "outputs" => CliError(format!(
+            "error: --output: {message}\n  = help: list them with `jounce channels {model}`; {}",
+            help.as_deref().unwrap_or_default()
+        )),
+        _ => write::error(e, model, &flag),
+    }
+}
+
+/// A road argument; `file:` profiles and `table:` spectra are read here.
+fn road_spec(text: &str, model: &str) -> Result<RoadSpec, CliError> {
+    match text.parse().map_err(|e| lib_error(&e, model))? {
+        RoadSpec::File(path) => {
+            let pf = read_profile(&path, None)?;
+            Ok(RoadSpec::Measured(MeasuredProfile {
+                x0: pf.x[0],
+                dx: pf.dx,
+                tracks: pf.tracks.into_iter().map(|(_, z)| z).collect(),
+            }))
+        }
+        RoadSpec::SpectrumTable(_) => Ok(RoadSpec::Spectrum(psd_arg(text)?)),
+        spec => Ok(spec),
+    }
+}
+
+/// The arguments as a study request.
+fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
+    let lib = |e: jounce::Error| lib_error(&e, &a.model);
+    let q = |s: &Option<String>, dim: Dimension, what: &str| {
+        s.as_deref().map(|s| quantity(s, dim, what)).transpose()
+    };
+    let mut r = SimulateRequest::new(quantity(&a.duration, Dimension::Time, "duration")?);
+    r.road = a
+        .road
+        .as_deref()
+        .map(|s| road_spec(s, &a.model))
+        .transpose()?;
+    r.road_right = (a.road_right.as_deref())
+        .map(|s| road_spec(s, &a.model))
+        .transpose()?;
+    r.right_scale = a.right_scale;
+    r.speed = a
+        .speed
+        .as_deref()
+        .map(str::parse)
+        .transpose()
+        .map_err(lib)?;
+    r.start = q(&a.start, Dimension::Length, "start")?.unwrap_or(0.0);
+    r.seed = a.seed;
+    r.tracks = parse_tracks(&a.tracks)?;
+    r.forces = a
+        .force
         .iter()
-        .any(|p| spec.starts_with(p))
-}
-
-fn road_profile(
-    spec: &str,
-    a: &SimulateArgs,
-    length: f64,
-    right: bool,
-) -> Result<Profile, CliError> {
-    if let Some(path) = spec.strip_prefix("file:") {
-        let pf = read_profile(Path::new(path), None)?;
-        let k = if right && pf.tracks.len() > 1 { 1 } else { 0 };
-        // Measured elevations are absolute (hundreds of metres above sea level): the car starts
-        // in equilibrium on a level road at 0, so each track is taken relative to its first
-        // sample.
-        let z0 = pf.tracks[k].1[0];
-        return Ok(Profile::Sampled {
-            x0: pf.x[0],
-            dx: pf.dx,
-            z: pf.tracks[k].1.iter().map(|z| z - z0).collect(),
-        });
+        .map(|f| f.parse())
+        .collect::<Result<_, _>>()
+        .map_err(lib)?;
+    r.method = a.method.parse().map_err(lib)?;
+    r.dt = q(&a.dt, Dimension::Time, "dt")?.unwrap_or(r.dt);
+    r.output_dt = q(&a.output_dt, Dimension::Time, "output-dt")?;
+    (r.rtol, r.atol) = (a.rtol, a.atol);
+    r.max_step = q(&a.max_step, Dimension::Time, "max-step")?;
+    r.outputs = a.output.clone();
+    r.initial = a
+        .initial
+        .iter()
+        .map(|s| s.parse())
+        .collect::<Result<_, _>>()
+        .map_err(lib)?;
+    r.settling_band = a.settling_band;
+    if !a.comfort && (a.weighting.is_some() || a.comfort_skip.is_some()) {
+        return Err(CliError::new(
+            "error: --weighting and --comfort-skip need --comfort",
+        ));
     }
-    if is_spectrum(spec) {
-        let psd = psd_arg(spec)?;
-        let dx = 0.05;
-        let len = (length * 1.05 + 10.0).max(20.0);
-        let prof = synthesize(
-            &psd,
-            &SynthSpec {
-                length: len,
-                dx,
-                band: (0.011, 0.5 / dx),
-                seed: a.seed,
-                tracks: parse_tracks(&a.tracks)?,
-                method: SynthMethod::InverseFft,
-            },
-        )
-        .map_err(|e| CliError::new(format!("error: --road: {e}")))?;
-        // Relative to the first sample, like measured profiles: no step at t = 0 (a constant
-        // offset changes nothing else).
-        let z = if right { prof.right } else { prof.left };
-        let z0 = z.first().copied().unwrap_or(0.0);
-        return Ok(Profile::Sampled {
-            x0: 0.0,
-            dx,
-            z: z.iter().map(|v| v - z0).collect(),
-        });
-    }
-    let shape = Shape::parse(spec).map_err(|e| CliError::new(format!("error: --road: {e}")))?;
-    Ok(Profile::Shape(shape))
-}
-
-fn speed_arg(s: &str, duration: f64) -> Result<SpeedProfile, CliError> {
-    if let Some((a, b)) = s.split_once("..") {
-        // A unit written once at the end applies to both ends.
-        let unit: String = b
-            .trim_start_matches(|c: char| c.is_ascii_digit() || c == '.' || c == '-')
-            .to_string();
-        let a_txt = if a.trim().chars().all(|c| c.is_ascii_digit() || c == '.') {
-            format!("{a}{unit}")
-        } else {
-            a.to_string()
+    if a.comfort {
+        let weighting = match &a.weighting {
+            Some(w) => Some(Weighting::parse(w).ok_or_else(|| {
+                CliError::new(format!(
+                    "error: --weighting `{w}`: use wk, wd, wf, wc, we, wj, wb or wm"
+                ))
+            })?),
+            None => None,
         };
-        let v0 = quantity(&a_txt, Dimension::Speed, "speed")?;
-        let v1 = quantity(b, Dimension::Speed, "speed")?;
-        if v0 < 0.0 || v1 < 0.0 {
-            return Err(CliError::new("error: --speed must not be negative"));
-        }
-        return Ok(SpeedProfile::Accelerating {
-            v0,
-            accel: (v1 - v0) / duration,
-        });
+        let skip = q(&a.comfort_skip, Dimension::Time, "comfort-skip")?.unwrap_or(0.0);
+        r.comfort = Some(ComfortOptions { weighting, skip });
     }
-    let v = quantity(s, Dimension::Speed, "speed")?;
-    if v < 0.0 {
-        return Err(CliError::new("error: --speed must not be negative"));
-    }
-    Ok(SpeedProfile::Constant(v))
+    Ok(r)
 }
 
-fn build_inputs(model: &Model, a: &SimulateArgs, duration: f64) -> Result<Inputs, CliError> {
-    let road = match &a.road {
-        None => {
-            if a.speed.is_some() || a.road_right.is_some() {
-                return Err(CliError::new(
-                    "error: --speed and --road-right need a --road\n  = help: e.g. --road bump:half-sine,height=10cm,length=0.5m,at=5m",
-                ));
-            }
-            None
-        }
-        Some(r) => {
-            if model.contacts.is_empty() {
-                return Err(CliError::new(
-                    "error: --road: the model has no road contacts\n  = help: drive it with --force instead",
-                ));
-            }
-            let speed = match &a.speed {
-                Some(s) => speed_arg(s, duration)?,
-                None => {
-                    return Err(CliError::new(
-                        "error: --road needs a --speed, e.g. --speed 36km/h",
-                    ))
-                }
-            };
-            let (dist, _) = speed.at(duration);
-            let wheelbase = {
-                let xs = model.contacts.iter().map(|c| c.x);
-                xs.clone().fold(f64::NEG_INFINITY, f64::max) - xs.fold(f64::INFINITY, f64::min)
-            };
-            let start = match &a.start {
-                Some(s) => quantity(s, Dimension::Length, "start")?,
-                None => 0.0,
-            };
-            let length = start + dist + wheelbase;
-            let left = road_profile(r, a, length, false)?;
-            let mut right = match &a.road_right {
-                Some(rr) => road_profile(rr, a, length, true)?,
-                // A file or a synthesised road has its own right track.
-                None if r.starts_with("file:") || is_spectrum(r) => {
-                    road_profile(r, a, length, true)?
-                }
-                None => left.clone(),
-            };
-            if let Some(k) = a.right_scale {
-                right = Profile::Scaled(Box::new(right), k);
-            }
-            Some(RoadInput {
-                left,
-                right,
-                speed,
-                start,
-            })
-        }
-    };
-    let mut forces = Vec::new();
-    for f in &a.force {
-        let (target, pulse) = f.split_once('=').ok_or_else(|| {
-            CliError::new(format!(
-                "error: --force `{f}`: write TARGET=PULSE, e.g. body:z=sine:force=2kN,duration=0.1s"
-            ))
-        })?;
-        let (bi, pos, dir, _) = force_point(model, target, "--force")?;
-        let Excitation::Force { generalized } = Excitation::force_at(model, bi, pos, dir) else {
-            unreachable!("force_at returns a force excitation")
-        };
-        let pulse =
-            Pulse::parse(pulse).map_err(|e| CliError::new(format!("error: --force: {e}")))?;
-        forces.push(ForceInput {
-            label: format!("force:{target}"),
-            generalized,
-            pulse,
-        });
-    }
-    Ok(Inputs { road, forces })
-}
-
-fn initial_state(model: &Model, items: &[String]) -> Result<Option<Vec<f64>>, CliError> {
-    if items.is_empty() {
-        return Ok(None);
-    }
-    let n = model.n_dofs();
-    let mut x = vec![0.0; 2 * n];
-    if let Some(eq) = &model.equilibrium {
-        x[..n].copy_from_slice(&eq.displacement);
-    }
-    for it in items {
-        let (name, value) = it.split_once('=').ok_or_else(|| {
-            CliError::new(format!(
-                "error: --initial `{it}`: write DOF=VALUE, e.g. body.z=5cm"
-            ))
-        })?;
-        let (dof, vel) = match name.strip_suffix(".vel") {
-            Some(d) => (d, true),
-            None => (name, false),
-        };
-        let i = model.dof_index(dof).ok_or_else(|| {
-            CliError::new(format!(
-                "error: --initial: no DOF `{dof}`\n  = help: DOFs: {}",
-                name_list(model.dofs.iter().map(|d| d.name.as_str()))
-            ))
-        })?;
-        let rot = model.dofs[i].dof.is_rotation();
-        let v = if rot {
-            value
-                .trim_end_matches("rad/s")
-                .trim_end_matches("rad")
-                .trim()
-                .parse::<f64>()
-                .map_err(|_| {
-                    CliError::new(format!(
-                        "error: --initial {name}: `{value}` is not a number (rad or rad/s)"
-                    ))
-                })?
-        } else if vel {
-            quantity(value, Dimension::Speed, "initial")?
-        } else {
-            quantity(value, Dimension::Length, "initial")?
-        };
-        if vel {
-            x[n + i] += v;
-        } else {
-            x[i] += v;
-        }
-    }
-    Ok(Some(x))
-}
-
-fn method_arg(a: &SimulateArgs, model: &Model) -> Result<Method, CliError> {
-    let name = match a.method.as_str() {
-        "auto" if model.is_nonlinear() => "dopri5",
-        "auto" => "exact",
-        m => m,
-    };
-    Ok(match name {
-        "exact" => Method::Exact,
-        "rk4" => Method::Rk4,
-        "central" => Method::Central,
-        "dopri5" => {
-            let max_step = match &a.max_step {
-                Some(s) => quantity(s, Dimension::Time, "max-step")?,
-                None => f64::INFINITY,
-            };
-            if !(a.rtol > 0.0 && a.atol > 0.0 && max_step > 0.0) {
-                return Err(CliError::new(
-                    "error: --rtol, --atol and --max-step must be positive",
-                ));
-            }
-            Method::Dopri5(Tolerance {
-                rtol: a.rtol,
-                atol: a.atol,
-                max_step,
-            })
-        }
-        m => {
-            return Err(CliError::new(format!(
-                "error: --method `{m}`: use auto, exact, rk4, dopri5 or central"
-            )))
-        }
-    })
-}
-
-fn run_one(model: &Model, a: &SimulateArgs, show_progress: bool) -> Result<SimResult, CliError> {
-    let duration = quantity(&a.duration, Dimension::Time, "duration")?;
-    let dt = match &a.dt {
-        Some(s) => quantity(s, Dimension::Time, "dt")?,
-        None => 1e-3,
-    };
-    let output_dt = match &a.output_dt {
-        Some(s) => quantity(s, Dimension::Time, "output-dt")?,
-        None => dt,
-    };
-    let method = method_arg(a, model)?;
-    let inputs = build_inputs(model, a, duration)?;
-    let outputs = if a.output.is_empty() {
-        model.dof_names()
-    } else {
-        let known = channel_names(model);
-        for o in &a.output {
-            if !known.contains(o) {
-                return Err(CliError::new(format!(
-                    "error: --output: no channel `{o}`\n  = help: list them with `jounce channels {}`; ELEMENT.load is the total element force",
-                    a.model
-                )));
-            }
-        }
-        a.output.clone()
-    };
-    let spec = SimSpec {
-        duration,
-        dt,
-        output_dt,
-        method,
-        outputs,
-        initial: initial_state(model, &a.initial)?,
-        settling_band: a.settling_band,
-    };
-    let bar = if show_progress && std::io::stderr().is_terminal() {
+/// A progress bar on a terminal, shown once the run is visibly long.
+fn progress_bar(show: bool) -> Option<ProgressBar> {
+    (show && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(1000);
         b.set_style(
             ProgressStyle::with_template(
@@ -410,407 +230,171 @@ fn run_one(model: &Model, a: &SimulateArgs, show_progress: bool) -> Result<SimRe
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        Some(b)
+        b
+    })
+}
+
+fn reals(t: &Table, k: usize) -> &[f64] {
+    match &t.columns[k].values {
+        Values::Real(v) => v,
+        _ => &[],
+    }
+}
+
+/// The time series to CSV, or Parquet for a `.parquet` path.
+fn write_series(out: &Path, series: &Table, input: Option<&Path>) -> Result<(), CliError> {
+    let parquet = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    if parquet {
+        let cols: Vec<(String, &[f64])> = (0..series.columns.len())
+            .map(|k| (series.columns[k].name.clone(), reals(series, k)))
+            .collect();
+        crate::parquet_out::write(out, &cols, input)
     } else {
-        None
+        write_output(Some(out), &write::csv(series)?, input)
+    }
+}
+
+/// The channels against time.
+fn write_plot(
+    p: &Path,
+    r: &SimulateResult,
+    series: &Table,
+    input: Option<&Path>,
+) -> Result<(), CliError> {
+    let curves: Vec<Curve> = (1..series.columns.len())
+        .map(|k| Curve {
+            label: series.columns[k].label.clone(),
+            unit: series.columns[k].unit.clone(),
+            x: reals(series, 0).to_vec(),
+            y: reals(series, k).to_vec(),
+            phase_deg: None,
+        })
+        .collect();
+    let r0 = &r.runs[0].record;
+    let same_unit = r0.units.windows(2).all(|w| w[0] == w[1]);
+    let y_label = if r0.names.len() == 1 {
+        format!("{} [{}]", r0.names[0], r0.units[0])
+    } else if same_unit {
+        format!("response [{}]", r0.units[0])
+    } else {
+        "response [SI units, see legend]".into()
     };
-    let started = std::time::Instant::now();
-    let mut progress = |f: f64| {
-        if let Some(b) = &bar {
-            // Only show the bar once the run is visibly long.
-            if started.elapsed().as_secs_f64() > 0.5 {
-                b.set_position((f * 1000.0) as u64);
+    let spec = PlotSpec {
+        title: format!("{} — {} simulation", r.model, r0.method),
+        x_label: "time [s]".into(),
+        y_label,
+        log_x: false,
+        log_y: false,
+        phase_panel: false,
+    };
+    plot::write(p, &spec, &curves, input)
+}
+
+/// A table for people (`label unit` headers): an empty variant shows as `-`, an absent settling
+/// time as `not settled`.
+fn text_table(t: &Table) -> String {
+    let header: Vec<String> = (t.columns.iter())
+        .map(|c| match c.unit.as_str() {
+            "" => c.label.clone(),
+            u => format!("{} {u}", c.label),
+        })
+        .collect();
+    let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
+    let left: Vec<usize> = (0..t.columns.len())
+        .filter(|&k| matches!(t.columns[k].values, Values::Text(_)))
+        .collect();
+    let mut out = crate::io::Table::new(&hdr, &left);
+    for i in 0..t.n_rows() {
+        out.row(
+            (t.columns.iter())
+                .map(|c| match (c.name.as_str(), c.cell(i)) {
+                    ("variant", s) if s.is_empty() => "-".into(),
+                    ("settling_time_s", s) if s == "-" => "not settled".into(),
+                    (_, s) => s,
+                })
+                .collect(),
+        );
+    }
+    out.render()
+}
+
+/// The summary for people: counts, statistics, comfort and events.
+fn text(r: &SimulateResult, a: &SimulateArgs) -> String {
+    let r0 = &r.runs[0].record;
+    let mut s = format!(
+        "{}: {} simulation, {} samples, {} steps ({} rejected), {} evaluations",
+        r.model,
+        r0.method,
+        r0.time.len(),
+        r0.integrator.steps,
+        r0.integrator.rejected,
+        r0.evaluations
+    );
+    if let Some(l) = r0.stability_limit {
+        s.push_str(&format!(", stability limit {l:.3e} s"));
+    }
+    s.push('\n');
+    if let Some(n) = &r.note {
+        s.push_str(&format!("({n})\n"));
+    }
+    s = s + "\n" + &text_table(&r.statistics());
+    if a.comfort {
+        s.push_str("\nISO 2631-1 metrics of the simulated accelerations:\n");
+        s.push_str(&text_table(&r.comfort()));
+    }
+    if a.events {
+        for run in &r.runs {
+            match run.variant.as_str() {
+                "" => s.push_str("\nevents:\n"),
+                v => s.push_str(&format!("\nevents ({v}):\n")),
+            }
+            for e in &run.events {
+                let element = e.element.as_deref().unwrap_or("?");
+                s.push_str(&format!("  t = {:.9} s  {element}  {}\n", e.time, e.kind));
             }
         }
-    };
-    let r = simulate(model, &inputs, &spec, &mut progress)
-        .map_err(|e| CliError::new(format!("{}: error: {e}", a.model)));
-    if let Some(b) = bar {
-        b.finish_and_clear();
     }
-    r
-}
-
-/// ISO 2631-1 metrics of the acceleration channels of a run: (channel index, weighting, metrics).
-fn comfort_of(
-    r: &SimResult,
-    a: &SimulateArgs,
-) -> Result<Vec<(usize, Weighting, AxisMetrics)>, CliError> {
-    if !a.comfort {
-        return Ok(vec![]);
-    }
-    let fs = 1.0 / (r.time.get(1).copied().unwrap_or(1.0) - r.time[0]);
-    let skip = match &a.comfort_skip {
-        Some(s) => quantity(s, Dimension::Time, "comfort-skip")?,
-        None => 0.0,
-    };
-    let forced = match &a.weighting {
-        Some(w) => Some(Weighting::parse(w).ok_or_else(|| {
-            CliError::new(format!(
-                "error: --weighting `{w}`: use wk, wd, wf, wc, we, wj, wb or wm"
-            ))
-        })?),
-        None => None,
-    };
-    let mut out = Vec::new();
-    for (c, name) in r.names.iter().enumerate() {
-        let Some(base) = name.strip_suffix(".acc") else {
-            continue;
-        };
-        let w = forced.unwrap_or(match base.rsplit('.').next() {
-            Some("x") | Some("y") => Weighting::Wd,
-            Some("roll") | Some("pitch") | Some("yaw") => Weighting::We,
-            _ => Weighting::Wk,
-        });
-        let filter = WeightingFilter::new(w, fs).map_err(|e| {
-            CliError::new(format!(
-                "error: --comfort: {e}\n  = help: use --output-dt 1ms or smaller"
-            ))
-        })?;
-        let mut acc = Accumulator::new(filter, 1.0, skip);
-        for v in &r.values[c] {
-            acc.push(*v);
-        }
-        out.push((c, w, acc.finish()));
-    }
-    if out.is_empty() {
-        return Err(CliError::new(
-            "error: --comfort: no acceleration channel among the outputs\n  = help: add e.g. --output seat_driver.z.acc",
-        ));
-    }
-    Ok(out)
-}
-
-fn fmt_opt(v: Option<f64>) -> String {
-    v.map_or("-".into(), |x| format!("{x:.4}"))
+    s
 }
 
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
-    let model = &loaded.model;
-    let runs: Vec<(String, Model)> = match &a.vary {
-        None => vec![(String::new(), model.clone())],
-        Some(v) => crate::family::variants(&a.model, model, v)?,
+    let req = request(a)?;
+    let runs = match &a.vary {
+        None => vec![(String::new(), loaded.model.clone())],
+        Some(v) => crate::family::variants(&a.model, &loaded.model, v)?,
     };
-    let mut results = Vec::new();
-    for (label, m) in &runs {
-        results.push((label.clone(), run_one(m, a, runs.len() == 1)?));
+    let bar = progress_bar(runs.len() == 1);
+    let started = std::time::Instant::now();
+    let mut progress = |f: f64| {
+        if let Some(b) = bar
+            .as_ref()
+            .filter(|_| started.elapsed().as_secs_f64() > 0.5)
+        {
+            b.set_position((f * 1000.0) as u64);
+        }
+    };
+    let result = req.run_family(&runs, &mut progress);
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
-    let input_path = loaded.path.as_deref();
-
-    // Time series.
-    let parquet = a
-        .out
-        .as_ref()
-        .and_then(|p| p.extension())
-        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-    if let (Some(out), true) = (&a.out, parquet) {
-        let r0 = &results[0].1;
-        let mut cols: Vec<(String, &[f64])> = vec![("time_s".to_string(), &r0.time[..])];
-        for (label, r) in &results {
-            for (c, nm) in r.names.iter().enumerate() {
-                let name = if label.is_empty() {
-                    format!("{nm} [{}]", r.units[c])
-                } else {
-                    format!("{nm} [{}] ({label})", r.units[c])
-                };
-                cols.push((name, &r.values[c][..]));
-            }
+    let result = result.map_err(|e| lib_error(&e, &a.model))?;
+    let input = loaded.path.as_deref();
+    if a.out.is_some() || a.plot.is_some() {
+        let series = result.series();
+        if let Some(out) = &a.out {
+            write_series(out, &series, input)?;
         }
-        crate::parquet_out::write(out, &cols, input_path)?;
-    } else if let Some(out) = &a.out {
-        let r0 = &results[0].1;
-        let mut header = vec!["time_s".to_string()];
-        for (label, r) in &results {
-            for (nm, u) in r.names.iter().zip(&r.units) {
-                header.push(if label.is_empty() {
-                    format!("{nm} [{u}]")
-                } else {
-                    format!("{nm} [{u}] ({label})")
-                });
-            }
-        }
-        let rows: Vec<Vec<String>> = (0..r0.time.len())
-            .map(|k| {
-                let mut row = vec![format!("{}", r0.time[k])];
-                for (_, r) in &results {
-                    for v in &r.values {
-                        row.push(format!("{}", v[k]));
-                    }
-                }
-                row
-            })
-            .collect();
-        write_output(Some(out), &csv_string(&header, &rows)?, input_path)?;
-    }
-    if let Some(p) = &a.plot {
-        let mut curves = Vec::new();
-        for (label, r) in &results {
-            for (c, nm) in r.names.iter().enumerate() {
-                curves.push(Curve {
-                    label: match (label.is_empty(), r.names.len() > 1) {
-                        (true, _) => format!("{nm} [{}]", r.units[c]),
-                        (false, true) => format!("{nm} {label}"),
-                        (false, false) => label.clone(),
-                    },
-                    unit: r.units[c].clone(),
-                    x: r.time.clone(),
-                    y: r.values[c].clone(),
-                    phase_deg: None,
-                });
-            }
-        }
-        let r0 = &results[0].1;
-        let units: Vec<&String> = r0.units.iter().collect();
-        let same_unit = units.windows(2).all(|w| w[0] == w[1]);
-        let y_label = if r0.names.len() == 1 {
-            format!("{} [{}]", r0.names[0], r0.units[0])
-        } else if same_unit {
-            format!("response [{}]", r0.units[0])
-        } else {
-            "response [SI units, see legend]".into()
-        };
-        plot::write(
-            p,
-            &PlotSpec {
-                title: format!("{} — {} simulation", model.name, r0.method),
-                x_label: "time [s]".into(),
-                y_label,
-                log_x: false,
-                log_y: false,
-                phase_panel: false,
-            },
-            &curves,
-            input_path,
-        )?;
-    }
-
-    let nonlinear_note = model.is_nonlinear().then_some(
-        "nonlinear laws evaluated in the time domain; channels are deviations from the static equilibrium",
-    );
-    let comforts: Vec<Vec<(usize, Weighting, AxisMetrics)>> = results
-        .iter()
-        .map(|(_, r)| comfort_of(r, a))
-        .collect::<Result<_, _>>()?;
-    match a.format {
-        Format::Json => {
-            let runs_json: Vec<serde_json::Value> = results
-                .iter()
-                .zip(&comforts)
-                .map(|((label, r), cm)| {
-                    let mut outputs = serde_json::Map::new();
-                    for (c, nm) in r.names.iter().enumerate() {
-                        let s = &r.stats[c];
-                        outputs.insert(
-                            nm.clone(),
-                            json!({
-                                "unit": r.units[c],
-                                "min": s.min, "max": s.max, "mean": s.mean, "rms": s.rms,
-                                "peak_to_peak": s.peak_to_peak, "final": s.final_value,
-                                "peak_time_s": s.peak_time,
-                                "overshoot_percent": s.overshoot_percent,
-                                "settling_time_s": s.settling_time,
-                            }),
-                        );
-                    }
-                    for (c, w, m) in cm {
-                        if let Some(o) = outputs.get_mut(&r.names[*c]).and_then(|v| v.as_object_mut()) {
-                            o.insert(
-                                "comfort".into(),
-                                json!({
-                                    "weighting": w.name(), "a_w": m.a_w, "vdv": m.vdv, "mtvv": m.mtvv,
-                                    "crest_factor": m.crest_factor, "mtvv_ratio": m.mtvv_ratio,
-                                    "vdv_ratio": m.vdv_ratio, "duration_s": m.duration_s,
-                                    "reaction": comfort_reactions(m.a_w),
-                                }),
-                            );
-                        }
-                    }
-                    let events: Vec<serde_json::Value> = r
-                        .events
-                        .iter()
-                        .map(|e| {
-                            json!({"time_s": e.time, "element": model.elements.get(e.element).map(|x| x.name.clone()), "kind": e.kind})
-                        })
-                        .collect();
-                    json!({
-                        "variant": label,
-                        "outputs": outputs,
-                        "method": r.method,
-                        "steps": r.integrator.steps,
-                        "rejected_steps": r.integrator.rejected,
-                        "evaluations": r.evaluations,
-                        "stability_limit_s": r.stability_limit,
-                        "events": events,
-                        "samples": r.time.len(),
-                    })
-                })
-                .collect();
-            let doc = if runs_json.len() == 1 {
-                let mut v = runs_json.into_iter().next().unwrap_or_default();
-                if let Some(o) = v.as_object_mut() {
-                    o.remove("variant");
-                    o.insert("model".into(), json!(model.name));
-                    o.insert("note".into(), json!(nonlinear_note));
-                }
-                v
-            } else {
-                json!({"model": model.name, "runs": runs_json, "note": nonlinear_note})
-            };
-            let text =
-                serde_json::to_string_pretty(&doc).map_err(|e| CliError::new(e.to_string()))?;
-            write_output(None, &(text + "\n"), None)
-        }
-        Format::Table | Format::Csv => {
-            let mut t = Table::new(
-                &[
-                    "variant",
-                    "channel",
-                    "unit",
-                    "min",
-                    "max",
-                    "rms",
-                    "peak-peak",
-                    "overshoot %",
-                    "settling s",
-                ],
-                &[0, 1, 2],
-            );
-            for (label, r) in &results {
-                for (c, nm) in r.names.iter().enumerate() {
-                    let s = &r.stats[c];
-                    t.row(vec![
-                        if label.is_empty() {
-                            "-".into()
-                        } else {
-                            label.clone()
-                        },
-                        nm.clone(),
-                        r.units[c].clone(),
-                        format!("{:.6}", s.min),
-                        format!("{:.6}", s.max),
-                        format!("{:.6}", s.rms),
-                        format!("{:.6}", s.peak_to_peak),
-                        fmt_opt(s.overshoot_percent),
-                        s.settling_time
-                            .map_or("not settled".into(), |x| format!("{x:.3}")),
-                    ]);
-                }
-            }
-            let mut text = if matches!(a.format, Format::Csv) {
-                let header: Vec<String> = [
-                    "variant",
-                    "channel",
-                    "unit",
-                    "min",
-                    "max",
-                    "rms",
-                    "peak_to_peak",
-                    "overshoot_percent",
-                    "settling_time_s",
-                ]
-                .iter()
-                .map(|s| s.to_string())
-                .collect();
-                let rows: Vec<Vec<String>> = results
-                    .iter()
-                    .flat_map(|(label, r)| {
-                        r.names.iter().enumerate().map(move |(c, nm)| {
-                            let s = &r.stats[c];
-                            vec![
-                                label.clone(),
-                                nm.clone(),
-                                r.units[c].clone(),
-                                s.min.to_string(),
-                                s.max.to_string(),
-                                s.rms.to_string(),
-                                s.peak_to_peak.to_string(),
-                                s.overshoot_percent.map_or(String::new(), |x| x.to_string()),
-                                s.settling_time.map_or(String::new(), |x| x.to_string()),
-                            ]
-                        })
-                    })
-                    .collect();
-                csv_string(&header, &rows)?
-            } else {
-                let r = &results[0].1;
-                let mut head = format!(
-                    "{}: {} simulation, {} samples, {} steps ({} rejected), {} evaluations",
-                    model.name,
-                    r.method,
-                    r.time.len(),
-                    r.integrator.steps,
-                    r.integrator.rejected,
-                    r.evaluations
-                );
-                if let Some(l) = r.stability_limit {
-                    head.push_str(&format!(", stability limit {l:.3e} s"));
-                }
-                head.push('\n');
-                if let Some(n) = nonlinear_note {
-                    head.push_str(&format!("({n})\n"));
-                }
-                head + "\n" + &t.render()
-            };
-            if a.comfort && !matches!(a.format, Format::Csv) {
-                let mut t = Table::new(
-                    &[
-                        "variant",
-                        "channel",
-                        "weighting",
-                        "a_w m/s²",
-                        "VDV m/s^1.75",
-                        "MTVV m/s²",
-                        "crest",
-                        "reaction (ISO 2631-1 C.2.3)",
-                    ],
-                    &[0, 1, 2, 7],
-                );
-                for ((label, r), cm) in results.iter().zip(&comforts) {
-                    for (c, w, m) in cm {
-                        t.row(vec![
-                            if label.is_empty() {
-                                "-".into()
-                            } else {
-                                label.clone()
-                            },
-                            r.names[*c].clone(),
-                            w.name().to_string(),
-                            format!("{:.4}", m.a_w),
-                            format!("{:.4}", m.vdv),
-                            format!("{:.4}", m.mtvv),
-                            format!("{:.2}", m.crest_factor),
-                            comfort_reactions(m.a_w).join(" / "),
-                        ]);
-                    }
-                }
-                text.push_str("\nISO 2631-1 metrics of the simulated accelerations:\n");
-                text.push_str(&t.render());
-            }
-            if a.events && !matches!(a.format, Format::Csv) {
-                for (label, r) in &results {
-                    text.push_str(&format!(
-                        "\nevents{}:\n",
-                        if label.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" ({label})")
-                        }
-                    ));
-                    for e in &r.events {
-                        text.push_str(&format!(
-                            "  t = {:.9} s  {}  {}\n",
-                            e.time,
-                            model
-                                .elements
-                                .get(e.element)
-                                .map_or("?", |x| x.name.as_str()),
-                            e.kind
-                        ));
-                    }
-                }
-            }
-            write_output(None, &text, None)
+        if let Some(p) = &a.plot {
+            write_plot(p, &result, &series, input)?;
         }
     }
+    let text = match a.format {
+        Format::Json => write::json(&result)?,
+        Format::Csv => write::csv(&result.statistics())?,
+        Format::Table => text(&result, a),
+    };
+    write_output(None, &text, None)
 }
