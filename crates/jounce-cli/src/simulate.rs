@@ -3,6 +3,7 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -11,6 +12,7 @@ use jounce::study::simulate::{
     ComfortOptions, MeasuredProfile, RoadSpec, SimulateRequest, SimulateResult,
 };
 use jounce::study::{Table, Values};
+use jounce::time::integrators::SimError;
 use jounce::units::Dimension;
 
 use crate::frf::quantity;
@@ -125,7 +127,8 @@ fn flag(field: &str) -> Option<String> {
     Some(f.to_string())
 }
 
-/// A library error with the CLI's flag names (`model` names the input in other messages).
+/// A library error with the CLI's flag names (`model` names the input in other messages); the
+/// simulation's refusals name the flags that fix them.
 fn lib_error(e: &jounce::Error, model: &str) -> CliError {
     match e {
         jounce::Error::Invalid {
@@ -136,6 +139,22 @@ fn lib_error(e: &jounce::Error, model: &str) -> CliError {
             "error: --output: {message}\n  = help: list them with `jounce channels {model}`; {}",
             help.as_deref().unwrap_or_default()
         )),
+        jounce::Error::Simulation(s) => {
+            let text = match s {
+                SimError::StepTooLarge { method, dt, limit, suggest, stops } => format!(
+                    "--dt {dt:e} s is beyond the stability limit of {method} for this model ({limit:.4e} s, from its stiffest mode{stops}); use --dt {suggest:.3e} s or smaller, or --method dopri5"
+                ),
+                SimError::NotLinear(el) => format!(
+                    "the exact method needs a linear model, but element `{el}` has a nonlinear law; use --method rk4, dopri5 or central"
+                ),
+                SimError::TooManyValues { channels, samples, values } => format!(
+                    "recording {channels} channels at {samples} samples would keep {values:.3e} values ({:.1} GB in memory); use a larger --output-dt or fewer --output channels",
+                    values * 8.0 / 1e9
+                ),
+                other => other.to_string(),
+            };
+            CliError(format!("{model}: error: {text}"))
+        }
         _ => write::error(e, model, &flag),
     }
 }
@@ -156,6 +175,11 @@ fn road_spec(text: &str, model: &str) -> Result<RoadSpec, CliError> {
     }
 }
 
+/// Every text parsed.
+fn each<T: FromStr<Err = jounce::Error>>(v: &[String]) -> Result<Vec<T>, jounce::Error> {
+    v.iter().map(|s| s.parse()).collect()
+}
+
 /// The arguments as a study request.
 fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
     let lib = |e: jounce::Error| lib_error(&e, &a.model);
@@ -163,14 +187,8 @@ fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
         s.as_deref().map(|s| quantity(s, dim, what)).transpose()
     };
     let mut r = SimulateRequest::new(quantity(&a.duration, Dimension::Time, "duration")?);
-    r.road = a
-        .road
-        .as_deref()
-        .map(|s| road_spec(s, &a.model))
-        .transpose()?;
-    r.road_right = (a.road_right.as_deref())
-        .map(|s| road_spec(s, &a.model))
-        .transpose()?;
+    let road = |s: &Option<String>| s.as_deref().map(|s| road_spec(s, &a.model)).transpose();
+    (r.road, r.road_right) = (road(&a.road)?, road(&a.road_right)?);
     r.right_scale = a.right_scale;
     r.speed = a
         .speed
@@ -181,24 +199,14 @@ fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
     r.start = q(&a.start, Dimension::Length, "start")?.unwrap_or(0.0);
     r.seed = a.seed;
     r.tracks = parse_tracks(&a.tracks)?;
-    r.forces = a
-        .force
-        .iter()
-        .map(|f| f.parse())
-        .collect::<Result<_, _>>()
-        .map_err(lib)?;
+    r.forces = each(&a.force).map_err(lib)?;
     r.method = a.method.parse().map_err(lib)?;
     r.dt = q(&a.dt, Dimension::Time, "dt")?.unwrap_or(r.dt);
     r.output_dt = q(&a.output_dt, Dimension::Time, "output-dt")?;
     (r.rtol, r.atol) = (a.rtol, a.atol);
     r.max_step = q(&a.max_step, Dimension::Time, "max-step")?;
     r.outputs = a.output.clone();
-    r.initial = a
-        .initial
-        .iter()
-        .map(|s| s.parse())
-        .collect::<Result<_, _>>()
-        .map_err(lib)?;
+    r.initial = each(&a.initial).map_err(lib)?;
     r.settling_band = a.settling_band;
     if !a.comfort && (a.weighting.is_some() || a.comfort_skip.is_some()) {
         return Err(CliError::new(
@@ -272,19 +280,10 @@ fn write_plot(
             phase_deg: None,
         })
         .collect();
-    let r0 = &r.runs[0].record;
-    let same_unit = r0.units.windows(2).all(|w| w[0] == w[1]);
-    let y_label = if r0.names.len() == 1 {
-        format!("{} [{}]", r0.names[0], r0.units[0])
-    } else if same_unit {
-        format!("response [{}]", r0.units[0])
-    } else {
-        "response [SI units, see legend]".into()
-    };
     let spec = PlotSpec {
-        title: format!("{} — {} simulation", r.model, r0.method),
+        title: format!("{} — {} simulation", r.model, r.runs[0].record.method),
         x_label: "time [s]".into(),
-        y_label,
+        y_label: r.response_label(),
         log_x: false,
         log_y: false,
         phase_panel: false,
@@ -322,24 +321,12 @@ fn text_table(t: &Table) -> String {
 
 /// The summary for people: counts, statistics, comfort and events.
 fn text(r: &SimulateResult, a: &SimulateArgs) -> String {
-    let r0 = &r.runs[0].record;
-    let mut s = format!(
-        "{}: {} simulation, {} samples, {} steps ({} rejected), {} evaluations",
-        r.model,
-        r0.method,
-        r0.time.len(),
-        r0.integrator.steps,
-        r0.integrator.rejected,
-        r0.evaluations
-    );
-    if let Some(l) = r0.stability_limit {
-        s.push_str(&format!(", stability limit {l:.3e} s"));
-    }
-    s.push('\n');
+    let stats = r.statistics();
+    let mut s = stats.description.clone() + "\n";
     if let Some(n) = &r.note {
         s.push_str(&format!("({n})\n"));
     }
-    s = s + "\n" + &text_table(&r.statistics());
+    s = s + "\n" + &text_table(&stats);
     if a.comfort {
         s.push_str("\nISO 2631-1 metrics of the simulated accelerations:\n");
         s.push_str(&text_table(&r.comfort()));

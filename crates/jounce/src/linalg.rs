@@ -2,6 +2,8 @@
 
 use faer::Mat;
 
+pub(crate) mod gemv;
+
 /// Does the CPU have AVX2 and FMA (checked once)? The hand-vectorised kernels (the fused
 /// frequency-response sum, the exact time step, the channel statistics) are chosen by it.
 pub(crate) fn has_avx2_fma() -> bool {

@@ -909,6 +909,42 @@ impl Serialize for SimulateResult {
 }
 
 impl SimulateResult {
+    /// One line on the (first) run: method, samples, steps, evaluations, stability limit.
+    pub fn summary(&self) -> String {
+        let Some(run) = self.runs.first() else {
+            return format!("{}: no simulation", self.model);
+        };
+        let r = &run.record;
+        let mut s = format!(
+            "{}: {} simulation, {} samples, {} steps ({} rejected), {} evaluations",
+            self.model,
+            r.method,
+            r.time.len(),
+            r.integrator.steps,
+            r.integrator.rejected,
+            r.evaluations
+        );
+        if let Some(l) = r.stability_limit {
+            s.push_str(&format!(", stability limit {l:.3e} s"));
+        }
+        s
+    }
+
+    /// A label for the response axis of a plot of the (first run's) channels: the channel with
+    /// its unit, or `response [UNIT]` when they share one.
+    pub fn response_label(&self) -> String {
+        let Some(r) = self.runs.first().map(|run| &run.record) else {
+            return "response".into();
+        };
+        if r.names.len() == 1 {
+            format!("{} [{}]", r.names[0], r.units[0])
+        } else if r.units.windows(2).all(|w| w[0] == w[1]) {
+            format!("response [{}]", r.units.first().map_or("", |u| u.as_str()))
+        } else {
+            "response [SI units, see legend]".into()
+        }
+    }
+
     /// Per channel of every run: min, max, RMS, peak-to-peak, overshoot, settling time.
     pub fn statistics(&self) -> Table {
         let rows = || {
@@ -921,53 +957,50 @@ impl SimulateResult {
             rows().map(|(_, _, s)| f(s)).collect::<Vec<_>>()
         };
         let f6 = Display::Fixed(6);
-        Table::new(
-            "statistics",
-            format!("{}: statistics of the simulated channels", self.model),
-        )
-        .text(
-            "variant",
-            "variant",
-            rows().map(|(run, _, _)| run.variant.clone()).collect(),
-        )
-        .text(
-            "channel",
-            "channel",
-            rows()
-                .map(|(run, c, _)| run.record.names[c].clone())
-                .collect(),
-        )
-        .text(
-            "unit",
-            "unit",
-            rows()
-                .map(|(run, c, _)| run.record.units[c].clone())
-                .collect(),
-        )
-        .real("min", "min", "", f6, real(|s| s.min))
-        .real("max", "max", "", f6, real(|s| s.max))
-        .real("rms", "rms", "", f6, real(|s| s.rms))
-        .real(
-            "peak_to_peak",
-            "peak-peak",
-            "",
-            f6,
-            real(|s| s.peak_to_peak),
-        )
-        .optional(
-            "overshoot_percent",
-            "overshoot",
-            "%",
-            Display::Fixed(4),
-            rows().map(|(_, _, s)| s.overshoot_percent).collect(),
-        )
-        .optional(
-            "settling_time_s",
-            "settling",
-            "s",
-            Display::Fixed(3),
-            rows().map(|(_, _, s)| s.settling_time).collect(),
-        )
+        Table::new("statistics", self.summary())
+            .text(
+                "variant",
+                "variant",
+                rows().map(|(run, _, _)| run.variant.clone()).collect(),
+            )
+            .text(
+                "channel",
+                "channel",
+                rows()
+                    .map(|(run, c, _)| run.record.names[c].clone())
+                    .collect(),
+            )
+            .text(
+                "unit",
+                "unit",
+                rows()
+                    .map(|(run, c, _)| run.record.units[c].clone())
+                    .collect(),
+            )
+            .real("min", "min", "", f6, real(|s| s.min))
+            .real("max", "max", "", f6, real(|s| s.max))
+            .real("rms", "rms", "", f6, real(|s| s.rms))
+            .real(
+                "peak_to_peak",
+                "peak-peak",
+                "",
+                f6,
+                real(|s| s.peak_to_peak),
+            )
+            .optional(
+                "overshoot_percent",
+                "overshoot",
+                "%",
+                Display::Fixed(4),
+                rows().map(|(_, _, s)| s.overshoot_percent).collect(),
+            )
+            .optional(
+                "settling_time_s",
+                "settling",
+                "s",
+                Display::Fixed(3),
+                rows().map(|(_, _, s)| s.settling_time).collect(),
+            )
     }
 
     /// The time series: `time_s`, then one column per channel of every run, named

@@ -1,0 +1,180 @@
+//! What a simulation records: each output channel compiled to a probe of the state, the
+//! accelerations, the road or an element law.
+
+use super::super::integrators::SimError;
+use super::super::system::sparse;
+use crate::model::{Model, Quantity};
+
+#[derive(Debug, Clone)]
+pub(super) enum Probe {
+    /// `x[index] + offset` (a DOF displacement or velocity).
+    State { index: usize, offset: f64 },
+    /// `c0 + Σ q·(q) + qd·(v) + qdd·(a) + w·(w) + wd·(ẇ)`, sparse.
+    Linear {
+        c0: f64,
+        q: Vec<(usize, f64)>,
+        qd: Vec<(usize, f64)>,
+        qdd: Vec<(usize, f64)>,
+        w: Vec<(usize, f64)>,
+        wd: Vec<(usize, f64)>,
+    },
+    /// Force of element `e` from its law, minus `offset`.
+    Force { e: usize, offset: f64 },
+}
+
+impl Probe {
+    /// The channel's value at state `x = [q; q̇]` with accelerations `acc` and road `w`, `ẇ`.
+    #[inline]
+    pub(super) fn value(
+        &self,
+        model: &Model,
+        x: &[f64],
+        acc: &[f64],
+        w: &[f64],
+        wd: &[f64],
+    ) -> f64 {
+        let n = acc.len();
+        match self {
+            Probe::State { index, offset } => x[*index] + offset,
+            Probe::Linear {
+                c0,
+                q,
+                qd,
+                qdd,
+                w: cw,
+                wd: cwd,
+            } => {
+                let mut s = *c0;
+                for &(i, a) in q {
+                    s += a * x[i];
+                }
+                for &(i, a) in qd {
+                    s += a * x[n + i];
+                }
+                for &(i, a) in qdd {
+                    s += a * acc[i];
+                }
+                for &(j, a) in cw {
+                    s += a * w[j];
+                }
+                for &(j, a) in cwd {
+                    s += a * wd[j];
+                }
+                s
+            }
+            Probe::Force { e, offset } => {
+                let el = &model.elements[*e];
+                let (q, v) = x.split_at(n);
+                el.law.force(el.compression(q, w), el.compression(v, wd)) - offset
+            }
+        }
+    }
+}
+
+/// Channel names a simulation can record: the model's channels plus `ELEMENT.load`.
+pub fn channel_names(model: &Model) -> Vec<String> {
+    let mut v: Vec<String> = model.channels.iter().map(|c| c.name.clone()).collect();
+    v.extend(model.elements.iter().map(|e| format!("{}.load", e.name)));
+    v
+}
+
+pub(super) fn probes(
+    model: &Model,
+    names: &[String],
+    qs: &[f64],
+) -> Result<(Vec<Probe>, Vec<String>), SimError> {
+    let mut out = Vec::new();
+    let mut units = Vec::new();
+    for name in names {
+        if let Some(e) = name
+            .strip_suffix(".load")
+            .and_then(|b| model.element_index(b))
+        {
+            out.push(Probe::Force { e, offset: 0.0 });
+            units.push("N".to_string());
+            continue;
+        }
+        let Some(ch) = model.channel(name) else {
+            return Err(SimError::Invalid(format!(
+                "no channel `{name}` among the model's channels (plus ELEMENT.load for total element forces)"
+            )));
+        };
+        units.push(ch.unit.to_string());
+        if ch.quantity == Quantity::Force {
+            let e = model
+                .element_index(name.strip_suffix(".force").unwrap_or(name))
+                .ok_or_else(|| SimError::Invalid(format!("channel `{name}` names no element")))?;
+            out.push(Probe::Force {
+                e,
+                offset: model.elements[e].static_force,
+            });
+            continue;
+        }
+        let f = &ch.form;
+        let c0 = -f.q.iter().zip(qs).map(|(a, b)| a * b).sum::<f64>();
+        let n = f.q.len();
+        let (sq, sqd) = (sparse(&f.q), sparse(&f.qd));
+        let rest_zero = f.qdd.iter().chain(&f.w).chain(&f.wd).all(|v| *v == 0.0);
+        if rest_zero {
+            match (sq.as_slice(), sqd.as_slice()) {
+                ([(i, a)], []) if *a == 1.0 => {
+                    out.push(Probe::State {
+                        index: *i,
+                        offset: c0,
+                    });
+                    continue;
+                }
+                ([], [(i, a)]) if *a == 1.0 => {
+                    out.push(Probe::State {
+                        index: n + i,
+                        offset: 0.0,
+                    });
+                    continue;
+                }
+                _ => {}
+            }
+        }
+        out.push(Probe::Linear {
+            c0,
+            q: sq,
+            qd: sqd,
+            qdd: sparse(&f.qdd),
+            w: sparse(&f.w),
+            wd: sparse(&f.wd),
+        });
+    }
+    Ok((out, units))
+}
+
+/// Output rows `(c0, c)` with `y = c0 + c·x` over the state `x = [q; q̇]`, if every probe is
+/// linear in the state alone (no accelerations, road values or element laws).
+pub(super) fn state_rows(probes: &[Probe], n: usize) -> Option<Vec<(f64, Vec<f64>)>> {
+    probes
+        .iter()
+        .map(|p| match p {
+            Probe::State { index, offset } => {
+                let mut c = vec![0.0; 2 * n];
+                c[*index] = 1.0;
+                Some((*offset, c))
+            }
+            Probe::Linear {
+                c0,
+                q,
+                qd,
+                qdd,
+                w,
+                wd,
+            } if qdd.is_empty() && w.is_empty() && wd.is_empty() => {
+                let mut c = vec![0.0; 2 * n];
+                for &(i, a) in q {
+                    c[i] += a;
+                }
+                for &(i, a) in qd {
+                    c[n + i] += a;
+                }
+                Some((*c0, c))
+            }
+            _ => None,
+        })
+        .collect()
+}
