@@ -1,5 +1,5 @@
 //! Exact discretisation of a linear model with a first-order hold on the inputs (dense step by
-//! the column-major kernel [`crate::linalg::gemv`]; the modal form when well conditioned).
+//! the column-major kernel `linalg::gemv`; the modal form when well conditioned).
 
 // Numerical kernels over small dense vectors read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
