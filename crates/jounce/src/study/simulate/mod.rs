@@ -595,4 +595,83 @@ mod tests {
         req.forces = vec!["nobody=step:force=1N".parse().unwrap()];
         assert_eq!(field(&req), "forces");
     }
+
+    /// A synthesised road is the synthesis of the request's spectrum, seed and tracks over the
+    /// distance covered (plus margin), taken relative to its first sample.
+    #[test]
+    fn synthesised_roads_are_the_seeded_synthesis() {
+        let model = presets::load("full-car-10dof").unwrap().unwrap();
+        let mut req = SimulateRequest::new(2.0);
+        req.road = Some("iso8608:C".parse().unwrap());
+        req.speed = Some(SpeedSpec::Constant(20.0));
+        req.seed = 7;
+        req.tracks = TrackModel::Independent;
+        let road = req.inputs(&model).unwrap().road.unwrap();
+        let xs: Vec<f64> = model.contacts.iter().map(|c| c.x).collect();
+        let wheelbase = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - xs.iter().cloned().fold(f64::INFINITY, f64::min);
+        let length = 2.0 * 20.0 + wheelbase;
+        let prof = synthesize(
+            &RoadPsd::parse("iso8608:C").unwrap(),
+            &SynthSpec {
+                length: (length * 1.05 + 10.0).max(20.0),
+                dx: SYNTH_DX,
+                band: (0.011, 0.5 / SYNTH_DX),
+                seed: 7,
+                tracks: TrackModel::Independent,
+                method: SynthMethod::InverseFft,
+            },
+        )
+        .unwrap();
+        for (got, want) in [(&road.left, &prof.left), (&road.right, &prof.right)] {
+            let Profile::Sampled { x0, dx, z } = got else {
+                panic!("{got:?}")
+            };
+            assert_eq!((*x0, *dx), (0.0, SYNTH_DX));
+            let expect: Vec<f64> = want.iter().map(|v| v - want[0]).collect();
+            assert_eq!(z, &expect);
+        }
+        assert_ne!(road.left, road.right, "independent tracks");
+    }
+
+    /// One run serialises flat with the model and note; a family lists its runs by variant.
+    #[test]
+    fn json_shape_of_one_run_and_of_a_family() {
+        let model = presets::load("quarter-car").unwrap().unwrap();
+        let mut req = SimulateRequest::new(0.2);
+        req.forces = vec!["body=step:force=100N".parse().unwrap()];
+        req.outputs = vec!["body.z".into()];
+        let one = serde_json::to_value(req.run(&model, &mut |_| {}).unwrap()).unwrap();
+        let keys: Vec<&str> = one
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        assert_eq!(
+            keys,
+            [
+                "evaluations",
+                "events",
+                "method",
+                "model",
+                "note",
+                "outputs",
+                "rejected_steps",
+                "samples",
+                "stability_limit_s",
+                "steps"
+            ]
+        );
+        assert_eq!(one["samples"], 201);
+        assert!(one["note"].is_null());
+        let stats = &one["outputs"]["body.z"];
+        assert_eq!(stats["unit"], "m");
+        assert!(stats.get("comfort").is_none());
+        let variants = vec![("a".to_string(), model.clone()), ("b".to_string(), model)];
+        let fam = serde_json::to_value(req.run_family(&variants, &mut |_| {}).unwrap()).unwrap();
+        assert_eq!(fam["model"], "quarter-car");
+        assert_eq!(fam["runs"][1]["variant"], "b");
+        assert_eq!(fam["runs"][0]["outputs"], one["outputs"]);
+    }
 }
