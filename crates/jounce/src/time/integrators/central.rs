@@ -87,7 +87,7 @@ impl Integrator for CentralDifference {
         let k_out = ((t_out - self.t0) / h).round() as u64;
         if ((t_out - self.t0) / h - k_out as f64).abs() > 1e-6 {
             return Err(SimError::Invalid(format!(
-                "central difference needs output times on its step grid (t = {t_out} s, dt = {h} s); make the output interval a multiple of --dt"
+                "central difference needs output times on its step grid (t = {t_out} s, dt = {h} s); make the output interval a multiple of the step"
             )));
         }
         while self.k < k_out {

@@ -164,13 +164,8 @@ fn recorded(
 /// Largest number of recorded values (samples × (channels + time)) a run may keep: 2.4 GB.
 const MAX_VALUES: f64 = 3e8;
 
-/// Run a simulation, calling `progress(fraction)` now and then (every ~1 % of the run).
-pub fn simulate(
-    model: &Model,
-    inputs: &Inputs,
-    spec: &SimSpec,
-    progress: &mut dyn FnMut(f64),
-) -> Result<SimResult, SimError> {
+/// The durations and steps of `spec` are usable by its method.
+fn check_times(spec: &SimSpec) -> Result<(), SimError> {
     if !(spec.duration > 0.0 && spec.duration.is_finite()) {
         return Err(SimError::Invalid(format!(
             "the duration must be positive, got {} s",
@@ -199,6 +194,39 @@ pub fn simulate(
             )));
         }
     }
+    Ok(())
+}
+
+/// The integrator of `spec.method` (`exact`: the one already built, for the dense step).
+fn integrator(spec: &SimSpec, sys: &System, exact: Option<Exact>, n: usize) -> Box<dyn Integrator> {
+    match spec.method {
+        Method::Exact => Box::new(exact.expect("built by the caller")),
+        Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
+        Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
+        Method::Dopri5(tol) => {
+            // An adaptive method sees the inputs only where it samples them: never step over a
+            // bump or pulse (largest step = the inputs' shortest time scale unless given) and
+            // land on every input corner.
+            let (scale, corners) = sys.input_features(spec.duration);
+            let mut tol = tol;
+            if !tol.max_step.is_finite() && scale.is_finite() {
+                tol.max_step = scale;
+            }
+            let mut dp = DormandPrince::new(tol, 2 * n);
+            dp.set_breakpoints(corners);
+            Box::new(dp)
+        }
+    }
+}
+
+/// Run a simulation, calling `progress(fraction)` now and then (every ~1 % of the run).
+pub fn simulate(
+    model: &Model,
+    inputs: &Inputs,
+    spec: &SimSpec,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimResult, SimError> {
+    check_times(spec)?;
     let n = model.n_dofs();
     let mut sys = System::new(model, inputs).map_err(SimError::Invalid)?;
     let nonlinear: Vec<String> = model
@@ -266,24 +294,7 @@ pub fn simulate(
             None => exact = Some(e),
         }
     }
-    let mut integ: Box<dyn Integrator> = match spec.method {
-        Method::Exact => Box::new(exact.take().expect("built above")),
-        Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
-        Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
-        Method::Dopri5(tol) => {
-            // An adaptive method sees the inputs only where it samples them: never step over a
-            // bump or pulse (largest step = the inputs' shortest time scale unless given) and
-            // land on every input corner.
-            let (scale, corners) = sys.input_features(spec.duration);
-            let mut tol = tol;
-            if !tol.max_step.is_finite() && scale.is_finite() {
-                tol.max_step = scale;
-            }
-            let mut dp = DormandPrince::new(tol, 2 * n);
-            dp.set_breakpoints(corners);
-            Box::new(dp)
-        }
-    };
+    let mut integ = integrator(spec, &sys, exact, n);
 
     let needs_road = probes.iter().any(|p| match p {
         Probe::Linear { w, wd, .. } => !w.is_empty() || !wd.is_empty(),
