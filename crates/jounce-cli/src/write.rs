@@ -30,7 +30,10 @@ pub fn text(t: &Table) -> String {
         .columns
         .iter()
         .map(|c| {
-            if c.unit.is_empty() || c.label.contains(&c.unit) {
+            let carries_unit = c.label.ends_with(&format!(" {}", c.unit))
+                || c.label.contains(&format!("({})", c.unit))
+                || c.label.contains(&format!("[{}]", c.unit));
+            if c.unit.is_empty() || carries_unit {
                 c.label.clone()
             } else {
                 format!("{} {}", c.label, c.unit)

@@ -7,6 +7,8 @@ pub(crate) mod simd;
 
 use faer::Mat;
 
+pub(crate) mod gemv;
+
 /// Matrix exponential `e^A` by scaling and squaring with a Taylor series: `A` is scaled by
 /// `2^-s` until its 1-norm is below 0.5, the series is summed to machine precision (at most 30
 /// terms), then squared `s` times. Relative accuracy about `2^s` ulps (tested against closed
