@@ -191,6 +191,12 @@ pub enum Error {
     /// Exact (Lyapunov) covariance failed.
     #[error(transparent)]
     Covariance(#[from] crate::spectral::covariance::CovarianceError),
+    /// A road spectrum, synthesis, shape, profile or profile analysis failed.
+    #[error(transparent)]
+    Road(#[from] crate::road::RoadError),
+    /// The model has no static equilibrium.
+    #[error(transparent)]
+    Statics(#[from] crate::model::statics::NoEquilibrium),
     /// A failure with the study's context (what it was doing) around the cause.
     #[error("{context}: {source}")]
     Context {

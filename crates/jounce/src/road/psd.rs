@@ -6,6 +6,7 @@
 //! temporal PSD is `G(f) = Gd(f/V)/V` in m²/Hz; the road *velocity* and *acceleration* PSDs are
 //! `(2πf)²·G(f)` and `(2πf)⁴·G(f)`.
 
+use crate::error::DataError;
 use serde::Serialize;
 
 /// Feet per metre, for the Sayers/Gillespie form (exact: 1 ft = 0.3048 m).
@@ -76,7 +77,54 @@ pub enum RoadPsd {
 #[error("{0}")]
 pub struct PsdError(pub String);
 
+impl std::str::FromStr for RoadPsd {
+    type Err = PsdError;
+
+    /// [`RoadPsd::parse`].
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        RoadPsd::parse(s)
+    }
+}
+
 impl RoadPsd {
+    /// A tabulated spectrum from text: rows of `n` (cycles/m) and `Gd` (m³) separated by commas
+    /// or whitespace; `#` comments, blank lines and one header line before the data are skipped.
+    /// Errors carry the 1-based line of the offending row; the table is then validated
+    /// ([`RoadPsd::validate`]).
+    pub fn from_table_text(text: &str) -> Result<RoadPsd, DataError> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let (mut n, mut gd) = (Vec::new(), Vec::new());
+        for (ln, line) in text.lines().enumerate() {
+            let l = line.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            let f: Vec<&str> = l
+                .split(|c: char| c == ',' || c.is_whitespace())
+                .filter(|x| !x.is_empty())
+                .collect();
+            match (
+                f.first().map(|x| x.parse::<f64>()),
+                f.get(1).map(|x| x.parse::<f64>()),
+            ) {
+                (Some(Ok(a)), Some(Ok(b))) => {
+                    n.push(a);
+                    gd.push(b);
+                }
+                _ if n.is_empty() => {} // header
+                _ => {
+                    return Err(DataError::at(
+                        Some(ln + 1),
+                        "expected two numbers (n cycles/m, Gd m³)",
+                    ))
+                }
+            }
+        }
+        let t = RoadPsd::Table { n, gd };
+        t.validate().map_err(|e| DataError::at(None, e.0))?;
+        Ok(t)
+    }
+
     /// The geometric-mean ISO 8608 spectrum of a class letter (w = 2).
     pub fn iso8608_class(class: char) -> Option<RoadPsd> {
         let c = class.to_ascii_uppercase();

@@ -47,6 +47,37 @@ impl TrackModel {
     }
 }
 
+/// Why a track-model description cannot be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct TrackModelError(pub String);
+
+impl std::str::FromStr for TrackModel {
+    type Err = TrackModelError;
+
+    /// `identical`, `independent` or `coherent:a=LENGTH` (coherence `exp(−n·a)`, a ≥ 0, with a
+    /// length unit: `coherent:a=0.5m`).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "identical" => Ok(TrackModel::Identical),
+            "independent" => Ok(TrackModel::Independent),
+            _ => {
+                let v = s.strip_prefix("coherent:a=").ok_or_else(|| {
+                    TrackModelError(format!(
+                        "`{s}`: use identical, independent or coherent:a=METRES"
+                    ))
+                })?;
+                let a = crate::units::parse_quantity(v, crate::units::Dimension::Length)
+                    .map_err(|e| TrackModelError(e.to_string()))?;
+                if a < 0.0 {
+                    return Err(TrackModelError("coherent:a= must be ≥ 0".into()));
+                }
+                Ok(TrackModel::Exponential { a })
+            }
+        }
+    }
+}
+
 /// Synthesis method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -55,6 +86,19 @@ pub enum SynthMethod {
     InverseFft,
     /// Direct sum of cosines.
     Harmonic,
+}
+
+impl std::str::FromStr for SynthMethod {
+    type Err = SynthError;
+
+    /// `fft` or `harmonic`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "fft" => Ok(SynthMethod::InverseFft),
+            "harmonic" => Ok(SynthMethod::Harmonic),
+            m => Err(SynthError(format!("`{m}`: use fft or harmonic"))),
+        }
+    }
 }
 
 /// A synthesised two-track profile on a uniform grid.

@@ -21,7 +21,7 @@ pub enum Detrend {
 }
 
 /// A PSD estimate with its statistics.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WelchPsd {
     /// Frequencies (cycles per unit of the sample spacing).
     pub frequency: Vec<f64>,
