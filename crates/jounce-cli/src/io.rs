@@ -234,3 +234,52 @@ pub fn csv_string(header: &[String], rows: &[Vec<String>]) -> Result<String, Cli
         .map_err(|e| CliError::new(format!("error: cannot format CSV: {e}")))?;
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
+
+/// The text of an input file, with the CLI's message if it cannot be read.
+pub fn read_text(path: &Path) -> Result<String, CliError> {
+    fs::read_to_string(path)
+        .map_err(|e| CliError::new(format!("{}: error: cannot read: {e}", path.display())))
+}
+
+/// A result as JSON with object keys in sorted order (the CLI's JSON has always been written
+/// that way), pretty or on one line, with a trailing newline.
+pub fn json_text(v: &impl serde::Serialize, pretty: bool) -> Result<String, CliError> {
+    let err = |e: serde_json::Error| CliError::new(format!("error: cannot format JSON: {e}"));
+    let v = serde_json::to_value(v).map_err(err)?;
+    let s = if pretty {
+        serde_json::to_string_pretty(&v)
+    } else {
+        serde_json::to_string(&v)
+    };
+    Ok(s.map_err(err)? + "\n")
+}
+
+/// A library error for the terminal ([`crate::write::error`]): `source` names the input (file,
+/// preset) of messages without a place of their own (`None`: the message stands alone as
+/// `error: …`); `flags` maps request fields to this command's flags (a field mapped to `""` is
+/// shown without one); other fields show as `--field`.
+pub fn lib_error(e: &jounce::Error, source: Option<&str>, flags: &[(&str, &str)]) -> CliError {
+    let flag = |f: &str| {
+        flags
+            .iter()
+            .find(|(k, _)| *k == f)
+            .map(|(_, v)| v.to_string())
+    };
+    let standalone = |message: String, help: Option<&str>| {
+        let mut s = format!("error: {message}");
+        if let Some(h) = help {
+            s.push_str(&format!("\n  = help: {h}"));
+        }
+        CliError(s)
+    };
+    match (e, source) {
+        (jounce::Error::Invalid { field, message, .. }, _)
+            if flag(field).as_deref() == Some("") =>
+        {
+            standalone(message.clone(), e.help())
+        }
+        (jounce::Error::Invalid { .. }, _) => crate::write::error(e, "", &flag),
+        (_, Some(source)) => crate::write::error(e, source, &flag),
+        (_, None) => standalone(e.to_string(), e.help()),
+    }
+}
