@@ -1,39 +1,28 @@
-//! One function per subcommand: run the library, format the result.
+//! One function per subcommand: arguments to a library study, the result to a writer.
 
 use std::path::Path;
 
-use jounce::modal::corners::{corner_estimates, CornerEstimate};
-use jounce::modal::{modes as modal_modes, ModalResult, ModeKind};
-use jounce::model::state_space::StateSpace;
-use jounce::model::{mat_rows, presets, Model};
+use jounce::model::{presets, Model};
+use jounce::study::matrices::{Channels, Matrices, ModelSummary, Presets};
+use jounce::study::modes::{self, ModesResult};
+use jounce::study::Tabular;
 use serde_json::json;
 
-use crate::io::{csv_string, load_model, write_output, CliError, Table};
-use crate::Format;
+use crate::io::{csv_string, json_text, lib_error, load_model, write_output, CliError, Table};
+use crate::{write, Format};
 
 fn json_string(v: &impl serde::Serialize) -> Result<String, CliError> {
-    serde_json::to_string_pretty(v)
-        .map(|s| s + "\n")
-        .map_err(|e| CliError::new(format!("error: cannot format JSON: {e}")))
+    write::json(v)
 }
 
 pub fn presets(format: Format) -> Result<(), CliError> {
-    let list = presets::list();
+    let list = Presets::all();
     let text = match format {
-        Format::Json => json_string(&list)?,
-        Format::Csv => csv_string(
-            &["name".into(), "description".into()],
-            &list
-                .iter()
-                .map(|p| vec![p.name.to_string(), p.description.clone()])
-                .collect::<Vec<_>>(),
-        )?,
+        Format::Json => write::json(&list)?,
+        Format::Csv => write::csv(&list.tables()[0])?,
         Format::Table => {
-            let mut t = Table::new(&["preset", "description"], &[0, 1]);
-            for p in &list {
-                t.row(vec![p.name.to_string(), p.description.clone()]);
-            }
-            t.render() + "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n"
+            write::text(&list.tables()[0])
+                + "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n"
         }
     };
     write_output(None, &text, None)
@@ -50,92 +39,35 @@ pub fn show(name: &str) -> Result<(), CliError> {
 }
 
 pub fn check(arg: &str) -> Result<(), CliError> {
-    let m = load_model(arg)?.model;
+    let s = ModelSummary::of(&load_model(arg)?.model);
     let text = format!(
-        "{}: ok — {} bodies, {} DOFs, {} road contacts, {} elements, {} channels\n",
-        arg,
-        m.bodies.len(),
-        m.n_dofs(),
-        m.contacts.len(),
-        m.elements.len(),
-        m.channels.len()
+        "{arg}: ok — {} bodies, {} DOFs, {} road contacts, {} elements, {} channels\n",
+        s.bodies, s.dofs, s.contacts, s.elements, s.channels
     );
     write_output(None, &text, None)
-}
-
-fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".to_string(), |x| format!("{x:.digits$}"))
-}
-
-fn kind_name(k: ModeKind) -> &'static str {
-    match k {
-        ModeKind::Underdamped => "underdamped",
-        ModeKind::Overdamped => "overdamped",
-        ModeKind::RigidBody => "rigid body",
-    }
 }
 
 pub fn modes(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
     let loaded = load_model(arg)?;
     crate::io::note_linearised(arg, &loaded.model);
-    let model = &loaded.model;
-    let result = modal_modes(model)
-        .map_err(|e| CliError::new(format!("{arg}: error: modal analysis failed: {e}")))?;
-    let corners = corner_estimates(model);
+    let r = modes::run(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
     let text = match format {
-        Format::Json => json_string(&json!({
-            "model": model.name,
-            "dofs": result.dofs,
-            "proportional_damping": result.proportional_damping,
-            "modes": result.modes,
-            "corners": corners,
-        }))?,
-        Format::Csv => modes_csv(&result)?,
-        Format::Table => modes_table(model, &result, &corners),
+        Format::Json => json_text(&r, true)?,
+        Format::Csv => write::csv(&r.tables()[0])?,
+        Format::Table => modes_text(&loaded.model, &r),
     };
     write_output(out, &text, loaded.path.as_deref())
 }
 
-fn modes_csv(r: &ModalResult) -> Result<String, CliError> {
-    let mut header: Vec<String> = [
-        "mode",
-        "undamped_hz",
-        "damped_hz",
-        "damping_ratio",
-        "kind",
-        "dominant_dof",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    header.extend(r.dofs.iter().map(|d| format!("energy_fraction:{d}")));
-    let rows: Vec<Vec<String>> = r
-        .modes
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            let mut row = vec![
-                (i + 1).to_string(),
-                format!("{}", m.undamped_hz),
-                m.damped_hz.map_or(String::new(), |x| format!("{x}")),
-                m.damping_ratio.map_or(String::new(), |x| format!("{x}")),
-                kind_name(m.kind).to_string(),
-                m.dominant_dof.clone(),
-            ];
-            row.extend(m.energy_fractions.iter().map(|e| format!("{e}")));
-            row
-        })
-        .collect();
-    csv_string(&header, &rows)
-}
-
-fn modes_table(model: &Model, r: &ModalResult, corners: &[CornerEstimate]) -> String {
+/// The modes table, the energy matrix (DOF × mode) and the corner estimates.
+fn modes_text(model: &Model, r: &ModesResult) -> String {
+    let m = &r.modal;
     let mut s = format!(
         "{}: {} DOFs, {} modes; damping is {}\n\n",
         model.name,
         model.n_dofs(),
-        r.modes.len(),
-        if r.proportional_damping {
+        m.modes.len(),
+        if m.proportional_damping {
             "proportional (real modes)"
         } else {
             "non-proportional (complex modes; shapes below are undamped)"
@@ -152,32 +84,33 @@ fn modes_table(model: &Model, r: &ModalResult, corners: &[CornerEstimate]) -> St
         ],
         &[4, 5],
     );
-    for (i, m) in r.modes.iter().enumerate() {
-        let e = m
+    let opt = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |x| format!("{x:.d$}"));
+    for (i, x) in m.modes.iter().enumerate() {
+        let e = x
             .energy_fractions
             .iter()
             .cloned()
             .fold(f64::NEG_INFINITY, f64::max);
         t.row(vec![
             (i + 1).to_string(),
-            format!("{:.4}", m.undamped_hz),
-            opt(m.damped_hz, 4),
-            opt(m.damping_ratio, 3),
-            kind_name(m.kind).to_string(),
-            format!("{} ({:.0} %)", m.dominant_dof, 100.0 * e),
+            format!("{:.4}", x.undamped_hz),
+            opt(x.damped_hz, 4),
+            opt(x.damping_ratio, 3),
+            modes::kind_name(x.kind).to_string(),
+            format!("{} ({:.0} %)", x.dominant_dof, 100.0 * e),
         ]);
     }
     s.push_str(&t.render());
 
     s.push_str("\nKinetic energy per DOF, % of each undamped mode:\n");
     let mut header: Vec<String> = vec!["DOF".into()];
-    header.extend((1..=r.modes.len()).map(|i| i.to_string()));
+    header.extend((1..=m.modes.len()).map(|i| i.to_string()));
     let hdr: Vec<&str> = header.iter().map(|x| x.as_str()).collect();
     let mut t = Table::new(&hdr, &[0]);
-    for (d, name) in r.dofs.iter().enumerate() {
+    for (d, name) in m.dofs.iter().enumerate() {
         let mut row = vec![name.clone()];
-        for m in &r.modes {
-            let v = 100.0 * m.energy_fractions[d];
+        for x in &m.modes {
+            let v = 100.0 * x.energy_fractions[d];
             row.push(if v.abs() < 0.05 {
                 ".".into()
             } else {
@@ -188,7 +121,7 @@ fn modes_table(model: &Model, r: &ModalResult, corners: &[CornerEstimate]) -> St
     }
     s.push_str(&t.render());
 
-    if !corners.is_empty() {
+    if !r.corners.is_empty() {
         s.push_str(
             "\nCorner estimates (ride rate RR = ks·kt/(ks+kt), fn = √(RR·g/W)/2π, W = static sprung load):\n",
         );
@@ -207,7 +140,7 @@ fn modes_table(model: &Model, r: &ModalResult, corners: &[CornerEstimate]) -> St
             ],
             &[0],
         );
-        for c in corners {
+        for c in &r.corners {
             t.row(vec![
                 c.tire.clone(),
                 format!("{:.0}", c.suspension_rate_n_per_m),
@@ -228,44 +161,11 @@ fn modes_table(model: &Model, r: &ModalResult, corners: &[CornerEstimate]) -> St
 
 pub fn channels(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
     let loaded = load_model(arg)?;
-    let m = &loaded.model;
+    let c = Channels::of(&loaded.model);
     let text = match format {
-        Format::Json => json_string(
-            &m.channels
-                .iter()
-                .map(|c| json!({"name": c.name, "unit": c.unit, "quantity": c.quantity}))
-                .collect::<Vec<_>>(),
-        )?,
-        Format::Csv => csv_string(
-            &["name".into(), "unit".into(), "quantity".into()],
-            &m.channels
-                .iter()
-                .map(|c| {
-                    vec![
-                        c.name.clone(),
-                        c.unit.to_string(),
-                        serde_json::to_value(c.quantity)
-                            .ok()
-                            .and_then(|v| v.as_str().map(str::to_string))
-                            .unwrap_or_default(),
-                    ]
-                })
-                .collect::<Vec<_>>(),
-        )?,
-        Format::Table => {
-            let mut t = Table::new(&["channel", "unit", "quantity"], &[0, 1, 2]);
-            for c in &m.channels {
-                t.row(vec![
-                    c.name.clone(),
-                    c.unit.to_string(),
-                    serde_json::to_value(c.quantity)
-                        .ok()
-                        .and_then(|v| v.as_str().map(str::to_string))
-                        .unwrap_or_default(),
-                ]);
-            }
-            t.render()
-        }
+        Format::Json => json_text(&c, true)?,
+        Format::Csv => write::csv(&c.tables()[0])?,
+        Format::Table => write::text(&c.tables()[0]),
     };
     write_output(out, &text, loaded.path.as_deref())
 }
@@ -277,45 +177,8 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
         ));
     }
     let loaded = load_model(arg)?;
-    let m = &loaded.model;
-    let ss = StateSpace::from_model(m)
-        .map_err(|e| CliError::new(format!("{arg}: error: cannot form the state space: {e}")))?;
-    let channels: Vec<_> = m
-        .channels
-        .iter()
-        .map(|c| {
-            let (cy, dy) = ss.output_row(c);
-            json!({
-                "name": c.name,
-                "unit": c.unit,
-                "quantity": c.quantity,
-                "q": c.form.q, "qd": c.form.qd, "qdd": c.form.qdd,
-                "w": c.form.w, "wd": c.form.wd,
-                "state_row": cy, "input_row": dy,
-            })
-        })
-        .collect();
-    let doc = json!({
-        "model": m.name,
-        "equation": "M q'' + C q' + K q = Ku w + Cu w'; x = [q; q'], u = [w; w']; x' = A x + B u",
-        "units": "SI: kg, kg m^2, N/m, N s/m, m, rad, s",
-        "gravity_m_per_s2": m.gravity,
-        "dofs": m.dof_names(),
-        "contacts": m.contacts,
-        "mass": mat_rows(&m.mass),
-        "damping": mat_rows(&m.damping),
-        "stiffness": mat_rows(&m.stiffness),
-        "road_stiffness": mat_rows(&m.road_stiffness),
-        "road_damping": mat_rows(&m.road_damping),
-        "state_space": {
-            "states": ss.state_names,
-            "inputs": ss.input_names,
-            "a": mat_rows(&ss.a),
-            "b": mat_rows(&ss.b),
-        },
-        "channels": channels,
-    });
-    write_output(out, &json_string(&doc)?, loaded.path.as_deref())
+    let m = Matrices::of(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
+    write_output(out, &json_text(&m, true)?, loaded.path.as_deref())
 }
 
 pub fn bench(workload: &str, points: usize, repeat: usize, method: &str) -> Result<(), CliError> {
