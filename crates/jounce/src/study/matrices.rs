@@ -263,6 +263,6 @@ mod tests {
         assert!(p.0.iter().any(|x| x.name == "quarter-car"));
         assert_eq!(p.tables()[0].n_rows(), p.0.len());
         let s = ModelSummary::of(&model);
-        assert_eq!((s.bodies, s.dofs, s.contacts), (3, 2, 1));
+        assert_eq!((s.bodies, s.dofs, s.contacts), (2, 2, 1)); // body and wheel over one patch
     }
 }
