@@ -93,10 +93,17 @@ pub fn write_output(
 ) -> Result<(), CliError> {
     let Some(out) = out else {
         let mut stdout = std::io::stdout().lock();
-        // A closed pipe (e.g. `| head`) is not an error worth reporting.
-        let _ = stdout.write_all(content.as_bytes());
-        let _ = stdout.flush();
-        return Ok(());
+        return match stdout
+            .write_all(content.as_bytes())
+            .and_then(|()| stdout.flush())
+        {
+            Ok(()) => Ok(()),
+            // A closed pipe (e.g. `| head`) is not an error worth reporting.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            Err(e) => Err(CliError::new(format!(
+                "error: cannot write to standard output: {e}"
+            ))),
+        };
     };
     write_atomically(out, input, |tmp| {
         let mut f = fs::File::create(tmp).map_err(|e| e.to_string())?;
