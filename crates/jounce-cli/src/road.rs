@@ -437,26 +437,6 @@ fn random_plot(path: &Path, r: &RandomResult, input: Option<&Path>) -> Result<()
 }
 
 fn random_text(r: &RandomResult, tracks: &str) -> String {
-    let mut t = Table::new(
-        &[
-            "output",
-            "unit",
-            "RMS (band)",
-            "RMS exact (all f)",
-            "zero crossings Hz",
-        ],
-        &[0, 1],
-    );
-    for o in &r.outputs {
-        t.row(vec![
-            o.name.clone(),
-            o.unit.clone(),
-            format!("{:.4e}", o.rms),
-            o.rms_exact_all_frequencies
-                .map_or("-".into(), |x| format!("{x:.4e}")),
-            format!("{:.3}", o.zero_crossing_hz),
-        ]);
-    }
     format!(
         "{}: random road {} at {:.1} km/h, tracks {tracks}; RMS over {}–{} Hz\n\n",
         r.model,
@@ -464,5 +444,5 @@ fn random_text(r: &RandomResult, tracks: &str) -> String {
         r.speed_m_per_s * 3.6,
         r.band_hz[0],
         r.band_hz[1]
-    ) + &t.render()
+    ) + &write::text(&r.tables()[1])
 }
