@@ -329,7 +329,7 @@ impl ClassifyRequest {
 
 impl Tabular for ClassifyResult {
     fn tables(&self) -> Vec<Table> {
-        let col = |f: fn(&TrackClass) -> f64| self.tracks.iter().map(|(_, c)| f(&c)).collect();
+        let col = |f: fn(&TrackClass) -> f64| self.tracks.iter().map(|(_, c)| f(c)).collect();
         vec![
             Table::new("classification", "ISO 8608 class from Gd(n0) with w = 2")
                 .text(

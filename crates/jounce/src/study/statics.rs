@@ -248,7 +248,7 @@ impl CurveRequest {
             (e.static_deflection, 0.1)
         };
         let (lo, hi) = self.range.unwrap_or((centre - half, centre + half));
-        if !(hi > lo) || self.points < 2 {
+        if hi.is_nan() || lo.is_nan() || hi <= lo || self.points < 2 {
             return Err(Error::invalid("range", "needs A < B and at least 2 points"));
         }
         let n = self.points;
