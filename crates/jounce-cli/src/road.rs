@@ -103,7 +103,8 @@ pub struct ProfileArgs {
     pub format: Format,
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png.
+    /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png (`road psd` only;
+    /// refused elsewhere).
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
