@@ -78,6 +78,17 @@ impl std::str::FromStr for TrackModel {
     }
 }
 
+impl std::fmt::Display for TrackModel {
+    /// The form [`TrackModel`]'s `FromStr` reads (`coherent:a=0.5m`).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrackModel::Identical => f.write_str("identical"),
+            TrackModel::Independent => f.write_str("independent"),
+            TrackModel::Exponential { a } => write!(f, "coherent:a={a}m"),
+        }
+    }
+}
+
 /// Synthesis method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

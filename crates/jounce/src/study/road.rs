@@ -598,6 +598,13 @@ mod tests {
             .unwrap_err()
             .0
             .contains("coherent:a=METRES"));
+        for t in [
+            TrackModel::Identical,
+            TrackModel::Independent,
+            TrackModel::Exponential { a: 0.37 },
+        ] {
+            assert_eq!(t.to_string().parse::<TrackModel>(), Ok(t));
+        }
         assert_eq!("harmonic".parse::<SynthMethod>(), Ok(SynthMethod::Harmonic));
         assert_eq!(
             RoadPsd::from_str("iso8608:C"),
