@@ -290,3 +290,31 @@ pub fn lib_error(e: &jounce::Error, source: Option<&str>, flags: &[(&str, &str)]
         (_, None) => standalone(e.to_string(), e.help()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn library_errors_with_and_without_a_source_or_flag() {
+        let e = jounce::Error::invalid("speed", "must be positive");
+        assert_eq!(
+            lib_error(&e, None, &[]).0,
+            "error: --speed: must be positive"
+        );
+        let e = jounce::Error::invalid_with_help("element", "no element `x`", "elements: a, b");
+        assert_eq!(
+            lib_error(&e, None, &[("element", "")]).0,
+            "error: no element `x`\n  = help: elements: a, b"
+        );
+        let e = jounce::Error::Data(jounce::DataError::at(Some(3), "`abc` is not a number"));
+        assert_eq!(
+            lib_error(&e, Some("p.csv"), &[]).0,
+            "p.csv:3: error: `abc` is not a number"
+        );
+        let e: jounce::Error =
+            jounce::road::RoadError::from(jounce::road::psd::PsdError("unknown".into())).into();
+        assert_eq!(lib_error(&e, None, &[]).0, "error: unknown");
+        assert_eq!(lib_error(&e, Some("car"), &[]).0, "car: error: unknown");
+    }
+}
