@@ -93,10 +93,17 @@ pub fn write_output(
 ) -> Result<(), CliError> {
     let Some(out) = out else {
         let mut stdout = std::io::stdout().lock();
-        // A closed pipe (e.g. `| head`) is not an error worth reporting.
-        let _ = stdout.write_all(content.as_bytes());
-        let _ = stdout.flush();
-        return Ok(());
+        return match stdout
+            .write_all(content.as_bytes())
+            .and_then(|()| stdout.flush())
+        {
+            Ok(()) => Ok(()),
+            // A closed pipe (e.g. `| head`) is not an error worth reporting.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            Err(e) => Err(CliError::new(format!(
+                "error: cannot write to standard output: {e}"
+            ))),
+        };
     };
     write_atomically(out, input, |tmp| {
         let mut f = fs::File::create(tmp).map_err(|e| e.to_string())?;
@@ -233,4 +240,81 @@ pub fn csv_string(header: &[String], rows: &[Vec<String>]) -> Result<String, Cli
         .into_inner()
         .map_err(|e| CliError::new(format!("error: cannot format CSV: {e}")))?;
     Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+/// The text of an input file, with the CLI's message if it cannot be read.
+pub fn read_text(path: &Path) -> Result<String, CliError> {
+    fs::read_to_string(path)
+        .map_err(|e| CliError::new(format!("{}: error: cannot read: {e}", path.display())))
+}
+
+/// A result as JSON with object keys in sorted order (the CLI's JSON has always been written
+/// that way), pretty or on one line, with a trailing newline.
+pub fn json_text(v: &impl serde::Serialize, pretty: bool) -> Result<String, CliError> {
+    let err = |e: serde_json::Error| CliError::new(format!("error: cannot format JSON: {e}"));
+    let v = serde_json::to_value(v).map_err(err)?;
+    let s = if pretty {
+        serde_json::to_string_pretty(&v)
+    } else {
+        serde_json::to_string(&v)
+    };
+    Ok(s.map_err(err)? + "\n")
+}
+
+/// A library error for the terminal ([`crate::write::error`]): `source` names the input (file,
+/// preset) of messages without a place of their own (`None`: the message stands alone as
+/// `error: …`); `flags` maps request fields to this command's flags (a field mapped to `""` is
+/// shown without one); other fields show as `--field`.
+pub fn lib_error(e: &jounce::Error, source: Option<&str>, flags: &[(&str, &str)]) -> CliError {
+    let flag = |f: &str| {
+        flags
+            .iter()
+            .find(|(k, _)| *k == f)
+            .map(|(_, v)| v.to_string())
+    };
+    let standalone = |message: String, help: Option<&str>| {
+        let mut s = format!("error: {message}");
+        if let Some(h) = help {
+            s.push_str(&format!("\n  = help: {h}"));
+        }
+        CliError(s)
+    };
+    match (e, source) {
+        (jounce::Error::Invalid { field, message, .. }, _)
+            if flag(field).as_deref() == Some("") =>
+        {
+            standalone(message.clone(), e.help())
+        }
+        (jounce::Error::Invalid { .. }, _) => crate::write::error(e, "", &flag),
+        (_, Some(source)) => crate::write::error(e, source, &flag),
+        (_, None) => standalone(e.to_string(), e.help()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn library_errors_with_and_without_a_source_or_flag() {
+        let e = jounce::Error::invalid("speed", "must be positive");
+        assert_eq!(
+            lib_error(&e, None, &[]).0,
+            "error: --speed: must be positive"
+        );
+        let e = jounce::Error::invalid_with_help("element", "no element `x`", "elements: a, b");
+        assert_eq!(
+            lib_error(&e, None, &[("element", "")]).0,
+            "error: no element `x`\n  = help: elements: a, b"
+        );
+        let e = jounce::Error::Data(jounce::DataError::at(Some(3), "`abc` is not a number"));
+        assert_eq!(
+            lib_error(&e, Some("p.csv"), &[]).0,
+            "p.csv:3: error: `abc` is not a number"
+        );
+        let e: jounce::Error =
+            jounce::road::RoadError::from(jounce::road::psd::PsdError("unknown".into())).into();
+        assert_eq!(lib_error(&e, None, &[]).0, "error: unknown");
+        assert_eq!(lib_error(&e, Some("car"), &[]).0, "car: error: unknown");
+    }
 }
