@@ -1,20 +1,18 @@
 //! `jounce frf` and `jounce sweep-speed`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use jounce::frequency::ride::{resolve, RideGain};
-use jounce::frequency::sweep::sinusoidal_road;
-use jounce::frequency::{
-    Excitation, FrequencyGrid, FrequencyResponse, Method, RoadSpeed, TrackCoupling,
-};
+use jounce::frequency::{Excitation, FrequencyGrid, Method, TrackCoupling};
 use jounce::model::{Channel, Model};
+use jounce::study::frf::{Form, FrfRequest, Given};
+use jounce::study::sweep::SpeedSweepRequest;
+use jounce::study::Tabular;
 use jounce::units::{parse_quantity, Dimension};
-use serde_json::{json, Map, Value};
 
-use crate::io::{csv_string, load_model, name_list, write_output, CliError, Table};
+use crate::io::{load_model, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::Format;
+use crate::{write, Format};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Tracks {
@@ -125,51 +123,21 @@ pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError>
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
 }
 
-/// `BODY[.POINT][:x|y|z]` → (body index, position, direction, axis name) of a point force.
+/// `BODY[.POINT][:x|y|z]` → (body index, position, direction, axis name) of a point force;
+/// errors name the option `what`.
 pub fn force_point(
     model: &Model,
     spec: &str,
     what: &str,
 ) -> Result<(usize, [f64; 3], [f64; 3], String), CliError> {
-    let (target, axis) = match spec.rsplit_once(':') {
-        Some((t, a)) => (t, a),
-        None => (spec, "z"),
-    };
-    let dir = match axis {
-        "x" => [1.0, 0.0, 0.0],
-        "y" => [0.0, 1.0, 0.0],
-        "z" => [0.0, 0.0, 1.0],
-        _ => {
-            return Err(CliError::new(format!(
-                "error: {what}: unknown direction `{axis}`; use x, y or z"
-            )))
-        }
-    };
-    let (bname, point) = match target.split_once('.') {
-        Some((b, p)) => (b, Some(p)),
-        None => (target, None),
-    };
-    let bi = model.body_index(bname).ok_or_else(|| {
-        CliError::new(format!(
-            "error: {what}: no body `{bname}`\n  = help: bodies: {}",
-            name_list(model.bodies.iter().map(|b| b.name.as_str()))
-        ))
-    })?;
-    let body = &model.bodies[bi];
-    let pos = match point {
-        None => body.cg,
-        Some(p) => body
-            .points
-            .iter()
-            .find(|(n, _)| n == p)
-            .map(|(_, x)| *x)
-            .ok_or_else(|| {
-                CliError::new(format!("error: {what}: body `{bname}` has no point `{p}`"))
-            })?,
-    };
-    Ok((bi, pos, dir, axis.to_string()))
+    let f = model
+        .force_point(spec, "force")
+        .map_err(|e| named(&e, what))?;
+    Ok((f.body, f.position, f.direction, f.axis))
 }
 
+/// The excitation of `--input` (with `--speed`, `--wavelength`, `--tracks`) and its label.
+#[allow(dead_code)] // a shared helper for commands that take `--input`
 pub fn parse_excitation(
     model: &Model,
     input: &str,
@@ -177,453 +145,164 @@ pub fn parse_excitation(
     wavelength: Option<&str>,
     tracks: Tracks,
 ) -> Result<(Excitation, String), CliError> {
-    if input == "road" {
-        if let Some(l) = wavelength {
-            let lambda = quantity(l, Dimension::Length, "wavelength")?;
-            if lambda <= 0.0 {
-                return Err(CliError::new("error: --wavelength must be positive"));
-            }
-            return Ok((
-                Excitation::Road {
-                    speed: RoadSpeed::Wavelength(lambda),
-                    tracks: tracks.into(),
-                },
-                format!(
-                    "sinusoidal road λ = {l} swept through speed, tracks {}",
-                    tracks_name(tracks)
-                ),
-            ));
-        }
-        let distinct_x = model
-            .contacts
-            .iter()
-            .any(|c| (c.x - model.contacts[0].x).abs() > 1e-12);
-        if model.contacts.is_empty() {
-            return Err(CliError::new(
-                "error: --input road: the model has no road contacts\n  = help: use --input force:BODY",
-            ));
-        }
-        let v = match speed {
-            Some(s) => quantity(s, Dimension::Speed, "speed")?,
-            None if distinct_x => {
-                return Err(CliError::new(
-                    "error: --input road needs --speed: the contacts are at different x, so the wheelbase delay depends on speed\n  = help: e.g. --speed 72km/h",
-                ))
-            }
-            None => 1.0,
-        };
-        if v <= 0.0 {
-            return Err(CliError::new("error: --speed must be positive"));
-        }
-        let label = match speed {
-            Some(s) => format!("road at {s}, tracks {}", tracks_name(tracks)),
-            None => "road".to_string(),
-        };
-        return Ok((
-            Excitation::Road {
-                speed: RoadSpeed::Fixed(v),
-                tracks: tracks.into(),
-            },
-            label,
-        ));
-    }
-    if let Some(c) = input.strip_prefix("road:") {
-        let j = model
-            .contacts
-            .iter()
-            .position(|x| x.name == c)
-            .ok_or_else(|| {
-                CliError::new(format!(
-                    "error: --input: no road contact `{c}`\n  = help: contacts: {}",
-                    name_list(model.contacts.iter().map(|c| c.name.as_str()))
-                ))
-            })?;
-        return Ok((Excitation::Contact(j), format!("road contact {c}")));
-    }
-    if let Some(spec) = input.strip_prefix("force:") {
-        let (bi, pos, dir, axis) = force_point(model, spec, "--input force")?;
-        let target = spec.rsplit_once(':').map_or(spec, |(t, _)| t);
-        return Ok((
-            Excitation::force_at(model, bi, pos, dir),
-            format!("unit force at {target} along {axis}"),
-        ));
-    }
-    Err(CliError::new(format!(
-        "error: --input `{input}` not understood\n  = help: use road, road:CONTACT or force:BODY[.POINT][:x|y|z]"
-    )))
+    let request = FrfRequest {
+        input: input.parse().map_err(|e| error(&e, "", &model.name))?,
+        speed: given(speed, Dimension::Speed, "speed")?,
+        wavelength: given(wavelength, Dimension::Length, "wavelength")?,
+        tracks: tracks.into(),
+        ..FrfRequest::default()
+    };
+    request
+        .excitation(model)
+        .map_err(|e| error(&e, "", &model.name))
 }
 
-fn tracks_name(t: Tracks) -> &'static str {
-    match t {
-        Tracks::InPhase => "in phase",
-        Tracks::AntiPhase => "in anti-phase",
-        Tracks::Left => "left only",
-        Tracks::Right => "right only",
-    }
-}
-
+/// The channel of that name, or an error listing similar ones.
 pub fn channel_by_name<'a>(model: &'a Model, name: &str) -> Result<&'a Channel, CliError> {
-    model.channel(name).ok_or_else(|| {
-        let close: Vec<&str> = model
-            .channels
-            .iter()
-            .map(|c| c.name.as_str())
-            .filter(|c| c.starts_with(name.split('.').next().unwrap_or("")))
-            .take(12)
-            .collect();
-        CliError::new(format!(
-            "error: --output: model `{}` has no channel `{name}`\n  = help: {}; `jounce channels {}` lists all",
-            model.name,
-            if close.is_empty() {
-                "channels are BODY.DOF[.vel|.acc], BODY.POINT.z, ELEMENT.deflection|rate|force".to_string()
-            } else {
-                format!("similar: {}", close.join(", "))
-            },
-            model.name
-        ))
-    })
+    model
+        .channel_or_suggest(name, "outputs")
+        .map_err(|e| error(&e, "", &model.name))
 }
 
-/// Multiply a response by (jω)^k for --form velocity/acceleration.
-fn apply_form(
-    form: FormArg,
-    name: &str,
-    unit: &str,
-    input_unit: &str,
-    freqs: &[f64],
-    v: &mut [jounce::frequency::c64],
-) -> (String, String) {
-    let (k, suffix, per) = match form {
-        FormArg::AsNamed => return (name.to_string(), format!("{unit}/{input_unit}")),
-        FormArg::Velocity => (1, "d/dt", "/s"),
-        FormArg::Acceleration => (2, "d²/dt²", "/s²"),
+fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>, CliError> {
+    text.map(|t| Given::parse(t, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}"))))
+        .transpose()
+}
+
+/// A request-value error under the option `what`: `error: WHAT: message` and the help.
+fn named(e: &jounce::Error, what: &str) -> CliError {
+    match e {
+        jounce::Error::Invalid { message, help, .. } => CliError::new(match help {
+            Some(h) => format!("error: {what}: {message}\n  = help: {h}"),
+            None => format!("error: {what}: {message}"),
+        }),
+        other => CliError::new(format!("error: {what}: {other}")),
+    }
+}
+
+/// A library error of `frf` or `sweep-speed` with the CLI's option names (`arg` names the
+/// model argument, `model` the model, for the channel help).
+fn error(e: &jounce::Error, arg: &str, model: &str) -> CliError {
+    let flag = |field: &str| {
+        Some(match field {
+            "input" => "--input",
+            "input.road" => "--input road",
+            "input.force" => "--input force",
+            "outputs" => "--output",
+            "gains" => "--gain",
+            "grid" => "frequency grid",
+            _ => return None,
+        })
+        .map(str::to_string)
     };
-    for (z, f) in v.iter_mut().zip(freqs) {
-        let jw = jounce::frequency::c64::new(0.0, 2.0 * std::f64::consts::PI * f);
-        for _ in 0..k {
-            *z *= jw;
-        }
-    }
-    (
-        format!("{suffix} {name}"),
-        format!("{unit}{per}/{input_unit}"),
-    )
-}
-
-fn grid(args: &FrfArgs) -> Result<Vec<f64>, CliError> {
-    let g = match &args.frequencies {
-        Some(v) => FrequencyGrid::Explicit(v.clone()),
-        None => {
-            let from = quantity(&args.from, Dimension::Frequency, "from")?;
-            let to = quantity(&args.to, Dimension::Frequency, "to")?;
-            match args.grid {
-                GridArg::Log => FrequencyGrid::Log {
-                    from,
-                    to,
-                    points: args.points,
-                },
-                GridArg::Lin => FrequencyGrid::Linear {
-                    from,
-                    to,
-                    points: args.points,
-                },
-            }
-        }
-    };
-    g.frequencies()
-        .map_err(|e| CliError::new(format!("error: frequency grid: {e}")))
-}
-
-/// One curve of an FRF result.
-struct Series {
-    name: String,
-    unit: String,
-    values: Vec<jounce::frequency::c64>,
-}
-
-fn method(m: MethodArg) -> Method {
-    match m {
-        MethodArg::Auto => Method::Auto,
-        MethodArg::Modal => Method::Modal,
-        MethodArg::Direct => Method::Direct,
-    }
-}
-
-/// Compute every requested series for one model.
-fn compute(
-    model: &Model,
-    args: &FrfArgs,
-    freqs: &[f64],
-) -> Result<(Vec<Series>, String, Method), CliError> {
-    let frf = FrequencyResponse::new(model)
-        .map_err(|e| CliError::new(format!("{}: error: {e}", args.model)))?;
-    let m = method(args.method);
-    let err = |e: jounce::frequency::FrfError| CliError::new(format!("{}: error: {e}", args.model));
-    let mut series = Vec::new();
-    let mut used = Method::Modal;
-    let explicit_input = args.input != "road" || args.speed.is_some() || args.wavelength.is_some();
-    let mut label = String::new();
-    if !args.outputs.is_empty() || args.gains.is_empty() {
-        let (exc, l) = parse_excitation(
-            model,
-            &args.input,
-            args.speed.as_deref(),
-            args.wavelength.as_deref(),
-            args.tracks,
-        )?;
-        label = l;
-        let chans: Vec<Channel> = if args.outputs.is_empty() {
-            model
-                .dof_names()
-                .iter()
-                .map(|d| model.channel(d).expect("dof channel").clone())
-                .collect()
-        } else {
-            args.outputs
-                .iter()
-                .map(|o| channel_by_name(model, o).cloned())
-                .collect::<Result<_, _>>()?
-        };
-        let refs: Vec<&Channel> = chans.iter().collect();
-        let r = frf.response(&exc, &refs, freqs, m).map_err(err)?;
-        used = r.method;
-        for (o, ch) in chans.iter().enumerate() {
-            let mut values = r.values[o].clone();
-            let (name, unit) =
-                apply_form(args.form, &ch.name, ch.unit, exc.unit(), freqs, &mut values);
-            series.push(Series { name, unit, values });
-        }
-    }
-    for g in &args.gains {
-        let gain = RideGain::parse(g).ok_or_else(|| {
+    match e {
+        jounce::Error::Param(p) => crate::family::error(p, arg),
+        jounce::Error::Invalid {
+            field,
+            message,
+            help: Some(h),
+        } if field == "outputs" => CliError::new(format!(
+            "error: --output: {message}\n  = help: {h}; `jounce channels {model}` lists all"
+        )),
+        jounce::Error::Invalid { field, message, .. }
+            if field == "speed" && message.starts_with("needed") =>
+        {
             CliError::new(format!(
-                "error: --gain: unknown gain `{g}`\n  = help: gains: {}",
-                RideGain::ALL.map(|g| g.name()).join(", ")
+                "error: --input road needs --speed: {}\n  = help: e.g. --speed 72km/h",
+                message.trim_start_matches("needed: ")
             ))
-        })?;
-        let resolved = resolve(model, gain)
-            .map_err(|e| CliError::new(format!("{}: error: --gain {g}: {e}", args.model)))?;
-        for rg in resolved {
-            // Road gains follow an explicit road input (e.g. the whole road at a speed).
-            let (exc, unit) = if explicit_input && !gain.is_force_input() {
-                let (e, l) = parse_excitation(
-                    model,
-                    &args.input,
-                    args.speed.as_deref(),
-                    args.wavelength.as_deref(),
-                    args.tracks,
-                )?;
-                if label.is_empty() {
-                    label = l;
-                }
-                (e, "m")
-            } else {
-                let u = rg.excitation.unit();
-                (rg.excitation.clone(), u)
-            };
-            let r = frf.response(&exc, &[&rg.channel], freqs, m).map_err(err)?;
-            used = r.method;
-            let mut values = r.values[0].clone();
-            let (name, unit) = apply_form(
-                args.form,
-                &rg.name,
-                rg.channel.unit,
-                unit,
-                freqs,
-                &mut values,
-            );
-            series.push(Series { name, unit, values });
         }
+        _ => write::error(e, arg, &flag),
     }
-    if label.is_empty() {
-        label = "each gain's own input".into();
-    }
-    Ok((series, label, used))
 }
 
 pub fn run(args: &FrfArgs) -> Result<(), CliError> {
     let loaded = load_model(&args.model)?;
     crate::io::note_linearised(&args.model, &loaded.model);
-    let freqs = grid(args)?;
-    let mut all: Vec<(String, Vec<Series>)> = Vec::new();
-    let mut label = String::new();
-    let mut used = Method::Modal;
-    match &args.vary {
+    let model = &loaded.model;
+    let fail = |e: jounce::Error| error(&e, &args.model, &model.name);
+    let grid = match &args.frequencies {
+        Some(v) => FrequencyGrid::Explicit(v.clone()),
         None => {
-            let (s, l, u) = compute(&loaded.model, args, &freqs)?;
-            all.push((String::new(), s));
-            label = l;
-            used = u;
-        }
-        Some(v) => {
-            for (tag, model) in crate::family::variants(&args.model, &loaded.model, v)? {
-                let (s, l, u) = compute(&model, args, &freqs)?;
-                label = l;
-                used = u;
-                all.push((tag, s));
+            let from = quantity(&args.from, Dimension::Frequency, "from")?;
+            let to = quantity(&args.to, Dimension::Frequency, "to")?;
+            let points = args.points;
+            match args.grid {
+                GridArg::Log => FrequencyGrid::Log { from, to, points },
+                GridArg::Lin => FrequencyGrid::Linear { from, to, points },
             }
         }
-    }
-    let flat: Vec<Series> = all
-        .iter()
-        .flat_map(|(tag, s)| {
-            s.iter().map(move |x| Series {
-                name: if tag.is_empty() {
-                    x.name.clone()
-                } else {
-                    format!("{} [{}]", x.name, tag)
-                },
-                unit: x.unit.clone(),
-                values: x.values.clone(),
-            })
-        })
-        .collect();
+    };
+    let request = FrfRequest {
+        input: args.input.parse().map_err(fail)?,
+        speed: given(args.speed.as_deref(), Dimension::Speed, "speed")?,
+        wavelength: given(args.wavelength.as_deref(), Dimension::Length, "wavelength")?,
+        tracks: args.tracks.into(),
+        outputs: args.outputs.clone(),
+        gains: args.gains.clone(),
+        grid,
+        form: match args.form {
+            FormArg::AsNamed => Form::AsNamed,
+            FormArg::Velocity => Form::Velocity,
+            FormArg::Acceleration => Form::Acceleration,
+        },
+        method: match args.method {
+            MethodArg::Auto => Method::Auto,
+            MethodArg::Modal => Method::Modal,
+            MethodArg::Direct => Method::Direct,
+        },
+        family: match &args.vary {
+            Some(v) => Some(
+                v.parse()
+                    .map_err(|e| crate::family::error(&e, &args.model))?,
+            ),
+            None => None,
+        },
+    };
+    let r = request.run(model).map_err(fail)?;
     if let Some(p) = &args.plot {
-        let curves: Vec<Curve> = flat
+        let curves: Vec<Curve> = r
+            .outputs
             .iter()
-            .map(|s| Curve {
-                label: s.name.clone(),
-                unit: s.unit.clone(),
-                x: freqs.clone(),
-                y: s.values.iter().map(|z| z.norm()).collect(),
-                phase_deg: Some(
-                    s.values
-                        .iter()
-                        .map(|z| z.im.atan2(z.re).to_degrees())
-                        .collect(),
-                ),
+            .map(|c| Curve {
+                label: c.name.clone(),
+                unit: c.unit.clone(),
+                x: r.frequency_hz.clone(),
+                y: c.magnitude.clone(),
+                phase_deg: Some(c.phase_deg.clone()),
             })
             .collect();
         let spec = PlotSpec {
-            title: format!("{} — frequency response to {}", loaded.model.name, label),
+            title: format!("{} — frequency response to {}", r.model, r.input),
             x_label: "frequency (Hz)".into(),
-            y_label: format!("gain ({})", common_unit(&flat)),
+            y_label: format!("gain ({})", r.common_unit()),
             log_x: args.frequencies.is_none() && args.grid == GridArg::Log,
             log_y: true,
             phase_panel: args.phase,
         };
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
+    let tables = r.tables();
     let text = match args.format {
-        Format::Json => {
-            let mut outs = Map::new();
-            for s in &flat {
-                outs.insert(
-                    s.name.clone(),
-                    json!({
-                        "unit": s.unit,
-                        "magnitude": s.values.iter().map(|z| z.norm()).collect::<Vec<_>>(),
-                        "phase_deg": s.values.iter().map(|z| z.im.atan2(z.re).to_degrees()).collect::<Vec<_>>(),
-                        "real": s.values.iter().map(|z| z.re).collect::<Vec<_>>(),
-                        "imag": s.values.iter().map(|z| z.im).collect::<Vec<_>>(),
-                    }),
-                );
-            }
-            serde_json::to_string(&json!({
-                "model": loaded.model.name,
-                "input": label,
-                "method": used,
-                "frequency_hz": freqs,
-                "outputs": Value::Object(outs),
-            }))
-            .map_err(|e| CliError::new(format!("error: JSON: {e}")))?
-                + "\n"
+        Format::Json => compact_json(&r)?,
+        Format::Csv => write::csv(&tables[0])?,
+        Format::Table => {
+            let footer = match &args.plot {
+                Some(p) => format!("\nPlot written to {}.\n", p.display()),
+                None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
+            };
+            let t = &tables[1];
+            format!("{}\n\n{}{footer}", t.description, write::text(t))
         }
-        Format::Csv => {
-            let mut header = vec!["frequency_hz".to_string()];
-            for s in &flat {
-                header.push(format!("{}:magnitude [{}]", s.name, s.unit));
-                header.push(format!("{}:phase [deg]", s.name));
-            }
-            let rows: Vec<Vec<String>> = freqs
-                .iter()
-                .enumerate()
-                .map(|(i, f)| {
-                    let mut r = vec![format!("{f}")];
-                    for s in &flat {
-                        let z = s.values[i];
-                        r.push(format!("{}", z.norm()));
-                        r.push(format!("{}", z.im.atan2(z.re).to_degrees()));
-                    }
-                    r
-                })
-                .collect();
-            csv_string(&header, &rows)?
-        }
-        Format::Table => summary_table(
-            &loaded.model.name,
-            &label,
-            used,
-            &freqs,
-            &flat,
-            args.plot.as_deref(),
-        ),
     };
     write_output(args.out.as_deref(), &text, loaded.path.as_deref())
 }
 
-fn common_unit(s: &[Series]) -> String {
-    let first = s.first().map(|x| x.unit.clone()).unwrap_or_default();
-    if s.iter().all(|x| x.unit == first) {
-        first
-    } else {
-        "see legend".into()
-    }
-}
-
-fn summary_table(
-    model: &str,
-    input: &str,
-    method: Method,
-    freqs: &[f64],
-    series: &[Series],
-    plot: Option<&Path>,
-) -> String {
-    let mut s = format!(
-        "{model}: frequency response to {input}; {} frequencies {:.4}…{:.4} Hz ({} method)\n\n",
-        freqs.len(),
-        freqs.first().copied().unwrap_or(0.0),
-        freqs.last().copied().unwrap_or(0.0),
-        match method {
-            Method::Direct => "direct",
-            _ => "modal",
-        }
-    );
-    let mut t = Table::new(
-        &[
-            "output",
-            "unit",
-            "|H| first",
-            "peak |H|",
-            "at Hz",
-            "|H| last",
-        ],
-        &[0, 1],
-    );
-    for x in series {
-        let mags: Vec<f64> = x.values.iter().map(|z| z.norm()).collect();
-        let (imax, peak) = mags
-            .iter()
-            .enumerate()
-            .fold(
-                (0, f64::NEG_INFINITY),
-                |a, (i, m)| if *m > a.1 { (i, *m) } else { a },
-            );
-        t.row(vec![
-            x.name.clone(),
-            x.unit.clone(),
-            format!("{:.4e}", mags.first().copied().unwrap_or(f64::NAN)),
-            format!("{peak:.4e}"),
-            format!("{:.3}", freqs.get(imax).copied().unwrap_or(f64::NAN)),
-            format!("{:.4e}", mags.last().copied().unwrap_or(f64::NAN)),
-        ]);
-    }
-    s.push_str(&t.render());
-    match plot {
-        Some(p) => s.push_str(&format!("\nPlot written to {}.\n", p.display())),
-        None => s.push_str("\nFull curves: --format csv|json, or --plot FILE.svg|png.\n"),
-    }
-    s
+/// The result as one line of JSON (as these commands have always written it).
+fn compact_json(v: &impl serde::Serialize) -> Result<String, CliError> {
+    serde_json::to_string(v)
+        .map(|s| s + "\n")
+        .map_err(|e| CliError::new(format!("error: JSON: {e}")))
 }
 
 /// Options of `jounce sweep-speed`.
@@ -665,41 +344,22 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let loaded = load_model(&args.model)?;
     crate::io::note_linearised(&args.model, &loaded.model);
     let model = &loaded.model;
-    let lambda = quantity(&args.wavelength, Dimension::Length, "wavelength")?;
-    let amp = quantity(&args.amplitude, Dimension::Length, "amplitude")?;
-    let v0 = quantity(&args.from, Dimension::Speed, "from")?;
-    let v1 = quantity(&args.to, Dimension::Speed, "to")?;
-    if !(lambda > 0.0 && amp > 0.0 && v0 >= 0.0 && v1 >= v0 && args.points >= 1) {
-        return Err(CliError::new(
-            "error: need wavelength > 0, amplitude > 0, 0 ≤ --from ≤ --to and --points ≥ 1",
-        ));
-    }
-    let speeds = FrequencyGrid::Linear {
-        from: v0,
-        to: v1,
+    let request = SpeedSweepRequest {
+        wavelength: quantity(&args.wavelength, Dimension::Length, "wavelength")?,
+        amplitude: quantity(&args.amplitude, Dimension::Length, "amplitude")?,
+        from: quantity(&args.from, Dimension::Speed, "from")?,
+        to: quantity(&args.to, Dimension::Speed, "to")?,
         points: args.points,
-    }
-    .frequencies()
-    .map_err(|e| CliError::new(format!("error: {e}")))?;
-    let chans: Vec<&Channel> = if args.outputs.is_empty() {
-        model
-            .dof_names()
-            .iter()
-            .map(|d| model.channel(d).expect("dof channel"))
-            .collect()
-    } else {
-        args.outputs
-            .iter()
-            .map(|o| channel_by_name(model, o))
-            .collect::<Result<_, _>>()?
+        tracks: args.tracks.into(),
+        outputs: args.outputs.clone(),
     };
-    let frf = FrequencyResponse::new(model)
-        .map_err(|e| CliError::new(format!("{}: error: {e}", args.model)))?;
-    let r = sinusoidal_road(&frf, lambda, amp, &speeds, args.tracks.into(), &chans)
-        .map_err(|e| CliError::new(format!("{}: error: {e}", args.model)))?;
+    let r = request
+        .run(model)
+        .map_err(|e| error(&e, &args.model, &model.name))?;
+    let s = &r.sweep;
     if let Some(p) = &args.plot {
-        let kmh: Vec<f64> = speeds.iter().map(|v| v * 3.6).collect();
-        let curves: Vec<Curve> = r
+        let kmh: Vec<f64> = s.speed_m_per_s.iter().map(|v| v * 3.6).collect();
+        let curves: Vec<Curve> = s
             .outputs
             .iter()
             .map(|o| Curve {
@@ -714,8 +374,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             title: format!(
                 "{} on a sinusoidal road, λ = {} m, amplitude {} mm",
                 model.name,
-                lambda,
-                amp * 1e3
+                s.wavelength_m,
+                s.amplitude_m * 1e3
             ),
             x_label: "speed (km/h)".into(),
             y_label: "steady-state amplitude (see legend)".into(),
@@ -725,69 +385,11 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         };
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
+    let tables = r.tables();
     let text = match args.format {
-        Format::Json => {
-            serde_json::to_string(&r).map_err(|e| CliError::new(format!("error: JSON: {e}")))?
-                + "\n"
-        }
-        Format::Csv => {
-            let mut header = vec!["speed_km_per_h".to_string(), "frequency_hz".to_string()];
-            for o in &r.outputs {
-                header.push(format!("{}:amplitude [{}]", o.name, o.unit));
-            }
-            let rows: Vec<Vec<String>> = (0..speeds.len())
-                .map(|i| {
-                    let mut row = vec![
-                        format!("{}", speeds[i] * 3.6),
-                        format!("{}", r.frequency_hz[i]),
-                    ];
-                    row.extend(r.outputs.iter().map(|o| format!("{}", o.amplitude[i])));
-                    row
-                })
-                .collect();
-            csv_string(&header, &rows)?
-        }
-        Format::Table => {
-            let s = format!(
-                "{}: sinusoidal road λ = {lambda} m, amplitude {} mm, {:.1}…{:.1} km/h ({:.3}…{:.3} Hz), tracks {}\n\n",
-                model.name,
-                amp * 1e3,
-                v0 * 3.6,
-                v1 * 3.6,
-                v0 / lambda,
-                v1 / lambda,
-                tracks_name(args.tracks)
-            );
-            let mut t = Table::new(
-                &[
-                    "output",
-                    "unit",
-                    "min",
-                    "max",
-                    "mean",
-                    "range",
-                    "max at km/h",
-                ],
-                &[0, 1],
-            );
-            for o in &r.outputs {
-                let (scale, unit) = match o.unit.as_str() {
-                    "m" => (1e3, "mm".to_string()),
-                    u => (1.0, u.to_string()),
-                };
-                let st = o.stats;
-                t.row(vec![
-                    o.name.clone(),
-                    unit,
-                    format!("{:.4}", st.min * scale),
-                    format!("{:.4}", st.max * scale),
-                    format!("{:.4}", st.mean * scale),
-                    format!("{:.4}", st.range * scale),
-                    format!("{:.1}", st.speed_at_max_m_per_s * 3.6),
-                ]);
-            }
-            s + &t.render()
-        }
+        Format::Json => compact_json(&r)?,
+        Format::Csv => write::csv(&tables[0])?,
+        Format::Table => format!("{}\n\n{}", tables[1].description, write::text(&tables[1])),
     };
     write_output(args.out.as_deref(), &text, loaded.path.as_deref())
 }

@@ -9,16 +9,14 @@ use jounce::road::shapes::Shape;
 use jounce::time::inputs::Inputs;
 use jounce::time::simulate::{simulate, Method, SimSpec};
 
-fn with_damping(preset: &str, dampers: &[&str], c: f64) -> Model {
-    let mut src = presets::source(preset).expect("preset").to_string();
-    // Replace the damping line of each named element.
-    for d in dampers {
-        let start = src.find(&format!("name = \"{d}\"")).expect("element");
-        let at = start + src[start..].find("damping = ").expect("damping");
-        let end = at + src[at..].find('\n').expect("line end");
-        src.replace_range(at..end, &format!("damping = {c}"));
-    }
-    Model::from_toml(&src).expect("valid model")
+/// The preset with each named damper set to `c` (N·s/m): parameter edits, re-assembled.
+fn with_damping(base: &Model, dampers: &[&str], c: f64) -> Model {
+    let edits: Vec<(String, f64)> = dampers
+        .iter()
+        .map(|d| (format!("{d}.damping"), c))
+        .collect();
+    let edits: Vec<(&str, f64)> = edits.iter().map(|(p, v)| (p.as_str(), *v)).collect();
+    base.with_params(&edits).expect("valid model")
 }
 
 fn main() {
@@ -56,8 +54,11 @@ fn main() {
             vec![0.0, 500.0, 1000.0, 1500.0],
         ),
     ] {
+        let base = presets::load(preset)
+            .expect("preset")
+            .expect("valid preset");
         for c in values {
-            let m = with_damping(preset, &dampers, c);
+            let m = with_damping(&base, &dampers, c);
             let r = simulate(&m, &step, &spec, &mut |_| {}).expect("simulation runs");
             let s = &r.stats[0];
             println!(

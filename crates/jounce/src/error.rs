@@ -176,6 +176,9 @@ pub enum Error {
         /// How to fix it.
         help: Option<String>,
     },
+    /// A parameter path, family or edit is invalid.
+    #[error(transparent)]
+    Param(#[from] crate::model::params::ParamError),
     /// A quantity string could not be read.
     #[error(transparent)]
     Unit(#[from] crate::units::UnitError),

@@ -24,6 +24,16 @@ pub enum TrackCoupling {
 }
 
 impl TrackCoupling {
+    /// For people: `in phase`, `in anti-phase`, `left only`, `right only`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            TrackCoupling::InPhase => "in phase",
+            TrackCoupling::AntiPhase => "in anti-phase",
+            TrackCoupling::LeftOnly => "left only",
+            TrackCoupling::RightOnly => "right only",
+        }
+    }
+
     /// Amplitude factor of a contact on `track`. A centre-line contact sees the mean of the two
     /// tracks: 1 in phase, 0 in anti-phase, ½ when only one track is rough.
     pub fn weight(self, track: Track) -> f64 {

@@ -854,6 +854,7 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         road_damping,
         channels,
         equilibrium,
+        spec: std::sync::Arc::new(spec.clone()),
     };
 
     if !spec.model.allow_rigid_body_modes {

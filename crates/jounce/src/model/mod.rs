@@ -7,7 +7,9 @@
 mod assemble;
 pub mod channels;
 pub mod laws;
+pub mod params;
 pub mod presets;
+pub mod select;
 pub mod spec;
 pub mod state_space;
 pub mod statics;
@@ -216,6 +218,8 @@ pub struct Model {
     /// Static equilibrium under gravity (None if there is none, e.g. with rigid-body modes; the
     /// linearisation is then about the file's geometry).
     pub equilibrium: Option<statics::StaticState>,
+    /// The parsed description this model was assembled from (parameter edits re-assemble it).
+    pub(crate) spec: std::sync::Arc<VehicleSpec>,
 }
 
 impl Model {
@@ -264,6 +268,12 @@ impl Model {
     /// Index of an element by name.
     pub fn element_index(&self, name: &str) -> Option<usize> {
         self.elements.iter().position(|e| e.name == name)
+    }
+
+    /// The parsed description this model was assembled from: edit a clone and assemble it
+    /// again with [`Model::from_spec`] (or use [`Model::with_param`]).
+    pub fn spec(&self) -> &VehicleSpec {
+        &self.spec
     }
 }
 

@@ -14,6 +14,7 @@ pub mod random;
 pub mod road;
 pub mod simulate;
 pub mod statics;
+pub mod sweep;
 pub mod table;
 
 pub use table::{Column, Display, Meta, PlotHint, Table, Tabular, Values};
