@@ -184,16 +184,15 @@ fn named(e: &jounce::Error, what: &str) -> CliError {
 /// model argument, `model` the model, for the channel help).
 fn error(e: &jounce::Error, arg: &str, model: &str) -> CliError {
     let flag = |field: &str| {
-        Some(match field {
+        let f = match field {
             "input" => "--input",
             "input.road" => "--input road",
             "input.force" => "--input force",
             "outputs" => "--output",
             "gains" => "--gain",
-            "grid" => "frequency grid",
             _ => return None,
-        })
-        .map(str::to_string)
+        };
+        Some(f.to_string())
     };
     match e {
         jounce::Error::Param(p) => crate::family::error(p, arg),
@@ -212,6 +211,10 @@ fn error(e: &jounce::Error, arg: &str, model: &str) -> CliError {
                 message.trim_start_matches("needed: ")
             ))
         }
+        jounce::Error::Invalid { field, message, .. } if field == "grid" => CliError::new(format!(
+            "error: frequency grid: {}",
+            message.replace("use a linear grid", "use --grid lin")
+        )),
         _ => write::error(e, arg, &flag),
     }
 }

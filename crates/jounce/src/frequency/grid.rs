@@ -50,7 +50,7 @@ impl FrequencyGrid {
                 let log = matches!(self, FrequencyGrid::Log { .. });
                 if log && from <= 0.0 {
                     return Err(GridError(
-                        "a logarithmic grid must start above 0 Hz (use --grid lin to include 0)"
+                        "a logarithmic grid must start above 0 Hz (use a linear grid to include 0)"
                             .into(),
                     ));
                 }

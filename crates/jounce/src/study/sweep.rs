@@ -74,16 +74,16 @@ pub struct SpeedSweepResult {
 impl SpeedSweepRequest {
     /// Check the request, then compute the sweep.
     pub fn run(&self, model: &Model) -> Result<SpeedSweepResult> {
-        if !(self.wavelength > 0.0) {
+        if self.wavelength.is_nan() || self.wavelength <= 0.0 {
             return Err(Error::invalid("wavelength", "must be positive"));
         }
-        if !(self.amplitude > 0.0) {
+        if self.amplitude.is_nan() || self.amplitude <= 0.0 {
             return Err(Error::invalid("amplitude", "must be positive"));
         }
-        if !(self.from >= 0.0) {
+        if self.from.is_nan() || self.from < 0.0 {
             return Err(Error::invalid("from", "must not be negative"));
         }
-        if !(self.to >= self.from) {
+        if self.to.is_nan() || self.to < self.from {
             return Err(Error::invalid("to", "must not be below the lowest speed"));
         }
         if self.points < 1 {
