@@ -102,7 +102,7 @@ pub struct FrfArgs {
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Add a phase panel to the plot.
-    #[arg(long)]
+    #[arg(long, requires = "plot")]
     pub phase: bool,
     /// Vary a parameter and overlay the results: `mass-ratio=0.05,0.1,0.2`,
     /// `stiffness-ratio=5,8,12`, `damping-ratio=0.1,0.3,0.5` (quarter-car corner), or

@@ -253,3 +253,65 @@ fn png_plot_has_the_size_and_content() {
     // The curve colour (first palette entry) is present.
     assert!(px.chunks(3).any(|c| c == [31, 119, 180]));
 }
+
+#[test]
+fn csv_and_json_carry_the_same_curves() {
+    let args = [
+        "frf",
+        "quarter-car",
+        "--output",
+        "body.z",
+        "--gain",
+        "isolation",
+        "--frequencies",
+        "0.5,1,2",
+    ];
+    let v = json(&[&args[..], &["--format", "json"]].concat());
+    let (ok, csv, err) = jounce(&[&args[..], &["--format", "csv"]].concat());
+    assert!(ok, "{err}");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header,
+        [
+            "frequency_hz",
+            "body.z:magnitude [m/m]",
+            "body.z:phase [deg]",
+            "isolation:tire:magnitude [m/m]",
+            "isolation:tire:phase [deg]"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    // serde_json reads floats to within an ulp or so, not always exactly.
+    let same = |a: f64, b: f64| assert!((a - b).abs() <= 4.0 * f64::EPSILON * a.abs(), "{a} {b}");
+    for (i, row) in rows.iter().enumerate() {
+        same(row[0], common::floats(&v["frequency_hz"])[i]);
+        for (k, name) in [(1, "body.z"), (3, "isolation:tire")] {
+            let o = &v["outputs"][name];
+            same(row[k], common::floats(&o["magnitude"])[i]);
+            same(row[k + 1], common::floats(&o["phase_deg"])[i]);
+        }
+    }
+}
+
+#[test]
+fn bad_options_are_named_and_plot_options_need_a_plot() {
+    for (args, flag) in [
+        (&["--points", "0"][..], "--points"),
+        (&["--wavelength", "0m"][..], "--wavelength"),
+        (&["--from", "10km/h", "--to", "5km/h"][..], "--to"),
+    ] {
+        let (ok, _, err) = jounce(&[&["sweep-speed", "quarter-car"][..], args].concat());
+        assert!(!ok && err.starts_with(&format!("error: {flag}: ")), "{err}");
+    }
+    let (ok, _, err) = jounce(&["frf", "quarter-car", "--phase"]);
+    assert!(!ok && err.contains("--plot"), "{err}");
+    let (ok, _, err) = jounce(&["frf", "quarter-car", "--vary", "susp.damping=abc"]);
+    assert!(
+        !ok && err.starts_with("error: --vary susp.damping: cannot read damping `abc`"),
+        "{err}"
+    );
+}
