@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use jounce::frequency::{Excitation, FrequencyGrid, Method, TrackCoupling};
+use jounce::frequency::{Excitation, FrequencyGrid, TrackCoupling};
 use jounce::model::{Channel, Model};
-use jounce::study::frf::{Form, FrfRequest, Given};
+use jounce::study::frf::{FrfRequest, Given};
 use jounce::study::sweep::SpeedSweepRequest;
 use jounce::study::Tabular;
 use jounce::units::{parse_quantity, Dimension};
@@ -31,13 +31,6 @@ impl From<Tracks> for TrackCoupling {
             Tracks::Right => TrackCoupling::RightOnly,
         }
     }
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodArg {
-    Auto,
-    Modal,
-    Direct,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -88,11 +81,11 @@ pub struct FrfArgs {
     #[arg(long, value_delimiter = ',')]
     pub frequencies: Option<Vec<f64>>,
     /// Algorithm.
-    #[arg(long, value_enum, default_value = "auto")]
-    pub method: MethodArg,
+    #[arg(long, default_value = "auto", value_parser = ["auto", "modal", "direct"])]
+    pub method: String,
     /// Response form of the listed outputs: as named, or differentiated once or twice.
-    #[arg(long, value_enum, default_value = "as-named")]
-    pub form: FormArg,
+    #[arg(long, default_value = "as-named", value_parser = ["as-named", "velocity", "acceleration"])]
+    pub form: String,
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
     /// Write the data here (atomically) instead of standard output.
@@ -111,13 +104,6 @@ pub struct FrfArgs {
     pub vary: Option<String>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum FormArg {
-    AsNamed,
-    Velocity,
-    Acceleration,
-}
-
 /// Parse a command-line quantity with units; the error names the option.
 pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError> {
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
@@ -132,7 +118,7 @@ pub fn force_point(
 ) -> Result<(usize, [f64; 3], [f64; 3], String), CliError> {
     let f = model
         .force_point(spec, "force")
-        .map_err(|e| named(&e, what))?;
+        .map_err(|e| write::error(&e, "", &|_| Some(what.to_string())))?;
     Ok((f.body, f.position, f.direction, f.axis))
 }
 
@@ -167,17 +153,6 @@ pub fn channel_by_name<'a>(model: &'a Model, name: &str) -> Result<&'a Channel, 
 fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>, CliError> {
     text.map(|t| Given::parse(t, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}"))))
         .transpose()
-}
-
-/// A request-value error under the option `what`: `error: WHAT: message` and the help.
-fn named(e: &jounce::Error, what: &str) -> CliError {
-    match e {
-        jounce::Error::Invalid { message, help, .. } => CliError::new(match help {
-            Some(h) => format!("error: {what}: {message}\n  = help: {h}"),
-            None => format!("error: {what}: {message}"),
-        }),
-        other => CliError::new(format!("error: {what}: {other}")),
-    }
 }
 
 /// A library error of `frf` or `sweep-speed` with the CLI's option names (`arg` names the
@@ -244,16 +219,8 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         outputs: args.outputs.clone(),
         gains: args.gains.clone(),
         grid,
-        form: match args.form {
-            FormArg::AsNamed => Form::AsNamed,
-            FormArg::Velocity => Form::Velocity,
-            FormArg::Acceleration => Form::Acceleration,
-        },
-        method: match args.method {
-            MethodArg::Auto => Method::Auto,
-            MethodArg::Modal => Method::Modal,
-            MethodArg::Direct => Method::Direct,
-        },
+        form: args.form.parse().map_err(fail)?,
+        method: args.method.parse().map_err(fail)?,
         family: match &args.vary {
             Some(v) => Some(
                 v.parse()

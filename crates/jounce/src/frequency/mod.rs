@@ -51,6 +51,24 @@ pub enum Method {
     Direct,
 }
 
+impl std::str::FromStr for Method {
+    type Err = crate::Error;
+
+    /// `auto`, `modal` or `direct`.
+    fn from_str(s: &str) -> Result<Method, crate::Error> {
+        match s {
+            "auto" => Ok(Method::Auto),
+            "modal" => Ok(Method::Modal),
+            "direct" => Ok(Method::Direct),
+            _ => Err(crate::Error::invalid_with_help(
+                "method",
+                format!("unknown method `{s}`"),
+                "auto, modal or direct",
+            )),
+        }
+    }
+}
+
 /// Why a frequency response could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FrfError {

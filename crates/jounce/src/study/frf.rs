@@ -106,6 +106,24 @@ pub enum Form {
     Acceleration,
 }
 
+impl FromStr for Form {
+    type Err = Error;
+
+    /// `as-named`, `velocity` or `acceleration`.
+    fn from_str(s: &str) -> Result<Form> {
+        match s {
+            "as-named" => Ok(Form::AsNamed),
+            "velocity" => Ok(Form::Velocity),
+            "acceleration" => Ok(Form::Acceleration),
+            _ => Err(Error::invalid_with_help(
+                "form",
+                format!("unknown form `{s}`"),
+                "as-named, velocity or acceleration",
+            )),
+        }
+    }
+}
+
 /// A frequency-response request. Errors name these fields (`input`, `input.road`,
 /// `input.force`, `speed`, `wavelength`, `outputs`, `gains`, `grid`).
 #[derive(Debug, Clone, PartialEq)]
@@ -501,6 +519,9 @@ mod tests {
         );
         let e = "bogus".parse::<Input>().unwrap_err();
         assert!(matches!(e, Error::Invalid { ref field, .. } if field == "input"));
+        assert_eq!("velocity".parse::<Form>().unwrap(), Form::Velocity);
+        assert_eq!("direct".parse::<Method>().unwrap(), Method::Direct);
+        assert!("fast".parse::<Method>().is_err());
     }
 
     /// The study is the lower-level response it wraps, in the requested form.
