@@ -246,7 +246,7 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
             title: format!("{} — frequency response to {}", r.model, r.input),
             x_label: "frequency (Hz)".into(),
             y_label: format!("gain ({})", r.common_unit()),
-            log_x: args.frequencies.is_none() && args.grid == GridArg::Log,
+            log_x: r.log_frequency,
             log_y: true,
             phase_panel: args.phase,
         };

@@ -223,6 +223,9 @@ pub struct FrfResult {
     /// The curves in request order (outputs, then gains; per family variant).
     #[serde(serialize_with = "by_name")]
     pub outputs: Vec<FrfCurve>,
+    /// The grid was logarithmic (plot the frequency on a log axis).
+    #[serde(skip)]
+    pub log_frequency: bool,
 }
 
 fn by_name<S: Serializer>(curves: &[FrfCurve], s: S) -> std::result::Result<S::Ok, S::Error> {
@@ -323,6 +326,7 @@ impl FrfRequest {
             method,
             model: model.name.clone(),
             outputs,
+            log_frequency: matches!(self.grid, FrequencyGrid::Log { .. }),
         })
     }
 
@@ -420,6 +424,10 @@ impl Tabular for FrfResult {
     /// (per curve: first, peak and last magnitude, the peak's frequency).
     fn tables(&self) -> Vec<Table> {
         let f = &self.frequency_hz;
+        let method = match self.method {
+            Method::Direct => "direct",
+            _ => "modal",
+        };
         let description = format!(
             "{}: frequency response to {}; {} frequencies {:.4}…{:.4} Hz ({} method)",
             self.model,
@@ -427,14 +435,12 @@ impl Tabular for FrfResult {
             f.len(),
             f.first().copied().unwrap_or(0.0),
             f.last().copied().unwrap_or(0.0),
-            match self.method {
-                Method::Direct => "direct",
-                _ => "modal",
-            }
+            method
         );
         let meta = |t: Table| {
             t.with_meta("model", Meta::Text(self.model.clone()))
                 .with_meta("input", Meta::Text(self.input.clone()))
+                .with_meta("method", Meta::Text(method.into()))
         };
         let mut curves = meta(Table::new("frf", description.clone())).real(
             "frequency_hz",
@@ -460,7 +466,7 @@ impl Tabular for FrfResult {
         let curves = curves.with_plot(PlotHint {
             x: "frequency_hz".into(),
             y,
-            log_x: true,
+            log_x: self.log_frequency,
             log_y: true,
         });
         let (mut first, mut peak, mut at, mut last) = (vec![], vec![], vec![], vec![]);
