@@ -338,6 +338,20 @@ fn spanned<T>(v: T) -> Spanned<T> {
     Spanned::new(0..0, v)
 }
 
+impl std::fmt::Display for ParamPath {
+    /// The path as written (parses back to the same path).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.key())
+    }
+}
+
+impl std::fmt::Display for Family {
+    /// `KEY=v1,v2,…` (parses back to the same family).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}={}", self.key, self.values.join(","))
+    }
+}
+
 impl FromStr for ParamPath {
     type Err = ParamError;
 
@@ -504,6 +518,9 @@ mod tests {
         );
         let f: Family = "a.damping + b.damping=1,2kN·s/m".parse().unwrap();
         assert_eq!(f.paths.len(), 2);
+        assert_eq!(f.to_string().parse::<Family>().unwrap(), f);
+        let p: ParamPath = "tire_fl.stiffness".parse().unwrap();
+        assert_eq!(p.to_string().parse::<ParamPath>().unwrap(), p);
         assert_eq!(f.values, ["1", "2kN·s/m"]);
         assert_eq!("x".parse::<Family>(), Err(ParamError::Syntax));
         assert_eq!("x=".parse::<Family>(), Err(ParamError::NoValues));

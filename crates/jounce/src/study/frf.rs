@@ -93,6 +93,17 @@ impl FromStr for Input {
     }
 }
 
+impl std::fmt::Display for Input {
+    /// As written (parses back to the same input).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Input::Road => f.write_str("road"),
+            Input::Contact(c) => write!(f, "road:{c}"),
+            Input::Force(t) => write!(f, "force:{t}"),
+        }
+    }
+}
+
 /// The response form of the listed outputs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -523,6 +534,9 @@ mod tests {
             "force:body.p:x".parse::<Input>().unwrap(),
             Input::Force("body.p:x".into())
         );
+        for s in ["road", "road:patch", "force:body.p:x"] {
+            assert_eq!(s.parse::<Input>().unwrap().to_string(), s);
+        }
         let e = "bogus".parse::<Input>().unwrap_err();
         assert!(matches!(e, Error::Invalid { ref field, .. } if field == "input"));
         assert_eq!("velocity".parse::<Form>().unwrap(), Form::Velocity);
