@@ -156,6 +156,36 @@ impl DataError {
     }
 }
 
+/// A bad value of a named request field, from a layer below the studies (channel and point
+/// lookup): the crate-level [`crate::Error`] turns it into `Error::Invalid` with the same parts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct InvalidInput {
+    /// The request field (snake_case).
+    pub field: String,
+    /// What is wrong with it.
+    pub message: String,
+    /// How to fix it.
+    pub help: Option<String>,
+}
+
+impl InvalidInput {
+    /// A bad value of `field`.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        InvalidInput {
+            field: field.into(),
+            message: message.into(),
+            help: None,
+        }
+    }
+
+    /// Add the fix.
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

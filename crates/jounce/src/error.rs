@@ -26,6 +26,9 @@ pub enum Error {
         /// How to fix it.
         help: Option<String>,
     },
+    /// A parameter path, family or edit is invalid.
+    #[error(transparent)]
+    Param(#[from] crate::ride::params::ParamError),
     /// A quantity string could not be read.
     #[error(transparent)]
     Unit(#[from] crate::units::UnitError),
@@ -103,6 +106,16 @@ impl Error {
             Error::Invalid { help, .. } => help.as_deref(),
             Error::Context { source, .. } => source.help(),
             _ => None,
+        }
+    }
+}
+
+impl From<crate::diagnostic::InvalidInput> for Error {
+    fn from(e: crate::diagnostic::InvalidInput) -> Self {
+        Error::Invalid {
+            field: e.field,
+            message: e.message,
+            help: e.help,
         }
     }
 }

@@ -51,6 +51,24 @@ pub enum Method {
     Direct,
 }
 
+impl std::str::FromStr for Method {
+    type Err = crate::diagnostic::InvalidInput;
+
+    /// `auto`, `modal` or `direct`.
+    fn from_str(s: &str) -> Result<Method, Self::Err> {
+        match s {
+            "auto" => Ok(Method::Auto),
+            "modal" => Ok(Method::Modal),
+            "direct" => Ok(Method::Direct),
+            _ => Err(crate::diagnostic::InvalidInput::new(
+                "method",
+                format!("unknown method `{s}`"),
+            )
+            .with_help("auto, modal or direct")),
+        }
+    }
+}
+
 /// Why a frequency response could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FrfError {

@@ -161,53 +161,13 @@ impl FromStr for ForceSpec {
     }
 }
 
-/// The generalised force of a unit force at `BODY[.POINT][:x|y|z]`.
+/// The generalised force of a unit force at `BODY[.POINT][:x|y|z]` (the target lookup of
+/// [`Model::force_point`], shared with the frequency response).
 pub(super) fn unit_force(model: &Model, spec: &str) -> Result<Vec<f64>> {
-    let bad = |m: String| Error::invalid("forces", m);
-    let (target, axis) = spec.rsplit_once(':').unwrap_or((spec, "z"));
-    let dir = match axis {
-        "x" => [1.0, 0.0, 0.0],
-        "y" => [0.0, 1.0, 0.0],
-        "z" => [0.0, 0.0, 1.0],
-        _ => return Err(bad(format!("unknown direction `{axis}`; use x, y or z"))),
-    };
-    let (bname, point) = match target.split_once('.') {
-        Some((b, p)) => (b, Some(p)),
-        None => (target, None),
-    };
-    let bi = model.body_index(bname).ok_or_else(|| {
-        Error::invalid_with_help(
-            "forces",
-            format!("no body `{bname}`"),
-            format!(
-                "bodies: {}",
-                names(model.bodies.iter().map(|b| b.name.as_str()))
-            ),
-        )
-    })?;
-    let body = &model.bodies[bi];
-    let pos = match point {
-        None => body.cg,
-        Some(p) => body
-            .points
-            .iter()
-            .find(|(n, _)| n == p)
-            .map(|(_, x)| *x)
-            .ok_or_else(|| bad(format!("body `{bname}` has no point `{p}`")))?,
-    };
-    match Excitation::force_at(model, bi, pos, dir) {
+    let f = model.force_point(spec, "forces")?;
+    match Excitation::force_at(model, f.body, f.position, f.direction) {
         Excitation::Force { generalized } => Ok(generalized),
         _ => unreachable!("force_at returns a force excitation"),
-    }
-}
-
-/// `a, b, c` (or `(none)`), for hints listing valid names.
-fn names<'a>(v: impl IntoIterator<Item = &'a str>) -> String {
-    let v: Vec<&str> = v.into_iter().collect();
-    if v.is_empty() {
-        "(none)".into()
-    } else {
-        v.join(", ")
     }
 }
 
@@ -261,7 +221,7 @@ pub(super) fn initial_state(model: &Model, items: &[InitialCondition]) -> Result
                 format!("no DOF `{}`", it.dof),
                 format!(
                     "DOFs: {}",
-                    names(model.dofs.iter().map(|d| d.name.as_str()))
+                    crate::model::select::name_list(model.dofs.iter().map(|d| d.name.as_str()))
                 ),
             )
         })?;
