@@ -219,10 +219,10 @@ mod tests {
             (1, [0.0, 0.0, 1.0], "z")
         );
         assert_eq!(f.position, m.bodies[1].cg);
-        let f = m.force_point("body:x", "force").unwrap();
+        let f = m.force_point("body:z", "force").unwrap();
         assert_eq!(
             (f.body, f.direction, f.target.as_str()),
-            (0, [1.0, 0.0, 0.0], "body")
+            (0, [0.0, 0.0, 1.0], "body")
         );
         let e = m.force_point("body:q", "force").unwrap_err();
         assert_eq!(e.to_string(), "force: unknown direction `q`; use x, y or z");
