@@ -163,7 +163,7 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
             fs,
             format,
             plot,
-        } => commands::weighting(&name, frequencies, fs, format, plot.as_deref()),
+        } => comfort::weighting(&name, frequencies, fs, format, plot.as_deref()),
         Command::Random(args) => road::random(&args),
         Command::Bench {
             workload,

@@ -20,6 +20,17 @@ pub enum DirectiveStatus {
     AboveLimit,
 }
 
+impl DirectiveStatus {
+    /// The name as serialised (`below-action`, `above-action`, `above-limit`).
+    pub fn label(self) -> &'static str {
+        match self {
+            DirectiveStatus::BelowAction => "below-action",
+            DirectiveStatus::AboveAction => "above-action",
+            DirectiveStatus::AboveLimit => "above-limit",
+        }
+    }
+}
+
 /// Status of a daily exposure A(8) (m/s²) under Directive 2002/44/EC.
 pub fn directive_a8(a8: f64) -> DirectiveStatus {
     if a8 >= 1.15 {
@@ -52,6 +63,17 @@ pub enum Zone {
     Caution,
     /// Above: health risks likely.
     Above,
+}
+
+impl Zone {
+    /// The name as serialised (`below`, `caution`, `above`).
+    pub fn label(self) -> &'static str {
+        match self {
+            Zone::Below => "below",
+            Zone::Caution => "caution",
+            Zone::Above => "above",
+        }
+    }
 }
 
 /// The caution-zone bounds (m/s²) for an exposure of `hours`, anchored at 8 h to
@@ -124,6 +146,16 @@ mod tests {
         assert_eq!(directive_a8(0.5), DirectiveStatus::AboveAction);
         assert_eq!(directive_a8(1.2), DirectiveStatus::AboveLimit);
         assert_eq!(directive_vdv(10.0), DirectiveStatus::AboveAction);
+        for s in [
+            DirectiveStatus::BelowAction,
+            DirectiveStatus::AboveAction,
+            DirectiveStatus::AboveLimit,
+        ] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.label());
+        }
+        for z in [Zone::Below, Zone::Caution, Zone::Above] {
+            assert_eq!(serde_json::to_value(z).unwrap(), z.label());
+        }
     }
 
     #[test]

@@ -184,6 +184,25 @@ impl Weighting {
     }
 }
 
+impl std::str::FromStr for Weighting {
+    type Err = crate::Error;
+
+    /// [`Weighting::parse`], or an [`crate::Error::Invalid`] of field `weighting` listing the
+    /// names.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Weighting::parse(s).ok_or_else(|| {
+            crate::Error::invalid_with_help(
+                "weighting",
+                format!("unknown weighting `{s}`"),
+                format!(
+                    "weightings: {}",
+                    Weighting::ALL.map(|w| w.name()).join(", ")
+                ),
+            )
+        })
+    }
+}
+
 /// Nominal one-third-octave centre frequencies 0.1 … 400 Hz (ISO 266 preferred numbers).
 pub const THIRD_OCTAVE_NOMINAL: [f64; 37] = [
     0.1, 0.125, 0.16, 0.2, 0.25, 0.315, 0.4, 0.5, 0.63, 0.8, 1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0,
@@ -277,5 +296,15 @@ mod tests {
         assert_eq!(Weighting::for_axis("seat.y.acc"), Weighting::Wd);
         assert_eq!(Weighting::for_axis("body.pitch.acc"), Weighting::We);
         assert_eq!(Weighting::for_axis("roll"), Weighting::We);
+    }
+
+    #[test]
+    fn names_parse_back() {
+        for w in Weighting::ALL {
+            assert_eq!(w.name().to_uppercase().parse::<Weighting>().unwrap(), w);
+        }
+        let e = "wz".parse::<Weighting>().unwrap_err();
+        assert_eq!(e.to_string(), "weighting: unknown weighting `wz`");
+        assert_eq!(e.help(), Some("weightings: wk, wd, wf, wc, we, wj, wb, wm"));
     }
 }
