@@ -1,6 +1,6 @@
-//! `jounce comfort`: ISO 2631-1 comfort of a recording (streamed) or of a model on a road, and
-//! `jounce weighting`. Arguments become a request of [`jounce::study::comfort`], the library
-//! evaluates it, a writer prints the result.
+//! `jounce comfort`: ISO 2631-1 comfort of a recording (streamed) or of a model on a road.
+//! Arguments become a request of [`jounce::study::comfort`], the library evaluates it, a writer
+//! prints the result.
 
 use std::fs::File;
 use std::io::IsTerminal;
@@ -8,12 +8,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use jounce::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES};
 use jounce::comfort::weighting::Weighting;
 use jounce::road::shapes::Shape;
 use jounce::study::comfort::{
-    evaluate_recording, ComfortRoad, ModelComfort, ModelComfortRequest, RecordingComfort,
-    RecordingRequest, WeightingRequest,
+    evaluate_recording, parse_speeds, ComfortRoad, ModelComfort, ModelComfortRequest,
+    RecordingComfort, RecordingRequest,
 };
 use jounce::study::Tabular;
 use jounce::units::Dimension;
@@ -77,24 +76,19 @@ pub struct ComfortArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// Request fields → this command's flags.
-fn flag(field: &str) -> Option<String> {
-    let f = match field {
-        "channels" => "--channel",
-        "speeds" => "--speed",
-        _ => return None,
+/// A library error with this command's flags (messages name fields as `fs`, `points`).
+pub(crate) fn fail(e: jounce::Error, source: &str) -> CliError {
+    let flag = |f: &str| match f {
+        "channels" => Some("--channel".to_string()),
+        "speeds" => Some("--speed".to_string()),
+        _ => None,
     };
-    Some(f.into())
-}
-
-/// A library error with this command's flags (help texts name fields as `fs`).
-fn fail(e: jounce::Error, source: &str) -> CliError {
     let CliError(s) = write::error(&e, source, &flag);
-    CliError(s.replace("`fs`", "--fs"))
+    CliError(s.replace("`fs`", "--fs").replace("`points`", "--points"))
 }
 
 /// `--weighting` / the weighting name: the library's message and the list of names.
-fn weighting_arg(s: &str) -> Result<Weighting, CliError> {
+pub(crate) fn weighting_arg(s: &str) -> Result<Weighting, CliError> {
     s.parse().map_err(|e: jounce::Error| {
         let message = match &e {
             jounce::Error::Invalid { message, .. } => message.clone(),
@@ -106,7 +100,7 @@ fn weighting_arg(s: &str) -> Result<Weighting, CliError> {
 }
 
 /// The result as JSON with its keys sorted (as the commands have always printed it).
-fn sorted_json(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
+pub(crate) fn sorted_json(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
     let v = serde_json::to_value(v).map_err(|e| CliError::new(format!("error: {e}")))?;
     if pretty {
         write::json(&v)
@@ -192,31 +186,6 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
     write_output(a.out.as_deref(), &text, None)
 }
 
-/// `--speed`: one speed, or `FROM..TO` in `--points` steps.
-fn speeds(text: &str, points: usize) -> Result<Vec<f64>, CliError> {
-    let q = |t: &str| crate::frf::quantity(t.trim(), Dimension::Speed, "speed");
-    match text.split_once("..") {
-        Some((a, b)) => {
-            let (v0, v1) = (q(a)?, q(b)?);
-            if !(v0 >= 0.0 && v1 > v0 && points >= 2) {
-                return Err(CliError::new(
-                    "error: --speed FROM..TO needs 0 ≤ FROM < TO and --points ≥ 2",
-                ));
-            }
-            Ok((0..points)
-                .map(|i| v0 + (v1 - v0) * i as f64 / (points - 1) as f64)
-                .collect())
-        }
-        None => {
-            let v = q(text)?;
-            if v <= 0.0 {
-                return Err(CliError::new("error: --speed must be positive"));
-            }
-            Ok(vec![v])
-        }
-    }
-}
-
 fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
     if a.plot.is_some() {
         return Err(CliError::new(
@@ -232,21 +201,14 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
             .ok_or_else(|| CliError::new(format!("error: model mode needs --{f}")))
     };
     let (road, speed) = (need(&a.road, "road")?, need(&a.speed, "speed")?);
-    let speeds = speeds(&speed, a.points)?;
+    let speeds = parse_speeds(&speed, a.points).map_err(|e| fail(e, &arg))?;
     for c in &a.channels {
         crate::frf::channel_by_name(model, c)?;
     }
     let road_req = if road.starts_with("sine:") {
-        match Shape::parse(&road).map_err(|e| CliError::new(format!("error: --road: {e}")))? {
-            Shape::Sine {
-                wavelength,
-                amplitude,
-            } => ComfortRoad::Sine {
-                wavelength,
-                amplitude,
-            },
-            _ => return Err(CliError::new("error: --road: give one sine:…")),
-        }
+        let shape =
+            Shape::parse(&road).map_err(|e| CliError::new(format!("error: --road: {e}")))?;
+        ComfortRoad::try_from(shape).map_err(|e| fail(e, &arg))?
     } else {
         ComfortRoad::Random(crate::road::psd_arg(&road)?)
     };
@@ -301,19 +263,11 @@ fn plot_bands(path: &Path, name: &str, r: &RecordingComfort) -> Result<(), CliEr
             "{name}: error: the recording is shorter than one 16 s spectrum segment; no band spectrum to plot"
         )));
     }
-    let dir = if r.axes.iter().any(|a| a.axis == "z") {
-        Direction::Vertical
-    } else {
-        Direction::Horizontal
-    };
-    let fx: Vec<f64> = (0..=19).map(|k| 10f64.powf(k as f64 / 10.0)).collect();
-    for (e, (label, _)) in EXPOSURES.iter().enumerate() {
-        if matches!(*label, "24 h" | "8 h" | "1 h" | "1 min") {
-            let y = fx
-                .iter()
-                .map(|f| boundary(Boundary::Fdp, dir, e, *f).unwrap_or(f64::NAN));
-            let label = format!("ISO 2631:1985 FDP {label} (unverified)");
-            curves.push(curve(label, &fx, y.collect()));
+    let fdp = &r.tables()[2];
+    let x = fdp.columns[0].reals().unwrap_or_default();
+    for c in &fdp.columns {
+        if ["fdp_24_h", "fdp_8_h", "fdp_1_h", "fdp_1_min"].contains(&c.name.as_str()) {
+            curves.push(curve(c.label.clone(), &x, c.reals().unwrap_or_default()));
         }
     }
     let spec = PlotSpec {
@@ -325,50 +279,4 @@ fn plot_bands(path: &Path, name: &str, r: &RecordingComfort) -> Result<(), CliEr
         phase_panel: false,
     };
     crate::plot::write(path, &spec, &curves, None)
-}
-
-/// `jounce weighting NAME`: the analog curve, optionally the digital filter at `fs`.
-pub fn weighting(
-    name: &str,
-    frequencies: Option<Vec<f64>>,
-    fs: Option<f64>,
-    format: Format,
-    plot: Option<&Path>,
-) -> Result<(), CliError> {
-    let req = WeightingRequest {
-        weighting: weighting_arg(name)?,
-        frequencies,
-        fs,
-    };
-    let r = req.run().map_err(|e| fail(e, name))?;
-    if let Some(p) = plot {
-        let curves = vec![Curve {
-            label: r.weighting.name().to_string(),
-            unit: "1".into(),
-            x: r.frequency_hz.clone(),
-            y: r.magnitude.clone(),
-            phase_deg: Some(r.phase_deg.clone()),
-        }];
-        let spec = PlotSpec {
-            title: format!(
-                "frequency weighting {} (ISO 2631-1 / ISO 8041)",
-                r.weighting.name()
-            ),
-            x_label: "frequency (Hz)".into(),
-            y_label: "weighting factor (1)".into(),
-            log_x: true,
-            log_y: true,
-            phase_panel: true,
-        };
-        crate::plot::write(p, &spec, &curves, None)?;
-    }
-    let text = match format {
-        Format::Json => sorted_json(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => {
-            let t = r.display_table();
-            format!("{}\n\n{}", t.description, write::text(&t))
-        }
-    };
-    write_output(None, &text, None)
 }

@@ -11,6 +11,7 @@ mod parquet_out;
 mod plot;
 mod road;
 mod simulate;
+mod weighting;
 mod write;
 
 use std::path::PathBuf;
@@ -163,7 +164,7 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
             fs,
             format,
             plot,
-        } => comfort::weighting(&name, frequencies, fs, format, plot.as_deref()),
+        } => weighting::weighting(&name, frequencies, fs, format, plot.as_deref()),
         Command::Random(args) => road::random(&args),
         Command::Bench {
             workload,

@@ -182,7 +182,9 @@ impl<R: Read> RecordingReader<R> {
 mod tests {
     use super::*;
 
-    fn rows(text: &str, axes: &[&str]) -> Result<(Vec<String>, Vec<(usize, Vec<f64>)>), DataError> {
+    type Rows = (Vec<String>, Vec<(usize, Vec<f64>)>);
+
+    fn rows(text: &str, axes: &[&str]) -> Result<Rows, DataError> {
         let axes: Vec<String> = axes.iter().map(|s| s.to_string()).collect();
         let mut r = RecordingReader::new(text.as_bytes(), &axes)?;
         let mut out = Vec::new();

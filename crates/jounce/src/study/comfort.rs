@@ -18,7 +18,7 @@ use crate::comfort::assessment::{
     a8, comfort_reactions, directive_a8, directive_vdv, msdv, zone, zone_vdv, DirectiveStatus, Zone,
 };
 use crate::comfort::filter::WeightingFilter;
-use crate::comfort::iso2631_1985::{Direction, EXPOSURES, STATUS_1985};
+use crate::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES, STATUS_1985};
 use crate::comfort::metrics::{vector_sum, Accumulator, AxisMetrics};
 use crate::comfort::model::{psd_comfort, sine_sweep, Band, PsdComfort, SinePoint};
 use crate::comfort::recording::RecordingReader;
@@ -525,7 +525,8 @@ impl RecordingComfort {
 }
 
 impl Tabular for RecordingComfort {
-    /// The metrics per axis, then the one-third-octave bands of every axis that has them.
+    /// The metrics per axis; the one-third-octave bands of every axis that has them; the 1985
+    /// FDP boundaries of every exposure at the band centres (`fdp_24_h`, …, `fdp_1_min`).
     fn tables(&self) -> Vec<Table> {
         let col = |f: fn(&AxisMetrics) -> f64| -> Vec<f64> {
             self.axes.iter().map(|a| f(&a.metrics)).collect()
@@ -637,7 +638,39 @@ impl Tabular for RecordingComfort {
             log_x: true,
             log_y: true,
         });
-        vec![metrics, bands]
+        // The 1985 FDP boundaries at the band centres, vertical when there is a z axis.
+        let dir = if self.axes.iter().any(|a| a.axis == "z") {
+            Direction::Vertical
+        } else {
+            Direction::Horizontal
+        };
+        let fx: Vec<f64> = (0..=19).map(|k| 10f64.powf(k as f64 / 10.0)).collect();
+        let mut fdp = Table::new(
+            "fdp_boundaries",
+            format!("ISO 2631:1985 fatigue-decreased-proficiency boundaries ({STATUS_1985})"),
+        )
+        .real(
+            "centre_hz",
+            "centre",
+            "Hz",
+            Display::Significant(4),
+            fx.clone(),
+        )
+        .with_meta("direction", Meta::Text(format!("{dir:?}").to_lowercase()));
+        for (e, (label, _)) in EXPOSURES.iter().enumerate() {
+            let y = fx
+                .iter()
+                .map(|f| boundary(Boundary::Fdp, dir, e, *f).unwrap_or(f64::NAN))
+                .collect();
+            fdp = fdp.real(
+                &format!("fdp_{}", label.replace(' ', "_")),
+                &format!("ISO 2631:1985 FDP {label} (unverified)"),
+                "m/s²",
+                Display::Significant(4),
+                y,
+            );
+        }
+        vec![metrics, bands, fdp]
     }
 }
 
@@ -657,6 +690,28 @@ pub enum ComfortRoad {
     },
     /// A random road of this elevation spectrum, independent tracks.
     Random(RoadPsd),
+}
+
+impl TryFrom<crate::road::shapes::Shape> for ComfortRoad {
+    type Error = Error;
+
+    /// A [`Shape::Sine`](crate::road::shapes::Shape::Sine) road; any other shape is an
+    /// [`Error::Invalid`] of field `road`.
+    fn try_from(shape: crate::road::shapes::Shape) -> Result<Self> {
+        match shape {
+            crate::road::shapes::Shape::Sine {
+                wavelength,
+                amplitude,
+            } => Ok(ComfortRoad::Sine {
+                wavelength,
+                amplitude,
+            }),
+            _ => Err(Error::invalid(
+                "road",
+                "a comfort sweep needs one sine (`sine:wavelength=…,amplitude=…`)",
+            )),
+        }
+    }
 }
 
 /// Comfort of acceleration channels of a model on a road at a list of speeds.
@@ -720,6 +775,37 @@ pub struct ModelComfort {
     /// Per channel (a map by channel name in JSON), in the order of the request.
     #[serde(serialize_with = "pairs_as_map")]
     pub channels: Vec<(String, ChannelComfort)>,
+}
+
+/// The speeds of a `speeds` text: one speed (`80km/h`, positive) or a range `FROM..TO`
+/// (`0km/h..200km/h`, 0 ≤ FROM < TO) in `points` (≥ 2) equal steps, m/s. Errors are
+/// [`Error::Invalid`] of field `speeds`.
+pub fn parse_speeds(text: &str, points: usize) -> Result<Vec<f64>> {
+    let q = |t: &str| {
+        crate::units::parse_quantity(t.trim(), crate::units::Dimension::Speed)
+            .map_err(|e| Error::invalid("speeds", e.to_string()))
+    };
+    match text.split_once("..") {
+        Some((a, b)) => {
+            let (v0, v1) = (q(a)?, q(b)?);
+            if !(v0 >= 0.0 && v1 > v0 && points >= 2) {
+                return Err(Error::invalid(
+                    "speeds",
+                    "FROM..TO needs 0 ≤ FROM < TO and `points` ≥ 2",
+                ));
+            }
+            Ok((0..points)
+                .map(|i| v0 + (v1 - v0) * i as f64 / (points - 1) as f64)
+                .collect())
+        }
+        None => {
+            let v = q(text)?;
+            if v <= 0.0 {
+                return Err(Error::invalid("speeds", "must be positive"));
+            }
+            Ok(vec![v])
+        }
+    }
 }
 
 /// Speed ranges (km/h) of consecutive speeds where `pred` holds, as `"a–b km/h"`.
@@ -1352,12 +1438,35 @@ mod tests {
         assert!(v["third_octave"]["z"].is_null());
         assert_eq!(v["health"]["directive_2002_44_a8"], "below-action");
         assert_eq!(v["units"]["vdv"], "m/s^1.75");
-        let t = &r.tables()[0];
+        let tables = r.tables();
+        let t = &tables[0];
         assert_eq!(t.n_rows(), 1);
+        // A z recording is judged against the vertical boundaries: 0.315 m/s² at 8 h, 4–8 Hz.
+        let fdp = &tables[2];
+        let i8 = (0..20).find(|&i| (fdp.columns[0].reals().unwrap()[i] - 6.31).abs() < 0.01);
+        assert_eq!(
+            fdp.column("fdp_8_h").unwrap().reals().unwrap()[i8.unwrap()],
+            0.315
+        );
         assert_eq!(
             t.column("a_w_m_per_s2").unwrap().reals().unwrap()[0],
             r.axes[0].metrics.a_w
         );
+    }
+
+    #[test]
+    fn speed_texts() {
+        assert_eq!(parse_speeds("36km/h", 200).unwrap(), vec![10.0]);
+        let v = parse_speeds("0 m/s..10 m/s", 5).unwrap();
+        assert_eq!(v, vec![0.0, 2.5, 5.0, 7.5, 10.0]);
+        for bad in ["0km/h", "10m/s..5m/s", "1kg"] {
+            let e = parse_speeds(bad, 5).unwrap_err();
+            assert!(
+                matches!(e, Error::Invalid { ref field, .. } if field == "speeds"),
+                "{e}"
+            );
+        }
+        assert!(parse_speeds("1m/s..2m/s", 1).is_err());
     }
 
     #[test]
