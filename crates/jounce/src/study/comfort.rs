@@ -405,6 +405,26 @@ pub fn evaluate_recording(
             metrics: acc.finish(),
         })
         .collect();
+    Ok(assess(
+        fs,
+        samples,
+        axes,
+        &welches,
+        wf.as_ref(),
+        req.exposure,
+    ))
+}
+
+/// The vector sums, the dominant axis and the health and comfort guidance of per-axis metrics.
+/// The streamed spectra give the bands, the Wf accumulator the motion-sickness dose.
+fn assess(
+    fs: f64,
+    samples: usize,
+    axes: Vec<AxisComfort>,
+    welches: &[StreamingWelch],
+    wf: Option<&Accumulator>,
+    exposure: Option<f64>,
+) -> RecordingComfort {
     let third_octave = welches
         .iter()
         .zip(&axes)
@@ -415,7 +435,7 @@ pub fn evaluate_recording(
             (a.axis.clone(), bands)
         })
         .collect();
-    let motion_sickness = wf.as_ref().map(|w| {
+    let motion_sickness = wf.map(|w| {
         let m = w.finish();
         let (msdv_m_per_s1_5, pct) = msdv(m.a_w, m.duration_s);
         MotionSickness {
@@ -424,28 +444,7 @@ pub fn evaluate_recording(
             status: "percentage unverified",
         }
     });
-    let duration = samples as f64 * dt;
-    Ok(assess(
-        fs,
-        samples,
-        duration,
-        axes,
-        third_octave,
-        motion_sickness,
-        req.exposure,
-    ))
-}
-
-/// The vector sums, the dominant axis and the health and comfort guidance of per-axis metrics.
-fn assess(
-    fs: f64,
-    samples: usize,
-    duration: f64,
-    axes: Vec<AxisComfort>,
-    third_octave: Vec<(String, Option<Vec<Band>>)>,
-    motion_sickness: Option<MotionSickness>,
-    exposure: Option<f64>,
-) -> RecordingComfort {
+    let duration = samples as f64 * (1.0 / fs); // as the rows were stepped: dt = 1/fs
     let vsum = vector_sum(
         &axes
             .iter()
