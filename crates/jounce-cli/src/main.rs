@@ -10,6 +10,7 @@ mod parquet_out;
 mod plot;
 mod road;
 mod simulate;
+mod weighting;
 mod write;
 
 use std::path::PathBuf;
@@ -147,7 +148,7 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
             fs,
             format,
             plot,
-        } => commands::weighting(&name, frequencies, fs, format, plot.as_deref()),
+        } => weighting::weighting(&name, frequencies, fs, format, plot.as_deref()),
         Command::Random(args) => road::random(&args),
         Command::Matrices { model, format, out } => {
             commands::matrices(&model, format, out.as_deref())
