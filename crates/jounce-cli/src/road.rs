@@ -128,11 +128,23 @@ pub fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
 /// A profile read from a file, on a uniform grid.
 pub type ProfileFile = UniformProfile;
 
-/// Read a profile file ([`ProfileData::parse`]), resampled onto `resample_dx` if given, with
-/// errors naming the file and line.
+/// Read a profile file ([`ProfileData::parse`]), or `sample:NAME` one of the library's
+/// [`samples`](jounce::road::samples), resampled onto `resample_dx` if given, with errors naming
+/// the file and line.
 pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<ProfileFile, CliError> {
     let name = path.display().to_string();
-    let data = ProfileData::parse(&read_text(path)?).map_err(|e| CliError(e.render(&name)))?;
+    let text = match name.strip_prefix("sample:") {
+        Some(s) => jounce::road::samples::text(s)
+            .ok_or_else(|| {
+                CliError::new(format!(
+                    "{name}: error: no sample profile `{s}`\n  = help: samples: {}",
+                    jounce::road::samples::names().join(", ")
+                ))
+            })?
+            .to_string(),
+        None => read_text(path)?,
+    };
+    let data = ProfileData::parse(&text).map_err(|e| CliError(e.render(&name)))?;
     let dx = resample_dx
         .map(|r| quantity(r, Dimension::Length, "resample"))
         .transpose()?;

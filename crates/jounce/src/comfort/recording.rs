@@ -1,8 +1,10 @@
 //! Rows of an acceleration recording read from CSV-like text, one at a time (memory independent
 //! of the length): a header naming the columns, or none (the columns are then the axes);
 //! separators comma, semicolon, space or tab (mixed freely); `#` comments and blank lines
-//! skipped; every cell a finite number. Records are split by the `csv` crate (quoted header cells
-//! allowed), each field further on `;` and whitespace.
+//! skipped; every cell a finite number. A header cell `[UNIT]` after a name annotates that
+//! column (`time_s,seat.z.acc [m/s²]`, as `jounce simulate --out` writes, has two columns).
+//! Records are split by the `csv` crate (quoted header cells allowed), each field further on `;`
+//! and whitespace.
 
 use std::collections::VecDeque;
 use std::io::Read;
@@ -81,8 +83,12 @@ impl<R: Read> RecordingReader<R> {
             .ok_or_else(|| DataError::at(None, "the recording is empty"))?;
         r.has_header = cells(&r.rec).any(|c| c.parse::<f64>().is_err());
         if r.has_header {
+            // A `[unit]` after a name (`seat.z.acc [m/s²]`, as `jounce simulate --out` writes
+            // it) annotates that column; it is not a column of its own.
             r.columns = cells(&r.rec)
-                .map(|c| c.trim_matches('"').to_string())
+                .map(|c| c.trim_matches('"'))
+                .filter(|c| !(c.starts_with('[') && c.ends_with(']')))
+                .map(str::to_string)
                 .collect();
         } else {
             r.columns = axes.to_vec();
@@ -203,6 +209,11 @@ mod tests {
         .unwrap();
         assert_eq!(cols, ["time_s", "x", "y"]);
         assert_eq!(r, vec![(4, vec![0.0, 1.0, 2.0]), (6, vec![0.5, 3.0, 4.0])]);
+        // A unit in brackets after a name annotates that column (the CSV `jounce simulate`
+        // writes): two columns, not three.
+        let (cols, r) = rows("time_s,seat.z.acc [m/s²]\n0,1\n", &["z"]).unwrap();
+        assert_eq!(cols, ["time_s", "seat.z.acc"]);
+        assert_eq!(r, vec![(2, vec![0.0, 1.0])]);
         let (cols, r) = rows("1 2\n3 4\n", &["x", "z"]).unwrap();
         assert_eq!(cols, ["x", "z"]);
         assert_eq!(r, vec![(1, vec![1.0, 2.0]), (2, vec![3.0, 4.0])]);

@@ -123,6 +123,19 @@ pub struct Profile2 {
     pub right: Vec<f64>,
 }
 
+impl From<Profile2> for super::profile::UniformProfile {
+    /// The two tracks as a profile the profile studies take (tracks `left` and `right`, the
+    /// labels of a two-track profile read without a header).
+    fn from(p: Profile2) -> Self {
+        let dx = if p.x.len() > 1 { p.x[1] - p.x[0] } else { 0.0 };
+        super::profile::UniformProfile {
+            x: p.x,
+            tracks: vec![("left".into(), p.left), ("right".into(), p.right)],
+            dx,
+        }
+    }
+}
+
 /// Parameters of a synthesis.
 #[derive(Debug, Clone, Copy)]
 pub struct SynthSpec {
@@ -248,4 +261,30 @@ pub fn synthesize(psd: &RoadPsd, spec: &SynthSpec) -> Result<Profile2, SynthErro
         }
     };
     Ok(Profile2 { x, left, right })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::profile::{ProfileData, UniformProfile};
+
+    #[test]
+    fn a_synthesis_as_a_profile_equals_its_text_read_back() {
+        let spec = SynthSpec {
+            length: 20.0,
+            dx: 0.1,
+            band: (0.011, 2.83),
+            seed: 5,
+            tracks: TrackModel::Independent,
+            method: SynthMethod::InverseFft,
+        };
+        let p = synthesize(&RoadPsd::iso8608_class('D').unwrap(), &spec).unwrap();
+        let text: String = (0..p.x.len())
+            .map(|i| format!("{},{},{}\n", p.x[i], p.left[i], p.right[i]))
+            .collect();
+        let read = ProfileData::parse(&text).unwrap().uniform(None).unwrap();
+        let u = UniformProfile::from(p);
+        assert_eq!((&u.x, &u.tracks), (&read.x, &read.tracks));
+        assert!((u.dx - 0.1).abs() < 1e-12 && (read.dx - 0.1).abs() < 1e-12);
+    }
 }

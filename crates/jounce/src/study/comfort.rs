@@ -713,6 +713,24 @@ impl TryFrom<crate::road::shapes::Shape> for ComfortRoad {
     }
 }
 
+impl std::str::FromStr for ComfortRoad {
+    type Err = Error;
+
+    /// `sine:wavelength=…,amplitude=…` ([`ComfortRoad::Sine`]) or a road spectrum such as
+    /// `iso8608:C` ([`ComfortRoad::Random`]); errors are [`Error::Invalid`] of field `road`.
+    fn from_str(s: &str) -> Result<Self> {
+        if s.starts_with("sine:") {
+            let shape = crate::road::shapes::Shape::parse(s)
+                .map_err(|e| Error::invalid("road", e.to_string()))?;
+            ComfortRoad::try_from(shape)
+        } else {
+            s.parse()
+                .map(ComfortRoad::Random)
+                .map_err(|e: crate::road::psd::PsdError| Error::invalid("road", e.to_string()))
+        }
+    }
+}
+
 /// Comfort of acceleration channels of a model on a road at a list of speeds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelComfortRequest {
@@ -1273,6 +1291,29 @@ mod tests {
             s.push('\n');
         }
         s
+    }
+
+    #[test]
+    fn comfort_roads_parse_from_their_text_forms() {
+        let sine: ComfortRoad = "sine:wavelength=4.5m,amplitude=50mm".parse().unwrap();
+        assert_eq!(
+            sine,
+            ComfortRoad::Sine {
+                wavelength: 4.5,
+                amplitude: 0.05
+            }
+        );
+        let random: ComfortRoad = "iso8608:C".parse().unwrap();
+        assert_eq!(
+            random,
+            ComfortRoad::Random(RoadPsd::iso8608_class('C').unwrap())
+        );
+        for bad in ["step:height=1cm,at=1m", "sine:wavelength=4.5m", "iso8608:Q"] {
+            match bad.parse::<ComfortRoad>() {
+                Err(Error::Invalid { field, .. }) => assert_eq!(field, "road", "{bad}"),
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
     }
 
     fn request(axes: &[&str]) -> RecordingRequest {
