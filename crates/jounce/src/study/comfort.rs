@@ -138,9 +138,16 @@ impl Default for RecordingRequest {
     }
 }
 
+/// Whether an axis is vertical: `z`, or a channel name ending in `.z` / `.z.acc`
+/// (`seat_driver.z.acc`, as [`Weighting::for_axis`] reads it).
+fn is_vertical(axis: &str) -> bool {
+    let base = axis.strip_suffix(".acc").unwrap_or(axis);
+    base.rsplit('.').next() == Some("z")
+}
+
 /// The seated health vector-sum factor of an axis (1 for z, 1.4 otherwise).
 fn axis_factor(axis: &str) -> f64 {
-    if axis == "z" {
+    if is_vertical(axis) {
         1.0
     } else {
         1.4
@@ -149,7 +156,7 @@ fn axis_factor(axis: &str) -> f64 {
 
 /// The 1985 boundary direction of an axis (vertical for z, horizontal otherwise).
 fn axis_direction(axis: &str) -> Direction {
-    if axis == "z" {
+    if is_vertical(axis) {
         Direction::Vertical
     } else {
         Direction::Horizontal
@@ -349,7 +356,7 @@ pub fn evaluate_recording(
         .iter()
         .map(|_| StreamingWelch::new(fs, nper))
         .collect();
-    let z_axis = req.axes.iter().position(|x| x == "z");
+    let z_axis = req.axes.iter().position(|x| is_vertical(x));
     let mut wf = match z_axis {
         Some(_) => Some(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip)),
         None => None,
@@ -638,7 +645,7 @@ impl Tabular for RecordingComfort {
             log_y: true,
         });
         // The 1985 FDP boundaries at the band centres, vertical when there is a z axis.
-        let dir = if self.axes.iter().any(|a| a.axis == "z") {
+        let dir = if self.axes.iter().any(|a| is_vertical(&a.axis)) {
             Direction::Vertical
         } else {
             Direction::Horizontal
@@ -1291,6 +1298,27 @@ mod tests {
             s.push('\n');
         }
         s
+    }
+
+    #[test]
+    fn a_channel_named_z_is_judged_as_the_z_axis() {
+        // The same samples under `z` and under a channel name (`jounce simulate --out` writes
+        // `seat.z.acc [m/s²]`) give the same weighting, vector sum and health guidance.
+        let f = |_: usize, t: f64| (2.0 * PI * 4.0 * t).sin();
+        let plain = recording(&["z"], 1000.0, 10.0, f);
+        let named = plain.replacen("time_s,z", "time_s,seat.z.acc [m/s²]", 1);
+        let a = evaluate_recording(plain.as_bytes(), &request(&["z"]), &mut |_| {}).unwrap();
+        let b =
+            evaluate_recording(named.as_bytes(), &request(&["seat.z.acc"]), &mut |_| {}).unwrap();
+        assert_eq!(b.axes[0].weighting, Weighting::Wk);
+        assert_eq!(a.axes[0].metrics.a_w, b.axes[0].metrics.a_w);
+        // k = 1 for z: the vector sum of one z axis is its a_w.
+        assert_eq!(b.vector_sum_health_seated, b.axes[0].metrics.a_w);
+        assert_eq!(a.vector_sum_health_seated, b.vector_sum_health_seated);
+        assert_eq!(a.health.a8_m_per_s2, b.health.a8_m_per_s2);
+        let msdv = |r: &RecordingComfort| r.motion_sickness.as_ref().map(|m| m.msdv_m_per_s1_5);
+        assert!(msdv(&a).is_some());
+        assert_eq!(msdv(&a), msdv(&b));
     }
 
     #[test]
