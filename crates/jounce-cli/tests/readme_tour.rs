@@ -96,3 +96,17 @@ fn every_readme_tour_command_runs_from_a_scratch_directory() {
         assert!(dir.0.join(f).is_file(), "{f} not written");
     }
 }
+
+#[test]
+fn an_unknown_sample_profile_lists_the_samples() {
+    let out = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["road", "iri", "sample:measured-9"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!out.status.success());
+    assert!(
+        err.contains("no sample profile `measured-9`") && err.contains("measured-1, measured-2"),
+        "{err}"
+    );
+}
