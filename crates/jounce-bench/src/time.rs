@@ -105,7 +105,7 @@ pub fn run(workload: &str, repeat: usize, method: &str) -> Result<(), String> {
     }
     let doc = json!({
         "workload": workload,
-        "model": model.name,
+        "model": model.name(),
         "method": r.method,
         "samples": r.time.len(),
         "steps": r.integrator.steps,

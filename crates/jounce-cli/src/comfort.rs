@@ -235,7 +235,7 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
             false,
         )?,
         Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => format!("{}: comfort on {road}\n\n{}", model.name, r.summary()),
+        Format::Table => format!("{}: comfort on {road}\n\n{}", model.name(), r.summary()),
     };
     write_output(a.out.as_deref(), &text, None)
 }

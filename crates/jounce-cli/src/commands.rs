@@ -59,7 +59,7 @@ fn modes_text(model: &Model, r: &ModesResult) -> String {
     let m = &r.modal;
     let mut s = format!(
         "{}: {} DOFs, {} modes; damping is {}\n\n",
-        model.name,
+        model.name(),
         model.n_dofs(),
         m.modes.len(),
         if m.proportional_damping {

@@ -36,7 +36,7 @@ pub struct LoadedModel {
 pub fn note_linearised(arg: &str, model: &Model) {
     if model.is_nonlinear() {
         let laws: Vec<String> = model
-            .elements
+            .elements()
             .iter()
             .filter(|e| !e.law.is_linear())
             .map(|e| format!("{} ({})", e.name, e.law.describe()))
@@ -55,11 +55,12 @@ pub fn load_model(arg: &str) -> Result<LoadedModel, CliError> {
         let src = fs::read_to_string(path)
             .map_err(|e| CliError::new(format!("{arg}: error: cannot read the model file: {e}")))?;
         let mut model = Model::from_toml(&src).map_err(|e| CliError(e.render(arg, &src)))?;
-        if model.name.is_empty() {
-            model.name = path
+        if model.name().is_empty() {
+            let stem = path
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
+            model = model.with_name(stem);
         }
         return Ok(LoadedModel {
             model,

@@ -145,7 +145,7 @@ pub fn element_curve(a: &CurveArgs) -> Result<(), CliError> {
         plot::write(
             p,
             &PlotSpec {
-                title: format!("{} — {} ({})", m.name, c.element, c.law),
+                title: format!("{} — {} ({})", m.name(), c.element, c.law),
                 x_label: format!("{xname} (compression +) [{xunit}]"),
                 y_label: if velocity {
                     "damper force [N]".into()

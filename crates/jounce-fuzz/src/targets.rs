@@ -62,7 +62,7 @@ fn model(input: &[u8]) -> Option<String> {
     match jounce::Model::from_toml(&src) {
         Ok(m) => {
             // Accessing what every command prints must not panic either.
-            let _ = (m.n_dofs(), m.dof_names(), m.channels.len());
+            let _ = (m.n_dofs(), m.dof_names(), m.channels().len());
             None
         }
         Err(e) => Some(e.render("fuzz.toml", &src)),

@@ -38,7 +38,7 @@ fn main() {
         "contact force between {:.2} and {:.2} N (m·g = {:.2} N)",
         force.min,
         force.max,
-        10.0 * model.gravity
+        10.0 * model.gravity()
     );
     println!("{:>6}  {:>12}  {:>10}", "t [s]", "z - z_s [m]", "force [N]");
     for k in (0..r.time.len()).step_by(1000) {

@@ -15,21 +15,21 @@ fn quarter_car_matrices_by_hand() {
     let (ms, mus, ks, kt, cs) = (454.5, 45.45, 22_000.0, 176_000.0, 1897.2717253993956);
     assert_eq!(m.dof_names(), ["body.z", "wheel.z"]);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1.0);
-    assert!(close(m.mass[(0, 0)], ms) && close(m.mass[(1, 1)], mus) && m.mass[(0, 1)] == 0.0);
-    assert!(close(m.stiffness[(0, 0)], ks));
-    assert!(close(m.stiffness[(0, 1)], -ks) && close(m.stiffness[(1, 0)], -ks));
-    assert!(close(m.stiffness[(1, 1)], ks + kt));
-    assert!(close(m.damping[(0, 0)], cs) && close(m.damping[(1, 1)], cs));
+    assert!(close(m.mass()[(0, 0)], ms) && close(m.mass()[(1, 1)], mus) && m.mass()[(0, 1)] == 0.0);
+    assert!(close(m.stiffness()[(0, 0)], ks));
+    assert!(close(m.stiffness()[(0, 1)], -ks) && close(m.stiffness()[(1, 0)], -ks));
+    assert!(close(m.stiffness()[(1, 1)], ks + kt));
+    assert!(close(m.damping()[(0, 0)], cs) && close(m.damping()[(1, 1)], cs));
     // Road drives the wheel through the tyre: Ku = [0, kt]ᵀ, no tyre damping.
-    assert!(m.road_stiffness[(0, 0)] == 0.0 && close(m.road_stiffness[(1, 0)], kt));
-    assert!(m.road_damping[(1, 0)] == 0.0);
+    assert!(m.road_stiffness()[(0, 0)] == 0.0 && close(m.road_stiffness()[(1, 0)], kt));
+    assert!(m.road_damping()[(1, 0)] == 0.0);
 }
 
 #[test]
 fn pitch_arms_follow_iso_8855() {
     // Positive pitch lowers the nose: a front point at x = +a moves by −a·θ.
     let m = preset("half-car");
-    let k = &m.stiffness;
+    let k = &m.stiffness();
     let (kf, kr, a, b) = (16812.0, 16812.0, 1.38, 1.36);
     let z = m.dof_index("body.z").unwrap();
     let p = m.dof_index("body.pitch").unwrap();
@@ -63,7 +63,7 @@ fn acceleration_channel_in_state_space_form() {
 fn channels_are_unique_and_named_by_the_scheme() {
     for name in presets::names() {
         let m = preset(name);
-        let mut names: Vec<&str> = m.channels.iter().map(|c| c.name.as_str()).collect();
+        let mut names: Vec<&str> = m.channels().iter().map(|c| c.name.as_str()).collect();
         names.sort();
         let before = names.len();
         names.dedup();
@@ -93,9 +93,9 @@ fn statics_balance_gravity() {
         let s = static_state(&m).unwrap();
         // Road contacts carry the whole weight: the sum of the loads of elements that touch the
         // road equals Σ m g (all bodies have z and hang on vertical elements).
-        let total: f64 = m.bodies.iter().map(|b| b.mass * m.gravity).sum();
+        let total: f64 = m.bodies().iter().map(|b| b.mass * m.gravity()).sum();
         let on_road: f64 = m
-            .elements
+            .elements()
             .iter()
             .zip(&s.element_force)
             .filter(|(e, _)| e.road_gradient.iter().any(|h| *h != 0.0))
@@ -109,13 +109,13 @@ fn statics_balance_gravity() {
         // to 1e-9 N, evaluated here from the laws, not from the solver's own residual.
         let n = m.n_dofs();
         for i in 0..n {
-            let d = &m.dofs[i];
+            let d = &m.dofs()[i];
             let mut r = if d.dof == jounce::model::Dof::Z {
-                -m.bodies[d.body].mass * m.gravity
+                -m.bodies()[d.body].mass * m.gravity()
             } else {
                 0.0
             };
-            for e in &m.elements {
+            for e in m.elements() {
                 let delta: f64 = e
                     .dof_gradient
                     .iter()
@@ -127,17 +127,17 @@ fn statics_balance_gravity() {
             assert!(r.abs() < 1e-9, "{name}: imbalance {r} N at {}", d.name);
         }
         // Linear presets without preload: also K q = F_g.
-        if m.elements
+        if m.elements()
             .iter()
             .all(|e| e.law.is_linear() && e.law.preload == 0.0)
         {
             for i in 0..n {
                 let kq: f64 = (0..n)
-                    .map(|j| m.stiffness[(i, j)] * s.displacement[j])
+                    .map(|j| m.stiffness()[(i, j)] * s.displacement[j])
                     .sum();
-                let d = &m.dofs[i];
+                let d = &m.dofs()[i];
                 let f = if d.dof == jounce::model::Dof::Z {
-                    -m.bodies[d.body].mass * m.gravity
+                    -m.bodies()[d.body].mass * m.gravity()
                 } else {
                     0.0
                 };
@@ -169,7 +169,7 @@ stiffness = "10 lbf/in"
 "#;
     let m = Model::from_toml(src).unwrap();
     let expect = 100.0 * 0.45359237 * 9.80665 / (32.174 * 0.3048);
-    assert!((m.bodies[0].mass - expect).abs() < 1e-9 * expect);
+    assert!((m.bodies()[0].mass - expect).abs() < 1e-9 * expect);
 }
 
 /// A stiffness too large to compute with overflows in `k·arm²`: the model is refused with the

@@ -78,8 +78,8 @@ fn quarter_car_matches_gillespie_closed_forms() {
         .unwrap();
     let wheel = m.body_index("wheel").unwrap();
     let body = m.body_index("body").unwrap();
-    let fw = Excitation::force_at(&m, wheel, m.bodies[wheel].cg, [0.0, 0.0, 1.0]);
-    let fb = Excitation::force_at(&m, body, m.bodies[body].cg, [0.0, 0.0, 1.0]);
+    let fw = Excitation::force_at(&m, wheel, m.bodies()[wheel].cg, [0.0, 0.0, 1.0]);
+    let fb = Excitation::force_at(&m, body, m.bodies()[body].cg, [0.0, 0.0, 1.0]);
     let axle = frf.response(&fw, &z, &f, Method::Modal).unwrap();
     let bodyf = frf.response(&fb, &z, &f, Method::Modal).unwrap();
     for (i, &fi) in f.iter().enumerate() {
@@ -105,7 +105,7 @@ fn quarter_car_matches_gillespie_closed_forms() {
 }
 
 fn all_excitations(m: &Model) -> Vec<Excitation> {
-    let mut v: Vec<Excitation> = (0..m.contacts.len()).map(Excitation::Contact).collect();
+    let mut v: Vec<Excitation> = (0..m.contacts().len()).map(Excitation::Contact).collect();
     for tracks in [
         TrackCoupling::InPhase,
         TrackCoupling::AntiPhase,
@@ -120,13 +120,18 @@ fn all_excitations(m: &Model) -> Vec<Excitation> {
         speed: RoadSpeed::Wavelength(4.5),
         tracks: TrackCoupling::InPhase,
     });
-    v.push(Excitation::force_at(m, 0, m.bodies[0].cg, [0.0, 0.0, 1.0]));
+    v.push(Excitation::force_at(
+        m,
+        0,
+        m.bodies()[0].cg,
+        [0.0, 0.0, 1.0],
+    ));
     v
 }
 
 fn assert_modal_equals_direct(m: &Model, freqs: &[f64]) {
     let frf = FrequencyResponse::new(m).unwrap();
-    let chans: Vec<_> = m.channels.iter().collect();
+    let chans: Vec<_> = m.channels().iter().collect();
     for exc in all_excitations(m) {
         let a = frf.response(&exc, &chans, freqs, Method::Modal).unwrap();
         let b = frf.response(&exc, &chans, freqs, Method::Direct).unwrap();
@@ -142,7 +147,7 @@ fn assert_modal_equals_direct(m: &Model, freqs: &[f64]) {
                 assert!(
                     (x - y).norm() <= 1e-9 * scale.max(1e-300),
                     "{}: {} {exc:?}: {x} vs {y}",
-                    m.name,
+                    m.name(),
                     chans[o].name
                 );
             }
@@ -168,7 +173,7 @@ fn sprung_displacement_follows_the_road_at_low_frequency() {
             tracks: TrackCoupling::InPhase,
         };
         // The sprung body is the first body of every preset.
-        let sprung = format!("{}.z", m.bodies[0].name);
+        let sprung = format!("{}.z", m.bodies()[0].name);
         let chans = [m.channel(&sprung).unwrap()];
         let r = frf.response(&exc, &chans, &[1e-5], Method::Auto).unwrap();
         assert!(
@@ -185,7 +190,7 @@ fn reciprocity_of_point_forces() {
     let frf = FrequencyResponse::new(&m).unwrap();
     let body = m.body_index("body").unwrap();
     let seat = m.body_index("seat_driver").unwrap();
-    let p_fl = m.bodies[body]
+    let p_fl = m.bodies()[body]
         .points
         .iter()
         .find(|p| p.0 == "rr")
@@ -203,7 +208,7 @@ fn reciprocity_of_point_forces() {
         .unwrap();
     let b = frf
         .response(
-            &Excitation::force_at(&m, seat, m.bodies[seat].cg, [0.0, 0.0, 1.0]),
+            &Excitation::force_at(&m, seat, m.bodies()[seat].cg, [0.0, 0.0, 1.0]),
             &[m.channel("body.rr.z").unwrap()],
             &f,
             Method::Modal,
@@ -218,7 +223,7 @@ fn reciprocity_of_point_forces() {
 fn results_do_not_depend_on_thread_count() {
     let m = preset("full-car-10dof");
     let frf = FrequencyResponse::new(&m).unwrap();
-    let chans: Vec<_> = m.channels.iter().take(40).collect();
+    let chans: Vec<_> = m.channels().iter().take(40).collect();
     let f = log_grid(0.1, 30.0, 5000);
     let exc = Excitation::Road {
         speed: RoadSpeed::Fixed(15.0),
@@ -305,7 +310,7 @@ fn named_ride_gains_of_the_quarter_car_match_closed_forms() {
     let travel = get(RideGain::Travel);
     let tire = get(RideGain::TireDeflection);
     let load = get(RideGain::TireLoad);
-    let w_static = (ms + mus) * m.gravity;
+    let w_static = (ms + mus) * m.gravity();
     for (i, &fi) in f.iter().enumerate() {
         let w = 2.0 * PI * fi;
         let d = c64::new(

@@ -11,14 +11,34 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
+/// The model with every damper and damping rate set to zero in its description, re-assembled
+/// (the statics, and so K, do not depend on damping).
+fn undamped_variant(model: &Model) -> Model {
+    let mut spec = model.spec().clone();
+    for e in &mut spec.elements {
+        if e.damping.is_some() || e.damper_table.is_some() || e.rebound_damping.is_some() {
+            e.damping = Some(toml::Spanned::new(0..0, jounce::units::Damping(0.0)));
+        }
+        e.damper_table = None;
+        e.rebound_damping = None;
+    }
+    Model::from_spec(&spec).unwrap()
+}
+
 /// With damping removed, the state-space poles must be ±jω of the K–M problem.
 fn check_state_space_against_generalized(model: &Model) {
-    let mut m = model.clone();
+    let m = undamped_variant(model);
     let n = m.n_dofs();
-    m.damping = Mat::zeros(n, n);
-    m.road_damping = Mat::zeros(n, m.contacts.len());
+    assert_eq!(
+        m.stiffness(),
+        model.stiffness(),
+        "K does not depend on damping"
+    );
+    assert!(
+        m.damping() == &Mat::zeros(n, n) && m.road_damping() == &Mat::zeros(n, m.contacts().len())
+    );
     let r = modes(&m).unwrap();
-    let und = undamped(&m.mass, &m.stiffness).unwrap();
+    let und = undamped(&m.mass(), &m.stiffness()).unwrap();
     let mut expect: Vec<f64> = (0..n).map(|k| und.frequency_hz(k)).collect();
     expect.sort_by(f64::total_cmp);
     let mut got: Vec<f64> = r.modes.iter().map(|md| md.damped_hz.unwrap()).collect();
@@ -27,7 +47,7 @@ fn check_state_space_against_generalized(model: &Model) {
         assert!(
             rel(*g, *e) < 1e-8,
             "{}: state-space {g} Hz vs K–M {e} Hz",
-            model.name
+            model.name()
         );
     }
     for md in &r.modes {
@@ -113,11 +133,11 @@ proptest! {
     fn random_chains_satisfy_modal_invariants(bodies in prop::collection::vec(body_params(), 1..5)) {
         let model = Model::from_toml(&chain_toml(&bodies, false)).unwrap();
         let n = model.n_dofs();
-        let und = undamped(&model.mass, &model.stiffness).unwrap();
+        let und = undamped(&model.mass(), &model.stiffness()).unwrap();
         // M-orthonormal and K-diagonal.
         let phi = &und.shapes;
-        let mm = phi.transpose() * &model.mass * phi;
-        let kk = phi.transpose() * &model.stiffness * phi;
+        let mm = phi.transpose() * model.mass() * phi;
+        let kk = phi.transpose() * model.stiffness() * phi;
         let wmax = und.omega2[n - 1];
         for i in 0..n {
             for j in 0..n {

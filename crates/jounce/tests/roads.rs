@@ -327,7 +327,7 @@ fn spectral_rms_equals_lyapunov_rms_on_every_preset() {
                 .find(|c| finite(c));
             names.push(pick.unwrap_or_else(|| panic!("{name}: {d} has no finite channel")));
         }
-        for e in &m.elements {
+        for e in m.elements() {
             let c = format!("{}.rate", e.name);
             if finite(&c) {
                 names.push(c);

@@ -59,8 +59,8 @@ fn quarter_car_approximations_of_the_notes() {
     let rr = ks * kt / (ks + kt);
     assert!(rel(c.ride_rate_n_per_m, rr) < 1e-12);
     // The static load on the suspension is the sprung weight; on the tyre, the total weight.
-    assert!(rel(c.sprung_load_n, ms * m.gravity) < 1e-9);
-    assert!(rel(c.tire_load_n, (ms + mus) * m.gravity) < 1e-9);
+    assert!(rel(c.sprung_load_n, ms * m.gravity()) < 1e-9);
+    assert!(rel(c.tire_load_n, (ms + mus) * m.gravity()) < 1e-9);
     assert!(rel(c.ride_hz, (rr / ms).sqrt() / (2.0 * PI)) < 1e-9);
     assert!(rel(c.wheel_hop_hz, ((ks + kt) / mus).sqrt() / (2.0 * PI)) < 1e-12);
     assert!(rel(c.suspension_only_hz, (ks / ms).sqrt() / (2.0 * PI)) < 1e-9);
@@ -68,7 +68,7 @@ fn quarter_car_approximations_of_the_notes() {
     assert!(
         rel(
             c.ride_hz,
-            (m.gravity / c.static_deflection_m).sqrt() / (2.0 * PI)
+            (m.gravity() / c.static_deflection_m).sqrt() / (2.0 * PI)
         ) < 1e-12
     );
     let (f1, f2) = quarter_car_roots_hz(ms, mus, ks, kt);
@@ -194,20 +194,20 @@ fn seven_dof_wheel_hop_and_corner_loads() {
     assert_eq!(c.len(), 4);
     // Static sprung loads by the lever rule: M g b/(2(a+b)) front, M g a/(2(a+b)) rear.
     let (mass, a, b) = (1100.0, 1.2, 1.4);
-    let front = mass * m.gravity * b / (2.0 * (a + b));
-    let rear = mass * m.gravity * a / (2.0 * (a + b));
+    let front = mass * m.gravity() * b / (2.0 * (a + b));
+    let rear = mass * m.gravity() * a / (2.0 * (a + b));
     assert!(rel(c[0].sprung_load_n, front) < 1e-9);
     assert!(rel(c[3].sprung_load_n, rear) < 1e-9);
-    assert!(rel(c[0].tire_load_n, front + 25.0 * m.gravity) < 1e-9);
+    assert!(rel(c[0].tire_load_n, front + 25.0 * m.gravity()) < 1e-9);
 }
 
 #[test]
 fn golden_car_has_the_astm_ratios() {
     let m = preset("golden-car");
-    let ms = m.bodies[m.body_index("body").unwrap()].mass;
-    let mu = m.bodies[m.body_index("wheel").unwrap()].mass;
-    let kt = m.elements[m.element_index("tire").unwrap()].stiffness;
-    let susp = &m.elements[m.element_index("susp").unwrap()];
+    let ms = m.bodies()[m.body_index("body").unwrap()].mass;
+    let mu = m.bodies()[m.body_index("wheel").unwrap()].mass;
+    let kt = m.elements()[m.element_index("tire").unwrap()].stiffness;
+    let susp = &m.elements()[m.element_index("susp").unwrap()];
     assert!(rel(susp.damping / ms, 6.0) < 1e-12);
     assert!(rel(kt / ms, 653.0) < 1e-12);
     assert!(rel(susp.stiffness / ms, 63.3) < 1e-12);

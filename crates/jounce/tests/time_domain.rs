@@ -89,7 +89,7 @@ fn steady_state_under_a_sine_road_equals_the_frf_on_every_preset_and_method() {
             tracks: TrackCoupling::InPhase,
         };
         let h = frf.response(&exc, &chans, &[f], FrfMethod::Auto).unwrap();
-        let qs = m.equilibrium.as_ref().unwrap().displacement.clone();
+        let qs = m.equilibrium().unwrap().displacement.clone();
         let mut x0 = vec![0.0; 2 * n];
         for i in 0..n {
             let hi = h.values[i][0];
@@ -135,7 +135,7 @@ fn steady_state_under_a_sine_road_equals_the_frf_on_every_preset_and_method() {
 fn mkbg_from_rest_matches_the_closed_form() {
     let m = preset("mkbg");
     let inch = 0.0254;
-    let (mass, k, b, g) = (10.0, 20.0, 0.1, m.gravity);
+    let (mass, k, b, g) = (10.0, 20.0, 0.1, m.gravity());
     let (lg, zgo, vx) = (2.0 * inch, 1.0 * inch, 2.0 * inch);
     let inputs = Inputs {
         road: Some(RoadInput {
@@ -203,7 +203,7 @@ fn free_vibration_error(m: &Model, method: Method, dt: f64, reference: &SimResul
 fn reference_initial(m: &Model) -> Option<Vec<f64>> {
     let n = m.n_dofs();
     let mut x = vec![0.0; 2 * n];
-    x[..n].copy_from_slice(&m.equilibrium.as_ref().unwrap().displacement);
+    x[..n].copy_from_slice(&m.equilibrium().unwrap().displacement);
     x[0] += 0.05; // body 5 cm up
     x[n + 1] = -0.3; // wheel moving down
     Some(x)
@@ -247,9 +247,9 @@ fn exact_method_conserves_energy_of_an_undamped_model() {
         .unwrap()
         .replace("damping = 1897.2717253993956", "damping = 0.0");
     let m = Model::from_toml(&src).unwrap();
-    assert_eq!(m.damping[(0, 0)], 0.0);
+    assert_eq!(m.damping()[(0, 0)], 0.0);
     let n = m.n_dofs();
-    let f1 = jounce::linalg::eigen::undamped(&m.mass, &m.stiffness)
+    let f1 = jounce::linalg::eigen::undamped(&m.mass(), &m.stiffness())
         .unwrap()
         .omega2[0]
         .sqrt()
@@ -257,7 +257,7 @@ fn exact_method_conserves_energy_of_an_undamped_model() {
     let mut s = spec(Method::Exact, 1e-3, 100.0 / f1, vec![]);
     s.outputs = m.dof_names();
     s.outputs
-        .extend(m.dofs.iter().map(|d| format!("{}.vel", d.name)));
+        .extend(m.dofs().iter().map(|d| format!("{}.vel", d.name)));
     s.output_dt = 1e-3;
     s.duration = (s.duration / 1e-3).round() * 1e-3;
     s.initial = reference_initial(&m);
@@ -266,8 +266,8 @@ fn exact_method_conserves_energy_of_an_undamped_model() {
         let mut e = 0.0;
         for i in 0..n {
             for j in 0..n {
-                e += 0.5 * m.mass[(i, j)] * r.values[n + i][k] * r.values[n + j][k]
-                    + 0.5 * m.stiffness[(i, j)] * r.values[i][k] * r.values[j][k];
+                e += 0.5 * m.mass()[(i, j)] * r.values[n + i][k] * r.values[n + j][k]
+                    + 0.5 * m.stiffness()[(i, j)] * r.values[i][k] * r.values[j][k];
             }
         }
         e
@@ -297,8 +297,8 @@ stiffness = "200 kN/m"
 lift_off = true
 "#;
     let m = Model::from_toml(src).unwrap();
-    let sag = 50.0 * m.gravity / 200e3;
-    assert!((m.equilibrium.as_ref().unwrap().displacement[0] + sag).abs() < 1e-12);
+    let sag = 50.0 * m.gravity() / 200e3;
+    assert!((m.equilibrium().unwrap().displacement[0] + sag).abs() < 1e-12);
     (m, sag, h0)
 }
 
@@ -308,7 +308,7 @@ lift_off = true
 #[test]
 fn drop_test_locates_contact_and_lift_off() {
     let (m, sag, h0) = drop_model(0.02);
-    let g = m.gravity;
+    let g = m.gravity();
     let mut s = spec(
         Method::Dopri5(Tolerance {
             rtol: 1e-10,
@@ -406,16 +406,16 @@ to = "mass"
     ];
     for (extra, law) in cases {
         let m = Model::from_toml(&format!("{base}{extra}\n")).unwrap();
-        let s = m.equilibrium.as_ref().expect("equilibrium");
+        let s = m.equilibrium().expect("equilibrium");
         let d = s.element_deflection[0];
         let want = root(&*law);
         assert!((d - want).abs() < 1e-10, "{extra}: {d} vs {want}");
-        let imbalance = w - m.elements[0].law.force(-s.displacement[0], 0.0);
+        let imbalance = w - m.elements()[0].law.force(-s.displacement[0], 0.0);
         assert!(imbalance.abs() < 1e-9, "{extra}: {imbalance} N");
         // The linearisation is the tangent there.
         let h = 1e-6;
         let kt = (law(want + h) - law(want - h)) / (2.0 * h);
-        assert!((m.stiffness[(0, 0)] - kt).abs() < 1e-4 * kt, "{extra}");
+        assert!((m.stiffness()[(0, 0)] - kt).abs() < 1e-4 * kt, "{extra}");
     }
 }
 
@@ -427,8 +427,12 @@ fn explicit_methods_refuse_unstable_steps() {
     let undamped = src.replace("damping = 471.23889803846896", "damping = 0.0");
     let m = Model::from_toml(&undamped).unwrap();
     // The closed-form limits below are those of the undamped oscillator.
-    assert_eq!(m.damping[(0, 0)], 0.0, "the preset's damping line changed");
-    let om = (m.stiffness[(0, 0)] / m.mass[(0, 0)]).sqrt();
+    assert_eq!(
+        m.damping()[(0, 0)],
+        0.0,
+        "the preset's damping line changed"
+    );
+    let om = (m.stiffness()[(0, 0)] / m.mass()[(0, 0)]).sqrt();
     for (method, limit) in [
         (Method::Rk4, 2.0 * 2f64.sqrt() / om),
         (Method::Central, 2.0 / om),
@@ -581,7 +585,7 @@ fn s3_step_undamped_closed_form_and_damping_trend() {
     // ramp's O(dt²) shift of the phase.
     let m = with_c(0.0);
     let r = run(&m, &step, &s);
-    let modes = jounce::linalg::eigen::undamped(&m.mass, &m.stiffness).unwrap();
+    let modes = jounce::linalg::eigen::undamped(&m.mass(), &m.stiffness()).unwrap();
     let n = m.n_dofs();
     let t0 = at / v;
     let amp: Vec<f64> = (0..n)
@@ -590,7 +594,7 @@ fn s3_step_undamped_closed_form_and_damping_trend() {
             -(0..n)
                 .map(|i| {
                     (0..n)
-                        .map(|j| modes.shapes[(i, k)] * m.mass[(i, j)] * h)
+                        .map(|j| modes.shapes[(i, k)] * m.mass()[(i, j)] * h)
                         .sum::<f64>()
                 })
                 .sum::<f64>()
@@ -691,7 +695,7 @@ fn accelerating_speed_places_features_in_time() {
     );
     s.output_dt = 1e-3;
     let r = run(&m, &inputs, &s);
-    let wheelbase = m.contacts[0].x - m.contacts[1].x;
+    let wheelbase = m.contacts()[0].x - m.contacts()[1].x;
     for (c, distance) in [(0, x_step), (1, x_step + wheelbase)] {
         let want = (2.0 * distance / accel).sqrt();
         let k = r.values[c]
@@ -738,7 +742,7 @@ fn exact_method_modal_path_equals_dense_path() {
     let mut checked = 0;
     for name in presets::names() {
         let m = preset(name);
-        if m.is_nonlinear() || m.contacts.is_empty() {
+        if m.is_nonlinear() || m.contacts().is_empty() {
             continue;
         }
         let mut outputs = m.dof_names();
@@ -750,13 +754,13 @@ fn exact_method_modal_path_equals_dense_path() {
             let mut s = spec(Method::Exact, dt, duration, outputs.clone());
             s.output_dt = output_dt;
             let fast = run(&m, &inputs, &s);
-            s.outputs.push(format!("{}.load", m.elements[0].name));
+            s.outputs.push(format!("{}.load", m.elements()[0].name));
             let dense = run(&m, &inputs, &s);
             assert_eq!(fast.integrator.steps, dense.integrator.steps);
             assert_eq!(fast.time, dense.time);
             // Channels are deviations from the static equilibrium, but both paths carry the
             // full state (mkbg sags 4.9 m): allow a rounding per step of that size too.
-            let sag = m.equilibrium.as_ref().map_or(0.0, |e| {
+            let sag = m.equilibrium().map_or(0.0, |e| {
                 e.displacement.iter().fold(0.0f64, |a, q| a.max(q.abs()))
             });
             let drift = fast.integrator.steps as f64 * 4.0 * f64::EPSILON * sag;

@@ -114,10 +114,10 @@ fn quarter_car_roots_hz(ms: f64, mus: f64, ks: f64, kt: f64) -> [f64; 2] {
 #[test]
 fn quarter_car_record() {
     let m = preset("quarter-car");
-    let body = &m.bodies[m.body_index("body").unwrap()];
-    let wheel = &m.bodies[m.body_index("wheel").unwrap()];
-    let ks = m.elements[m.element_index("susp").unwrap()].stiffness;
-    let kt = m.elements[m.element_index("tire").unwrap()].stiffness;
+    let body = &m.bodies()[m.body_index("body").unwrap()];
+    let wheel = &m.bodies()[m.body_index("wheel").unwrap()];
+    let ks = m.elements()[m.element_index("susp").unwrap()].stiffness;
+    let kt = m.elements()[m.element_index("tire").unwrap()].stiffness;
     assert_eq!(
         (body.mass, wheel.mass, ks, kt),
         (454.5, 45.45, 22_000.0, 176_000.0)
@@ -549,7 +549,7 @@ fn table_3_road_as_stated() {
 fn with_rear_input(frf: &FrequencyResponse, m: &Model, freqs: &[f64], r: c64) -> Vec<Vec<f64>> {
     let chans: Vec<_> = DOFS.iter().map(|c| m.channel(c).unwrap()).collect();
     let contact = |name: &str| {
-        let i = m.contacts.iter().position(|c| c.name == name).unwrap();
+        let i = m.contacts().iter().position(|c| c.name == name).unwrap();
         frf.response(&Excitation::Contact(i), &chans, freqs, Method::Auto)
             .unwrap()
     };
@@ -868,8 +868,8 @@ fn mkbg_run(m: &Model, method: SimMethod) -> SimResult {
 #[test]
 fn mkbg_record() {
     let m = preset("mkbg");
-    assert_eq!(m.gravity, 9.80665);
-    quoted("m·g", 10.0 * m.gravity, "98.0665");
+    assert_eq!(m.gravity(), 9.80665);
+    quoted("m·g", 10.0 * m.gravity(), "98.0665");
     let rk4 = mkbg_run(&m, SimMethod::Rk4);
     let s = &rk4.stats[0];
     quoted("min", s.min, "97.418760");
@@ -896,8 +896,8 @@ fn mkbg_record() {
         "mkbg",
         &[("[model]\n", "[model]\ngravity = \"9.81 m/s^2\"\n")],
     );
-    assert_eq!(seed_g.gravity, 9.81);
-    quoted("m·g, seed", 10.0 * seed_g.gravity, "98.1");
+    assert_eq!(seed_g.gravity(), 9.81);
+    quoted("m·g, seed", 10.0 * seed_g.gravity(), "98.1");
     let s81 = mkbg_run(&seed_g, SimMethod::Rk4);
     let s81 = &s81.stats[0];
     quoted("min, g = 9.81", s81.min, "97.452260");

@@ -777,8 +777,9 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
             fg[i] = -bodies[d.body].mass * gravity;
         }
     }
-    let equilibrium = super::statics::solve(&elements, &fg).ok();
-    if let Some(eq) = &equilibrium {
+    // Kept with its reason when there is none: the studies that need it refuse with that.
+    let equilibrium = super::statics::solve(&elements, &fg);
+    if let Ok(eq) = &equilibrium {
         for (k, e) in elements.iter_mut().enumerate() {
             let (ks, cs) = e.law.linearized(eq.element_deflection[k]);
             e.stiffness = ks;

@@ -1,10 +1,11 @@
 //! Vehicle models as data: the file format ([`spec`]), its validation and assembly into matrices
-//! ([`Model`]), output channels ([`channels`]), the state-space form ([`state_space`]), static
+//! ([`Model`]), models built in code ([`ModelBuilder`]), output channels ([`channels`]), the state-space form ([`state_space`]), static
 //! equilibrium ([`statics`]) and the embedded presets ([`presets`]).
 //!
 //! Nothing here knows what a "quarter car" is: every model is bodies, points and elements.
 
 mod assemble;
+mod builder;
 pub mod channels;
 pub mod laws;
 pub mod presets;
@@ -16,6 +17,7 @@ pub mod statics;
 use faer::Mat;
 use serde::Serialize;
 
+pub use builder::ModelBuilder;
 pub use channels::{Channel, LinearForm, Quantity};
 pub use spec::{Dof, ElementKind, Track, VehicleSpec};
 
@@ -182,41 +184,46 @@ pub struct DofRef {
 
 /// An assembled linear model: `M q̈ + C q̇ + K q = Kᵤ w + Cᵤ ẇ`, where `q` are the DOFs and `w` the
 /// vertical road displacements at the contacts.
+///
+/// Built from a file ([`Model::from_toml`]), a preset ([`presets::load`]), a parsed description
+/// ([`Model::from_spec`]) or in code ([`ModelBuilder`]); the fields are read through accessors, so
+/// the matrices always belong to the elements they were assembled from. To change a parameter,
+/// re-assemble ([`Model::with_param`], or edit a clone of [`Model::spec`]).
 #[derive(Debug, Clone)]
 pub struct Model {
     /// Name from `[model]` (or the preset name).
-    pub name: String,
+    pub(crate) name: String,
     /// One-line description.
-    pub description: String,
+    pub(crate) description: String,
     /// Citation for the numbers.
-    pub source: Option<String>,
+    pub(crate) source: Option<String>,
     /// Gravity, m/s².
-    pub gravity: f64,
+    pub(crate) gravity: f64,
     /// Whether rigid-body modes were allowed.
-    pub allow_rigid_body_modes: bool,
+    pub(crate) allow_rigid_body_modes: bool,
     /// Bodies in file order.
-    pub bodies: Vec<Body>,
+    pub(crate) bodies: Vec<Body>,
     /// Road contacts in file order.
-    pub contacts: Vec<Contact>,
+    pub(crate) contacts: Vec<Contact>,
     /// Elements in file order.
-    pub elements: Vec<Element>,
+    pub(crate) elements: Vec<Element>,
     /// The DOF vector `q`.
-    pub dofs: Vec<DofRef>,
+    pub(crate) dofs: Vec<DofRef>,
     /// Mass matrix M (n×n), symmetric positive definite.
-    pub mass: Mat<f64>,
+    pub(crate) mass: Mat<f64>,
     /// Damping matrix C (n×n), symmetric.
-    pub damping: Mat<f64>,
+    pub(crate) damping: Mat<f64>,
     /// Stiffness matrix K (n×n), symmetric.
-    pub stiffness: Mat<f64>,
+    pub(crate) stiffness: Mat<f64>,
     /// Road displacement input matrix Kᵤ (n×contacts).
-    pub road_stiffness: Mat<f64>,
+    pub(crate) road_stiffness: Mat<f64>,
     /// Road velocity input matrix Cᵤ (n×contacts).
-    pub road_damping: Mat<f64>,
+    pub(crate) road_damping: Mat<f64>,
     /// Every output channel.
-    pub channels: Vec<Channel>,
-    /// Static equilibrium under gravity (None if there is none, e.g. with rigid-body modes; the
-    /// linearisation is then about the file's geometry).
-    pub equilibrium: Option<statics::StaticState>,
+    pub(crate) channels: Vec<Channel>,
+    /// Static equilibrium under gravity, or why there is none (e.g. rigid-body modes, or a spring
+    /// too soft to carry its load); without one the linearisation is about the file's geometry.
+    pub(crate) equilibrium: Result<statics::StaticState, statics::NoEquilibrium>,
     /// The parsed description this model was assembled from (parameter edits re-assemble it).
     pub(crate) spec: std::sync::Arc<VehicleSpec>,
 }
@@ -231,6 +238,116 @@ impl Model {
     /// Validate and assemble a parsed model.
     pub fn from_spec(spec: &VehicleSpec) -> Result<Model, ModelError> {
         assemble::assemble(spec)
+    }
+
+    /// The same model under another name (the name labels results; nothing else changes).
+    pub fn with_name(mut self, name: impl Into<String>) -> Model {
+        let name = name.into();
+        std::sync::Arc::make_mut(&mut self.spec).model.name = Some(name.clone());
+        self.name = name;
+        self
+    }
+
+    /// Name from `[model]` (or the preset name, or the file stem in the CLI).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// One-line description.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    /// Citation for the numbers.
+    pub fn source(&self) -> Option<&str> {
+        self.source.as_deref()
+    }
+
+    /// Gravity, m/s².
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+
+    /// Whether rigid-body modes (DOFs with no stiffness path to ground) were allowed.
+    pub fn allow_rigid_body_modes(&self) -> bool {
+        self.allow_rigid_body_modes
+    }
+
+    /// Bodies in file order.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Road contacts in file order.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    /// Elements in file order, with their linearisation about the static equilibrium.
+    pub fn elements(&self) -> &[Element] {
+        &self.elements
+    }
+
+    /// The DOF vector `q`.
+    pub fn dofs(&self) -> &[DofRef] {
+        &self.dofs
+    }
+
+    /// Mass matrix M (n×n), symmetric positive definite.
+    pub fn mass(&self) -> &Mat<f64> {
+        &self.mass
+    }
+
+    /// Damping matrix C (n×n), symmetric.
+    pub fn damping(&self) -> &Mat<f64> {
+        &self.damping
+    }
+
+    /// Stiffness matrix K (n×n), symmetric.
+    pub fn stiffness(&self) -> &Mat<f64> {
+        &self.stiffness
+    }
+
+    /// Road displacement input matrix Kᵤ (n×contacts).
+    pub fn road_stiffness(&self) -> &Mat<f64> {
+        &self.road_stiffness
+    }
+
+    /// Road velocity input matrix Cᵤ (n×contacts).
+    pub fn road_damping(&self) -> &Mat<f64> {
+        &self.road_damping
+    }
+
+    /// Every output channel.
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// Static equilibrium under gravity, if there is one (with none, K and C are the
+    /// linearisation about the file's geometry; [`Model::require_equilibrium`] says why).
+    pub fn equilibrium(&self) -> Option<&statics::StaticState> {
+        self.equilibrium.as_ref().ok()
+    }
+
+    /// The static equilibrium, or why there is none (the Newton solve's reason, recorded when
+    /// the model was assembled).
+    ///
+    /// ```
+    /// use jounce::model::ModelBuilder;
+    /// // A softening cubic spring, F = k·(δ − 50·δ³), peaks at 2/3·k·√(1/150) ≈ 1.09 kN: it
+    /// // cannot carry 454.5 kg.
+    /// let m = ModelBuilder::new("sagging")
+    ///     .body("body", 454.5)
+    ///     .dofs([jounce::model::Dof::Z])
+    ///     .spring("spring", "ground", "body", 20e3)
+    ///     .cubic(-50.0)
+    ///     .build()
+    ///     .unwrap();
+    /// let why = m.require_equilibrium().unwrap_err();
+    /// assert!(why.to_string().starts_with("the model has no static equilibrium"));
+    /// ```
+    pub fn require_equilibrium(&self) -> Result<&statics::StaticState, statics::NoEquilibrium> {
+        self.equilibrium.as_ref().map_err(Clone::clone)
     }
 
     /// Number of DOFs.

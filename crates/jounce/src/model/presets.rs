@@ -45,11 +45,12 @@ pub fn names() -> Vec<&'static str> {
 /// Assemble a preset.
 pub fn load(name: &str) -> Option<Result<Model, ModelError>> {
     source(name).map(|src| {
-        let mut m = Model::from_toml(src)?;
-        if m.name.is_empty() {
-            m.name = name.to_string();
-        }
-        Ok(m)
+        let m = Model::from_toml(src)?;
+        Ok(if m.name.is_empty() {
+            m.with_name(name)
+        } else {
+            m
+        })
     })
 }
 

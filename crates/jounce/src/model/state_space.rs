@@ -33,14 +33,24 @@ pub struct StateSpace {
 impl StateSpace {
     /// Build from an assembled model.
     pub fn from_model(model: &Model) -> Result<StateSpace, EigenError> {
+        StateSpace::with_matrices(model, &model.stiffness, &model.damping)
+    }
+
+    /// The model's state space with another K and C (e.g. a linearisation with the stops
+    /// engaged); M, the road inputs and the names are the model's.
+    pub(crate) fn with_matrices(
+        model: &Model,
+        stiffness: &Mat<f64>,
+        damping: &Mat<f64>,
+    ) -> Result<StateSpace, EigenError> {
         let n = model.n_dofs();
         let nc = model.contacts.len();
         let llt = model
             .mass
             .llt(Side::Lower)
             .map_err(|_| EigenError::MassNotPositiveDefinite)?;
-        let minv_k = llt.solve(&model.stiffness);
-        let minv_c = llt.solve(&model.damping);
+        let minv_k = llt.solve(stiffness);
+        let minv_c = llt.solve(damping);
         let minv_ku = llt.solve(&model.road_stiffness);
         let minv_cu = llt.solve(&model.road_damping);
         let mut a = Mat::<f64>::zeros(2 * n, 2 * n);

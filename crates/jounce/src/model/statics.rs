@@ -53,13 +53,10 @@ pub fn gravity_force(model: &Model) -> Vec<f64> {
         .collect()
 }
 
-/// The static equilibrium of the model (as stored when it was assembled, or solved now if the
-/// model has none, e.g. because of rigid-body modes).
+/// The static equilibrium of the model, or why there is none (as found when it was assembled:
+/// [`Model::require_equilibrium`], cloned).
 pub fn static_state(model: &Model) -> Result<StaticState, NoEquilibrium> {
-    match &model.equilibrium {
-        Some(s) => Ok(s.clone()),
-        None => solve(&model.elements, &gravity_force(model)),
-    }
+    model.require_equilibrium().cloned()
 }
 
 /// `r(q)` into `r`; returns max |r|.

@@ -418,13 +418,12 @@ impl Family {
                 for p in &self.paths {
                     p.apply_in(&self.key, &mut spec, model, Value::Text(v))?;
                 }
-                let mut m = Model::from_spec(&spec).map_err(|source| ParamError::Model {
+                let m = Model::from_spec(&spec).map_err(|source| ParamError::Model {
                     key: self.key.clone(),
                     value: v.clone(),
                     source,
                 })?;
-                m.name = model.name.clone();
-                Ok((format!("{}={v}", self.key), m))
+                Ok((format!("{}={v}", self.key), m.with_name(model.name())))
             })
             .collect()
     }
@@ -436,7 +435,7 @@ impl Model {
     /// ```
     /// let m = jounce::model::presets::load("half-car").unwrap().unwrap();
     /// let stiff = m.with_param("body.mass", 900.0).unwrap();
-    /// assert_eq!(stiff.bodies[stiff.body_index("body").unwrap()].mass, 900.0);
+    /// assert_eq!(stiff.bodies()[stiff.body_index("body").unwrap()].mass, 900.0);
     /// ```
     pub fn with_param(&self, path: &str, value: f64) -> Result<Model, ParamError> {
         self.with_params(&[(path, value)])
@@ -454,7 +453,7 @@ impl Model {
             .map(|(p, _)| p.to_string())
             .collect::<Vec<_>>()
             .join("+");
-        let mut m = Model::from_spec(&spec).map_err(|source| ParamError::Model {
+        let m = Model::from_spec(&spec).map_err(|source| ParamError::Model {
             key,
             value: edits
                 .iter()
@@ -463,8 +462,7 @@ impl Model {
                 .join(","),
             source,
         })?;
-        m.name = self.name.clone();
-        Ok(m)
+        Ok(m.with_name(self.name()))
     }
 }
 

@@ -211,7 +211,7 @@ pub(super) fn initial_state(model: &Model, items: &[InitialCondition]) -> Result
     }
     let n = model.n_dofs();
     let mut x = vec![0.0; 2 * n];
-    if let Some(eq) = &model.equilibrium {
+    if let Some(eq) = model.equilibrium() {
         x[..n].copy_from_slice(&eq.displacement);
     }
     for it in items {

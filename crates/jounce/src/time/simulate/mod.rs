@@ -104,8 +104,7 @@ pub fn stability_limit(model: &Model, method: &Method) -> Option<f64> {
         Method::Central => central_limit,
         _ => return None,
     };
-    let mut m = model.clone();
-    if has_stops(model) {
+    let ss = if has_stops(model) {
         let stops = |e: &Element| -> f64 {
             [e.law.bump_stop, e.law.rebound_stop]
                 .into_iter()
@@ -121,10 +120,11 @@ pub fn stability_limit(model: &Model, method: &Method) -> Option<f64> {
             model.n_dofs(),
             model.contacts.len(),
         );
-        m.stiffness = mats.stiffness;
-        m.damping = mats.damping;
+        StateSpace::with_matrices(model, &mats.stiffness, &mats.damping)
+    } else {
+        StateSpace::from_model(model)
     }
-    let ss = StateSpace::from_model(&m).ok()?;
+    .ok()?;
     Some(limit_fn(&ss.a))
 }
 
@@ -251,7 +251,7 @@ pub fn simulate(
             });
         }
     }
-    let qs: Vec<f64> = match &model.equilibrium {
+    let qs: Vec<f64> = match model.equilibrium() {
         Some(eq) => eq.displacement.clone(),
         None => vec![0.0; n],
     };
