@@ -830,6 +830,7 @@ impl ModelComfortRequest {
     /// sweep, or the random response on 0.5–89.1 Hz, 3000 log points) judged by ISO 2631-1
     /// weighting, the 1985 boundaries, Janeway and absorbed power.
     pub fn run(&self, model: &Model) -> Result<ModelComfort> {
+        super::require_linearisation(model, "the comfort of a model")?;
         if self.speeds.is_empty() {
             return Err(Error::invalid("speeds", "needs at least one speed"));
         }

@@ -321,6 +321,7 @@ impl FrfRequest {
         let mut outputs = Vec::new();
         let (mut input, mut method) = (String::new(), Method::Modal);
         for (tag, m) in &variants {
+            super::require_linearisation(m, "the frequency response")?;
             let (curves, label, used) = self.compute(m, &freqs)?;
             input = label;
             method = used;

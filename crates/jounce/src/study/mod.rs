@@ -18,3 +18,42 @@ pub mod sweep;
 pub mod table;
 
 pub use table::{Column, Display, Meta, PlotHint, Table, Tabular, Values};
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+/// Refuse a nonlinear model without a static equilibrium: its K and C are meant to be the
+/// linearisation about one, and are instead the tangents at the file's geometry. A model with
+/// `allow_rigid_body_modes` legitimately has none and is let through (linearised about the
+/// file's geometry, as documented).
+pub(crate) fn require_linearisation(model: &Model, study: &str) -> Result<()> {
+    if model.is_nonlinear() && !model.allow_rigid_body_modes() {
+        refuse_without_equilibrium(
+            model,
+            format!("{study} uses the linearisation about the static equilibrium"),
+        )?;
+    }
+    Ok(())
+}
+
+/// Refuse any model without a static equilibrium (but a rigid-body one): a simulation starts at
+/// rest in it and reports deviations from it; from the file's geometry the model would fall.
+pub(crate) fn require_static_start(model: &Model) -> Result<()> {
+    if !model.allow_rigid_body_modes() {
+        refuse_without_equilibrium(
+            model,
+            "a simulation starts at rest in the static equilibrium",
+        )?;
+    }
+    Ok(())
+}
+
+fn refuse_without_equilibrium(model: &Model, context: impl Into<String>) -> Result<()> {
+    model
+        .require_equilibrium()
+        .map(|_| ())
+        .map_err(|e| Error::Context {
+            context: context.into(),
+            source: Box::new(Error::Statics(e)),
+        })
+}

@@ -32,6 +32,7 @@ pub fn kind_name(k: ModeKind) -> &'static str {
 
 /// Modes ([`modes`]) and corner estimates ([`corner_estimates`]) of `model`.
 pub fn run(model: &Model) -> Result<ModesResult> {
+    super::require_linearisation(model, "modal analysis")?;
     Ok(ModesResult {
         model: model.name.clone(),
         modal: modes(model)?,

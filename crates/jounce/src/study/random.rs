@@ -121,6 +121,7 @@ impl RandomRequest {
     /// PSDs, RMS and zero-crossing rates ([`random_response`]) and the exact RMS where it
     /// applies ([`white_velocity_variance`]).
     pub fn run(&self, model: &Model) -> Result<RandomResult> {
+        super::require_linearisation(model, "the random response")?;
         if self.speed.is_nan() || self.speed <= 0.0 {
             return Err(Error::invalid("speed", "must be positive"));
         }

@@ -74,6 +74,7 @@ pub struct SpeedSweepResult {
 impl SpeedSweepRequest {
     /// Check the request, then compute the sweep.
     pub fn run(&self, model: &Model) -> Result<SpeedSweepResult> {
+        super::require_linearisation(model, "the speed sweep")?;
         if self.wavelength.is_nan() || self.wavelength <= 0.0 {
             return Err(Error::invalid("wavelength", "must be positive"));
         }

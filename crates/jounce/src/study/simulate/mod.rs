@@ -300,6 +300,7 @@ impl SimulateRequest {
         model: &Model,
         progress: &mut dyn FnMut(f64),
     ) -> Result<SimulateRun> {
+        crate::study::require_static_start(model)?;
         let spec = self.sim_spec(model)?;
         let inputs = self.inputs(model)?;
         let record = simulate(model, &inputs, &spec, progress)?;
@@ -514,7 +515,7 @@ mod tests {
             forces: Vec::new(),
         };
         let mut x0 = vec![0.0; 2 * model.n_dofs()];
-        let eq = model.equilibrium.as_ref().map(|e| e.displacement.clone());
+        let eq = model.equilibrium().map(|e| e.displacement.clone());
         if let Some(q) = eq {
             x0[..q.len()].copy_from_slice(&q);
         }
