@@ -119,7 +119,7 @@ pub fn parse_excitation(
     tracks: Tracks,
 ) -> Result<(Excitation, String), CliError> {
     let request = FrfRequest {
-        input: input.parse().map_err(|e| error(&e, "", &model.name()))?,
+        input: input.parse().map_err(|e| error(&e, "", model.name()))?,
         speed: given(speed, Dimension::Speed, "speed")?,
         wavelength: given(wavelength, Dimension::Length, "wavelength")?,
         tracks: tracks.into(),
@@ -127,14 +127,14 @@ pub fn parse_excitation(
     };
     request
         .excitation(model)
-        .map_err(|e| error(&e, "", &model.name()))
+        .map_err(|e| error(&e, "", model.name()))
 }
 
 /// The channel of that name, or an error listing similar ones.
 pub fn channel_by_name<'a>(model: &'a Model, name: &str) -> Result<&'a Channel, CliError> {
     model
         .channel_or_suggest(name, "outputs")
-        .map_err(|e| error(&e.into(), "", &model.name()))
+        .map_err(|e| error(&e.into(), "", model.name()))
 }
 
 fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>, CliError> {
@@ -185,7 +185,7 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
     let loaded = load_model(&args.model)?;
     crate::io::note_linearised(&args.model, &loaded.model);
     let model = &loaded.model;
-    let fail = |e: jounce::Error| error(&e, &args.model, &model.name());
+    let fail = |e: jounce::Error| error(&e, &args.model, model.name());
     let grid = match &args.frequencies {
         Some(v) => FrequencyGrid::Explicit(v.clone()),
         None => {
@@ -315,7 +315,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     };
     let r = request
         .run(model)
-        .map_err(|e| error(&e, &args.model, &model.name()))?;
+        .map_err(|e| error(&e, &args.model, model.name()))?;
     let s = &r.sweep;
     if let Some(p) = &args.plot {
         let kmh: Vec<f64> = s.speed_m_per_s.iter().map(|v| v * 3.6).collect();

@@ -38,7 +38,7 @@ fn check_state_space_against_generalized(model: &Model) {
         m.damping() == &Mat::zeros(n, n) && m.road_damping() == &Mat::zeros(n, m.contacts().len())
     );
     let r = modes(&m).unwrap();
-    let und = undamped(&m.mass(), &m.stiffness()).unwrap();
+    let und = undamped(m.mass(), m.stiffness()).unwrap();
     let mut expect: Vec<f64> = (0..n).map(|k| und.frequency_hz(k)).collect();
     expect.sort_by(f64::total_cmp);
     let mut got: Vec<f64> = r.modes.iter().map(|md| md.damped_hz.unwrap()).collect();
@@ -133,7 +133,7 @@ proptest! {
     fn random_chains_satisfy_modal_invariants(bodies in prop::collection::vec(body_params(), 1..5)) {
         let model = Model::from_toml(&chain_toml(&bodies, false)).unwrap();
         let n = model.n_dofs();
-        let und = undamped(&model.mass(), &model.stiffness()).unwrap();
+        let und = undamped(model.mass(), model.stiffness()).unwrap();
         // M-orthonormal and K-diagonal.
         let phi = &und.shapes;
         let mm = phi.transpose() * model.mass() * phi;

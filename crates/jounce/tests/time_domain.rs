@@ -249,7 +249,7 @@ fn exact_method_conserves_energy_of_an_undamped_model() {
     let m = Model::from_toml(&src).unwrap();
     assert_eq!(m.damping()[(0, 0)], 0.0);
     let n = m.n_dofs();
-    let f1 = jounce::linalg::eigen::undamped(&m.mass(), &m.stiffness())
+    let f1 = jounce::linalg::eigen::undamped(m.mass(), m.stiffness())
         .unwrap()
         .omega2[0]
         .sqrt()
@@ -585,7 +585,7 @@ fn s3_step_undamped_closed_form_and_damping_trend() {
     // ramp's O(dt²) shift of the phase.
     let m = with_c(0.0);
     let r = run(&m, &step, &s);
-    let modes = jounce::linalg::eigen::undamped(&m.mass(), &m.stiffness()).unwrap();
+    let modes = jounce::linalg::eigen::undamped(m.mass(), m.stiffness()).unwrap();
     let n = m.n_dofs();
     let t0 = at / v;
     let amp: Vec<f64> = (0..n)
