@@ -2,6 +2,7 @@
 //! studies that need a static equilibrium the model does not have.
 
 use jounce::model::{presets, Dof, Model, ModelBuilder};
+use jounce::study::comfort::{ComfortRoad, ModelComfortRequest};
 use jounce::study::frf::FrfRequest;
 use jounce::study::random::RandomRequest;
 use jounce::study::simulate::SimulateRequest;
@@ -139,12 +140,23 @@ fn studies_that_need_the_equilibrium_refuse_without_one() {
         SpeedSweepRequest::default().run(&m).map(|_| ()),
         "the speed sweep uses",
     );
+    let comfort = ModelComfortRequest {
+        channels: vec!["body.z.acc".into()],
+        road: ComfortRoad::Sine {
+            wavelength: 5.0,
+            amplitude: 0.01,
+        },
+        speeds: vec![10.0, 20.0],
+        weighting: None,
+    };
+    refused(comfort.run(&m).map(|_| ()), "the comfort of a model uses");
 
     // With the equilibrium there (a stiffening spring) the same requests run.
     let ok = sagging(50.0, false);
     assert!(sim.run(&ok, &mut |_| {}).is_ok());
     assert!(jounce::study::modes::run(&ok).is_ok());
     assert!(FrfRequest::default().run(&ok).is_ok());
+    assert!(comfort.run(&ok).is_ok());
 }
 
 #[test]

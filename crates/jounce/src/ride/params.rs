@@ -5,7 +5,7 @@
 //! ```
 //! let model = jounce::model::presets::load("quarter-car").unwrap().unwrap();
 //! let soft = model.with_param("susp.damping", 500.0).unwrap();
-//! assert!(soft.elements[soft.element_index("susp").unwrap()].damping == 500.0);
+//! assert!(soft.elements()[soft.element_index("susp").unwrap()].damping == 500.0);
 //!
 //! let family: jounce::ride::params::Family = "damping-ratio=0.1,0.3".parse().unwrap();
 //! let variants = family.variants(&model).unwrap();
