@@ -89,13 +89,9 @@ pub(crate) fn fail(e: jounce::Error, source: &str) -> CliError {
 
 /// `--weighting` / the weighting name: the library's message and the list of names.
 pub(crate) fn weighting_arg(s: &str) -> Result<Weighting, CliError> {
-    s.parse().map_err(|e: jounce::Error| {
-        let message = match &e {
-            jounce::Error::Invalid { message, .. } => message.clone(),
-            other => other.to_string(),
-        };
-        let help = e.help().map(|h| format!("\n  = help: {h}"));
-        CliError(format!("error: {message}{}", help.unwrap_or_default()))
+    s.parse().map_err(|e: jounce::diagnostic::InvalidInput| {
+        let help = e.help.map(|h| format!("\n  = help: {h}"));
+        CliError(format!("error: {}{}", e.message, help.unwrap_or_default()))
     })
 }
 

@@ -9,7 +9,7 @@
 use std::collections::VecDeque;
 use std::io::Read;
 
-use crate::error::DataError;
+use crate::diagnostic::DataError;
 
 /// A reader that counts the bytes it hands out (progress over the input).
 struct Counting<R> {

@@ -185,20 +185,17 @@ impl Weighting {
 }
 
 impl std::str::FromStr for Weighting {
-    type Err = crate::Error;
+    type Err = crate::diagnostic::InvalidInput;
 
-    /// [`Weighting::parse`], or an [`crate::Error::Invalid`] of field `weighting` listing the
-    /// names.
+    /// [`Weighting::parse`], or an invalid `weighting` listing the names (it becomes
+    /// [`crate::Error::Invalid`] with `?` in a study).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Weighting::parse(s).ok_or_else(|| {
-            crate::Error::invalid_with_help(
-                "weighting",
-                format!("unknown weighting `{s}`"),
-                format!(
+            crate::diagnostic::InvalidInput::new("weighting", format!("unknown weighting `{s}`"))
+                .with_help(format!(
                     "weightings: {}",
                     Weighting::ALL.map(|w| w.name()).join(", ")
-                ),
-            )
+                ))
         })
     }
 }
@@ -305,6 +302,9 @@ mod tests {
         }
         let e = "wz".parse::<Weighting>().unwrap_err();
         assert_eq!(e.to_string(), "weighting: unknown weighting `wz`");
-        assert_eq!(e.help(), Some("weightings: wk, wd, wf, wc, we, wj, wb, wm"));
+        assert_eq!(
+            e.help.as_deref(),
+            Some("weightings: wk, wd, wf, wc, we, wj, wb, wm")
+        );
     }
 }
