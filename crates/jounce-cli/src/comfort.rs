@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use crate::io::{write_output, CliError};
 use crate::plot::{Curve, PlotSpec};
-use crate::{write, Format};
+use crate::{write, Output};
 
 #[derive(Args)]
 pub struct ComfortArgs {
@@ -66,10 +66,8 @@ pub struct ComfortArgs {
     /// Posture for the vector sum factors: seated (health/comfort factors 1.4, 1.4, 1 for x, y, z).
     #[arg(long, default_value = "seated")]
     pub posture: String,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: Output,
     /// Plot the one-third-octave band RMS (unweighted and weighted) against the ISO 2631:1985
     /// boundaries to .svg or .png (recordings only).
     #[arg(long)]
@@ -78,35 +76,15 @@ pub struct ComfortArgs {
 
 /// A library error with this command's flags (messages name fields as `fs`, `points`).
 pub(crate) fn fail(e: jounce::Error, source: &str) -> CliError {
-    let flag = |f: &str| match f {
-        "channels" => Some("--channel".to_string()),
-        "speeds" => Some("--speed".to_string()),
-        _ => None,
-    };
-    let CliError(s) = write::error(&e, source, &flag);
+    let flags = [("channels", "--channel"), ("speeds", "--speed")];
+    let CliError(s) = write::fail(&e, Some(source), &flags);
     CliError(s.replace("`fs`", "--fs").replace("`points`", "--points"))
 }
 
 /// `--weighting` / the weighting name: the library's message and the list of names.
 pub(crate) fn weighting_arg(s: &str) -> Result<Weighting, CliError> {
-    s.parse().map_err(|e: jounce::Error| {
-        let message = match &e {
-            jounce::Error::Invalid { message, .. } => message.clone(),
-            other => other.to_string(),
-        };
-        let help = e.help().map(|h| format!("\n  = help: {h}"));
-        CliError(format!("error: {message}{}", help.unwrap_or_default()))
-    })
-}
-
-/// The result as JSON with its keys sorted (as the commands have always printed it).
-pub(crate) fn sorted_json(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
-    let v = serde_json::to_value(v).map_err(|e| CliError::new(format!("error: {e}")))?;
-    if pretty {
-        write::json(&v)
-    } else {
-        Ok(v.to_string() + "\n")
-    }
+    s.parse()
+        .map_err(|e| write::fail(&e, None, &[("weighting", "")]))
 }
 
 /// Peak resident memory of this process, KiB (Linux), for the flat-memory check.
@@ -165,33 +143,22 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         result: &'a RecordingComfort,
         peak_rss_kib: Option<u64>,
     }
-    let tables = r.tables();
-    let text = match a.format {
-        Format::Json => sorted_json(
-            &Out {
-                file: &name,
-                result: &r,
-                peak_rss_kib: peak_rss_kib(),
-            },
-            true,
-        )?,
-        Format::Csv => write::csv(&tables[0])?,
-        Format::Table => format!(
-            "{name}: {}\n\n{}\n{}",
-            tables[0].description,
-            write::text(&tables[0]),
-            r.summary()
-        ),
+    let peak_rss_kib = peak_rss_kib();
+    let out = Out {
+        file: &name,
+        result: &r,
+        peak_rss_kib,
     };
-    write_output(a.out.as_deref(), &text, None)
+    let text = write::render_as(a.output.format, &out, &r, true, |t| {
+        format!("{name}: {}\n{}", write::described(&t[0]), r.summary())
+    })?;
+    write_output(a.output.out.as_deref(), &text, None)
 }
 
 fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
-    if a.plot.is_some() {
-        return Err(CliError::new(
-            "error: --plot: only a recording's band spectrum is plotted; with --channel use --format json or csv",
-        ));
-    }
+    let why =
+        "only a recording's band spectrum is plotted; with --channel use --format json or csv";
+    write::refuse(a.plot.is_some(), "--plot", why)?;
     let arg = a.file.display().to_string();
     let loaded = crate::io::load_model(&arg)?;
     crate::io::note_linearised(&arg, &loaded.model);
@@ -203,7 +170,7 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
     let (road, speed) = (need(&a.road, "road")?, need(&a.speed, "speed")?);
     let speeds = parse_speeds(&speed, a.points).map_err(|e| fail(e, &arg))?;
     for c in &a.channels {
-        crate::frf::channel_by_name(model, c)?;
+        crate::frf::channel_by_name(model, c, "--channel")?;
     }
     let road_req = if road.starts_with("sine:") {
         let shape =
@@ -226,37 +193,30 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
         #[serde(flatten)]
         result: &'a ModelComfort,
     }
-    let text = match a.format {
-        Format::Json => sorted_json(
-            &Out {
-                road: &road,
-                result: &r,
-            },
-            false,
-        )?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => format!("{}: comfort on {road}\n\n{}", model.name, r.summary()),
+    let out = Out {
+        road: &road,
+        result: &r,
     };
-    write_output(a.out.as_deref(), &text, None)
+    let text = write::render_as(a.output.format, &out, &r, false, |_| {
+        format!("{}: comfort on {road}\n\n{}", model.name, r.summary())
+    })?;
+    write_output(a.output.out.as_deref(), &text, None)
 }
 
 /// The one-third-octave band RMS (unweighted and weighted) against the 1985 FDP boundaries.
 fn plot_bands(path: &Path, name: &str, r: &RecordingComfort) -> Result<(), CliError> {
-    let curve = |label: String, x: &[f64], y: Vec<f64>| Curve {
-        label,
-        unit: "m/s²".into(),
-        x: x.to_vec(),
-        y,
-        phase_deg: None,
-    };
     let mut curves = Vec::new();
     for (ax, bands) in &r.third_octave {
         let Some(b) = bands else { continue };
         let x: Vec<f64> = b.iter().map(|b| b.centre_hz).collect();
         let unweighted = b.iter().map(|b| b.rms).collect();
-        curves.push(curve(format!("{ax} band RMS (unweighted)"), &x, unweighted));
+        curves.push(Curve::new(
+            format!("{ax} band RMS (unweighted)"),
+            x.clone(),
+            unweighted,
+        ));
         let weighted = b.iter().map(|b| b.a_w).collect();
-        curves.push(curve(format!("{ax} band RMS (weighted)"), &x, weighted));
+        curves.push(Curve::new(format!("{ax} band RMS (weighted)"), x, weighted));
     }
     if curves.is_empty() {
         return Err(CliError::new(format!(
@@ -267,16 +227,19 @@ fn plot_bands(path: &Path, name: &str, r: &RecordingComfort) -> Result<(), CliEr
     let x = fdp.columns[0].reals().unwrap_or_default();
     for c in &fdp.columns {
         if ["fdp_24_h", "fdp_8_h", "fdp_1_h", "fdp_1_min"].contains(&c.name.as_str()) {
-            curves.push(curve(c.label.clone(), &x, c.reals().unwrap_or_default()));
+            curves.push(Curve::new(
+                c.label.clone(),
+                x.clone(),
+                c.reals().unwrap_or_default(),
+            ));
         }
     }
-    let spec = PlotSpec {
-        title: format!("{name}: one-third-octave band RMS"),
-        x_label: "band centre frequency (Hz)".into(),
-        y_label: "acceleration RMS (m/s²)".into(),
-        log_x: true,
-        log_y: true,
-        phase_panel: false,
-    };
-    crate::plot::write(path, &spec, &curves, None)
+    let title = format!("{name}: one-third-octave band RMS");
+    let (x, y) = ("band centre frequency (Hz)", "acceleration RMS (m/s²)");
+    crate::plot::write(
+        path,
+        &PlotSpec::new(title, x, y, (true, true)),
+        &curves,
+        None,
+    )
 }

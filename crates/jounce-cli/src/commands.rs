@@ -2,23 +2,21 @@
 
 use std::path::Path;
 
-use jounce::model::{presets, Model};
+use jounce::model::presets;
 use jounce::study::matrices::{Channels, Matrices, ModelSummary, Presets};
 use jounce::study::modes::{self, ModesResult};
-use jounce::study::Tabular;
+use jounce::study::Table;
 
-use crate::io::{json_text, lib_error, load_model, write_output, CliError, Table};
-use crate::{write, Format};
+use crate::io::{load_model, write_output, CliError};
+use crate::{write, Format, ModelArgs};
 
 pub fn presets(format: Format) -> Result<(), CliError> {
-    let list = Presets::all();
     let text = match format {
-        Format::Json => write::json(&list)?,
-        Format::Csv => write::csv(&list.tables()[0])?,
-        Format::Table => {
-            write::text(&list.tables()[0])
+        Format::Json => write::json_in_order(&Presets::all(), true)?,
+        _ => write::render(format, &Presets::all(), true, |t| {
+            write::text(&t[0])
                 + "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n"
-        }
+        })?,
     };
     write_output(None, &text, None)
 }
@@ -42,77 +40,47 @@ pub fn check(arg: &str) -> Result<(), CliError> {
     write_output(None, &text, None)
 }
 
-pub fn modes(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
-    let loaded = load_model(arg)?;
-    crate::io::note_linearised(arg, &loaded.model);
-    let r = modes::run(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
-    let text = match format {
-        Format::Json => json_text(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => modes_text(&loaded.model, &r),
-    };
-    write_output(out, &text, loaded.path.as_deref())
+pub fn modes(a: &ModelArgs) -> Result<(), CliError> {
+    let loaded = load_model(&a.model)?;
+    crate::io::note_linearised(&a.model, &loaded.model);
+    let r = modes::run(&loaded.model).map_err(|e| write::fail(&e, Some(&a.model), &[]))?;
+    let text = write::render(a.output.format, &r, true, |t| modes_text(&r, &t[0]))?;
+    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
 }
 
 /// The modes table, the energy matrix (DOF × mode) and the corner estimates.
-fn modes_text(model: &Model, r: &ModesResult) -> String {
+fn modes_text(r: &ModesResult, modes: &Table) -> String {
     let m = &r.modal;
+    let damping = match m.proportional_damping {
+        true => "proportional (real modes)",
+        false => "non-proportional (complex modes; shapes below are undamped)",
+    };
+    let (dofs, n) = (m.dofs.len(), m.modes.len());
     let mut s = format!(
-        "{}: {} DOFs, {} modes; damping is {}\n\n",
-        model.name,
-        model.n_dofs(),
-        m.modes.len(),
-        if m.proportional_damping {
-            "proportional (real modes)"
-        } else {
-            "non-proportional (complex modes; shapes below are undamped)"
-        }
+        "{}: {dofs} DOFs, {n} modes; damping is {damping}\n\n",
+        r.model
     );
-    let mut t = Table::new(
-        &[
-            "mode",
-            "undamped Hz",
-            "damped Hz",
-            "damping ratio",
-            "kind",
-            "dominant DOF",
-        ],
-        &[4, 5],
-    );
-    let opt = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |x| format!("{x:.d$}"));
-    for (i, x) in m.modes.iter().enumerate() {
-        let e = x
-            .energy_fractions
-            .iter()
-            .cloned()
-            .fold(f64::NEG_INFINITY, f64::max);
-        t.row(vec![
-            (i + 1).to_string(),
-            format!("{:.4}", x.undamped_hz),
-            opt(x.damped_hz, 4),
-            opt(x.damping_ratio, 3),
-            modes::kind_name(x.kind).to_string(),
-            format!("{} ({:.0} %)", x.dominant_dof, 100.0 * e),
-        ]);
-    }
-    s.push_str(&t.render());
+    let mut t = modes.clone();
+    t.columns.truncate(6);
+    let peak =
+        |i: usize| (m.modes[i].energy_fractions.iter().cloned()).fold(f64::NEG_INFINITY, f64::max);
+    s += &write::text_with(&t, |name, i, cell| match name {
+        "dominant_dof" => format!("{cell} ({:.0} %)", 100.0 * peak(i)),
+        _ => cell,
+    });
 
     s.push_str("\nKinetic energy per DOF, % of each undamped mode:\n");
-    let mut header: Vec<String> = vec!["DOF".into()];
-    header.extend((1..=m.modes.len()).map(|i| i.to_string()));
+    let header: Vec<String> = std::iter::once("DOF".to_string())
+        .chain((1..=n).map(|i| i.to_string()))
+        .collect();
     let hdr: Vec<&str> = header.iter().map(|x| x.as_str()).collect();
-    let mut t = Table::new(&hdr, &[0]);
+    let mut t = crate::io::Table::new(&hdr, &[0]);
     for (d, name) in m.dofs.iter().enumerate() {
-        let mut row = vec![name.clone()];
-        for x in &m.modes {
-            let v = 100.0 * x.energy_fractions[d];
-            row.push(if v.abs() < 0.05 {
-                ".".into()
-            } else {
-                format!("{v:.1}")
-            });
-        }
-        t.row(row);
+        let cells = m.modes.iter().map(|x| match 100.0 * x.energy_fractions[d] {
+            v if v.abs() < 0.05 => ".".into(),
+            v => format!("{v:.1}"),
+        });
+        t.row(std::iter::once(name.clone()).chain(cells).collect());
     }
     s.push_str(&t.render());
 
@@ -120,7 +88,7 @@ fn modes_text(model: &Model, r: &ModesResult) -> String {
         s.push_str(
             "\nCorner estimates (ride rate RR = ks·kt/(ks+kt), fn = √(RR·g/W)/2π, W = static sprung load):\n",
         );
-        let mut t = Table::new(
+        let mut t = crate::io::Table::new(
             &[
                 "tire",
                 "ks N/m",
@@ -154,15 +122,11 @@ fn modes_text(model: &Model, r: &ModesResult) -> String {
     s
 }
 
-pub fn channels(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
-    let loaded = load_model(arg)?;
+pub fn channels(a: &ModelArgs) -> Result<(), CliError> {
+    let loaded = load_model(&a.model)?;
     let c = Channels::of(&loaded.model);
-    let text = match format {
-        Format::Json => json_text(&c, true)?,
-        Format::Csv => write::csv(&c.tables()[0])?,
-        Format::Table => write::text(&c.tables()[0]),
-    };
-    write_output(out, &text, loaded.path.as_deref())
+    let text = write::render(a.output.format, &c, true, |t| write::text(&t[0]))?;
+    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
 }
 
 pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
@@ -172,6 +136,6 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
         ));
     }
     let loaded = load_model(arg)?;
-    let m = Matrices::of(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
-    write_output(out, &json_text(&m, true)?, loaded.path.as_deref())
+    let m = Matrices::of(&loaded.model).map_err(|e| write::fail(&e, Some(arg), &[]))?;
+    write_output(out, &write::json(&m, true)?, loaded.path.as_deref())
 }

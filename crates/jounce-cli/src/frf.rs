@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use jounce::frequency::{Excitation, FrequencyGrid, TrackCoupling};
+use jounce::frequency::{FrequencyGrid, TrackCoupling};
 use jounce::model::{Channel, Model};
 use jounce::study::frf::{FrfRequest, Given};
 use jounce::study::sweep::SpeedSweepRequest;
@@ -12,7 +12,7 @@ use jounce::units::{parse_quantity, Dimension};
 
 use crate::io::{load_model, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Format};
+use crate::{write, Format, Output};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Tracks {
@@ -86,11 +86,8 @@ pub struct FrfArgs {
     /// Response form of the listed outputs: as named, or differentiated once or twice.
     #[arg(long, default_value = "as-named", value_parser = ["as-named", "velocity", "acceleration"])]
     pub form: String,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    /// Write the data here (atomically) instead of standard output.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: Output,
     /// Plot the magnitude (and phase with --phase) to an .svg or .png file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -109,32 +106,19 @@ pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError>
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
 }
 
-/// The excitation of `--input` (with `--speed`, `--wavelength`, `--tracks`) and its label.
-#[allow(dead_code)] // a shared helper for commands that take `--input`
-pub fn parse_excitation(
-    model: &Model,
-    input: &str,
-    speed: Option<&str>,
-    wavelength: Option<&str>,
-    tracks: Tracks,
-) -> Result<(Excitation, String), CliError> {
-    let request = FrfRequest {
-        input: input.parse().map_err(|e| error(&e, "", &model.name))?,
-        speed: given(speed, Dimension::Speed, "speed")?,
-        wavelength: given(wavelength, Dimension::Length, "wavelength")?,
-        tracks: tracks.into(),
-        ..FrfRequest::default()
-    };
-    request
-        .excitation(model)
-        .map_err(|e| error(&e, "", &model.name))
-}
-
-/// The channel of that name, or an error listing similar ones.
-pub fn channel_by_name<'a>(model: &'a Model, name: &str) -> Result<&'a Channel, CliError> {
-    model
-        .channel_or_suggest(name, "outputs")
-        .map_err(|e| error(&e.into(), "", &model.name))
+/// The channel of that name, or an error (naming `flag`) listing similar ones.
+pub fn channel_by_name<'a>(
+    model: &'a Model,
+    name: &str,
+    flag: &str,
+) -> Result<&'a Channel, CliError> {
+    model.channel_or_suggest(name, "outputs").map_err(|e| {
+        CliError(
+            error(&e.into(), "", &model.name)
+                .0
+                .replacen("--output", flag, 1),
+        )
+    })
 }
 
 fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>, CliError> {
@@ -145,40 +129,33 @@ fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>
 /// A library error of `frf` or `sweep-speed` with the CLI's option names (`arg` names the
 /// model argument, `model` the model, for the channel help).
 fn error(e: &jounce::Error, arg: &str, model: &str) -> CliError {
-    let flag = |field: &str| {
-        let f = match field {
-            "input" => "--input",
-            "input.road" => "--input road",
-            "input.force" => "--input force",
-            "outputs" => "--output",
-            "gains" => "--gain",
-            _ => return None,
-        };
-        Some(f.to_string())
+    let flags = [
+        ("input", "--input"),
+        ("input.road", "--input road"),
+        ("input.force", "--input force"),
+        ("outputs", "--output"),
+        ("gains", "--gain"),
+    ];
+    let (field, message) = match e {
+        jounce::Error::Param(p) => return crate::family::error(p, arg),
+        jounce::Error::Invalid { field, message, .. } => (field.as_str(), message.as_str()),
+        _ => ("", ""),
     };
-    match e {
-        jounce::Error::Param(p) => crate::family::error(p, arg),
-        jounce::Error::Invalid {
-            field,
-            message,
-            help: Some(h),
-        } if field == "outputs" => CliError::new(format!(
-            "error: --output: {message}\n  = help: {h}; `jounce channels {model}` lists all"
-        )),
-        jounce::Error::Invalid { field, message, .. }
-            if field == "speed" && message.starts_with("needed") =>
-        {
-            CliError::new(format!(
-                "error: --input road needs --speed: {}\n  = help: e.g. --speed 72km/h",
-                message.trim_start_matches("needed: ")
-            ))
-        }
-        jounce::Error::Invalid { field, message, .. } if field == "grid" => CliError::new(format!(
+    CliError(match field {
+        "speed" if message.starts_with("needed") => format!(
+            "error: --input road needs --speed: {}\n  = help: e.g. --speed 72km/h",
+            message.trim_start_matches("needed: ")
+        ),
+        "grid" => format!(
             "error: frequency grid: {}",
             message.replace("use a linear grid", "use --grid lin")
-        )),
-        _ => write::error(e, arg, &flag),
-    }
+        ),
+        "outputs" if e.help().is_some() => format!(
+            "{}; `jounce channels {model}` lists all",
+            write::fail(e, None, &flags).0
+        ),
+        _ => write::fail(e, Some(arg), &flags).0,
+    })
 }
 
 pub fn run(args: &FrfArgs) -> Result<(), CliError> {
@@ -220,49 +197,27 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         },
     };
     let r = request.run(model).map_err(fail)?;
+    let tables = r.tables();
     if let Some(p) = &args.plot {
-        let curves: Vec<Curve> = r
-            .outputs
-            .iter()
-            .map(|c| Curve {
-                label: c.name.clone(),
-                unit: c.unit.clone(),
-                x: r.frequency_hz.clone(),
-                y: c.magnitude.clone(),
-                phase_deg: Some(c.phase_deg.clone()),
-            })
-            .collect();
-        let spec = PlotSpec {
-            title: format!("{} — frequency response to {}", r.model, r.input),
-            x_label: "frequency (Hz)".into(),
-            y_label: format!("gain ({})", r.common_unit()),
-            log_x: r.log_frequency,
-            log_y: true,
-            phase_panel: args.phase,
-        };
+        let mut curves = plot::curves(&tables[0], |c| c.label.clone());
+        for (c, o) in curves.iter_mut().zip(&r.outputs) {
+            c.phase_deg = Some(o.phase_deg.clone());
+        }
+        let title = format!("{} — frequency response to {}", r.model, r.input);
+        let y_label = format!("gain ({})", r.common_unit());
+        let scales = PlotSpec::scales(&tables[0]);
+        let mut spec = PlotSpec::new(title, "frequency (Hz)", &y_label, scales);
+        spec.phase_panel = args.phase;
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let tables = r.tables();
-    let text = match args.format {
-        Format::Json => compact_json(&r)?,
-        Format::Csv => write::csv(&tables[0])?,
-        Format::Table => {
-            let footer = match &args.plot {
-                Some(p) => format!("\nPlot written to {}.\n", p.display()),
-                None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
-            };
-            let t = &tables[1];
-            format!("{}\n\n{}{footer}", t.description, write::text(t))
-        }
-    };
-    write_output(args.out.as_deref(), &text, loaded.path.as_deref())
-}
-
-/// The result as one line of JSON (as these commands have always written it).
-fn compact_json(v: &impl serde::Serialize) -> Result<String, CliError> {
-    serde_json::to_string(v)
-        .map(|s| s + "\n")
-        .map_err(|e| CliError::new(format!("error: JSON: {e}")))
+    let text = write::render(args.output.format, &r, false, |t| {
+        let footer = match &args.plot {
+            Some(p) => format!("\nPlot written to {}.\n", p.display()),
+            None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
+        };
+        format!("{}{footer}", write::described(&t[1]))
+    })?;
+    write_output(args.output.out.as_deref(), &text, loaded.path.as_deref())
 }
 
 /// Options of `jounce sweep-speed`.
@@ -291,10 +246,8 @@ pub struct SweepArgs {
     /// Output channel (repeatable). Default: every DOF.
     #[arg(long = "output")]
     pub outputs: Vec<String>,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: Output,
     /// Plot amplitude against speed to an .svg or .png file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -319,37 +272,27 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let s = &r.sweep;
     if let Some(p) = &args.plot {
         let kmh: Vec<f64> = s.speed_m_per_s.iter().map(|v| v * 3.6).collect();
-        let curves: Vec<Curve> = s
-            .outputs
-            .iter()
-            .map(|o| Curve {
-                label: format!("{} ({})", o.name, o.unit),
-                unit: o.unit.clone(),
-                x: kmh.clone(),
-                y: o.amplitude.clone(),
-                phase_deg: None,
+        let curves: Vec<Curve> = (s.outputs.iter())
+            .map(|o| {
+                Curve::new(
+                    format!("{} ({})", o.name, o.unit),
+                    kmh.clone(),
+                    o.amplitude.clone(),
+                )
             })
             .collect();
-        let spec = PlotSpec {
-            title: format!(
-                "{} on a sinusoidal road, λ = {} m, amplitude {} mm",
-                model.name,
-                s.wavelength_m,
-                s.amplitude_m * 1e3
-            ),
-            x_label: "speed (km/h)".into(),
-            y_label: "steady-state amplitude (see legend)".into(),
-            log_x: false,
-            log_y: true,
-            phase_panel: false,
-        };
+        let (a_mm, wl) = (s.amplitude_m * 1e3, s.wavelength_m);
+        let title = format!(
+            "{} on a sinusoidal road, λ = {wl} m, amplitude {a_mm} mm",
+            model.name
+        );
+        let y = "steady-state amplitude (see legend)";
+        let spec = PlotSpec::new(title, "speed (km/h)", y, (false, true));
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let tables = r.tables();
-    let text = match args.format {
-        Format::Json => compact_json(&r)?,
-        Format::Csv => write::csv(&tables[0])?,
-        Format::Table => format!("{}\n\n{}", tables[1].description, write::text(&tables[1])),
+    let text = match args.output.format {
+        Format::Json => write::json_in_order(&r, false)?,
+        f => write::render(f, &r, false, |t| write::described(&t[1]))?,
     };
-    write_output(args.out.as_deref(), &text, loaded.path.as_deref())
+    write_output(args.output.out.as_deref(), &text, loaded.path.as_deref())
 }

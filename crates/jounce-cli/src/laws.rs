@@ -2,84 +2,40 @@
 //! `jounce element-curve` (an element's force–deflection or force–velocity characteristic),
 //! on [`jounce::study::statics`].
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 use jounce::study::statics::{statics as static_study, Abscissa, CurveRequest, StaticsResult};
-use jounce::study::Tabular;
+use jounce::study::Table;
 use jounce::units::Dimension;
 
 use crate::frf::quantity;
-use crate::io::{csv_string, json_text, lib_error, load_model, write_output, CliError, Table};
+use crate::io::{load_model, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Format};
+use crate::{write, ModelArgs, Output};
 
-pub fn statics(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
-    let loaded = load_model(arg)?;
-    let s = static_study(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
-    let text = match format {
-        Format::Json => json_text(&s, true)?,
-        Format::Csv => csv_string(
-            &[
-                "element",
-                "law",
-                "deflection_m",
-                "force_n",
-                "tangent_n_per_m",
-                "damping_n_s_per_m",
-            ]
-            .map(String::from),
-            &element_rows(&s),
-        )?,
-        Format::Table => statics_text(&s),
-    };
-    write_output(out, &text, loaded.path.as_deref())
+pub fn statics(a: &ModelArgs) -> Result<(), CliError> {
+    let loaded = load_model(&a.model)?;
+    let s = static_study(&loaded.model).map_err(|e| write::fail(&e, Some(&a.model), &[]))?;
+    let text = write::render(a.output.format, &s, true, |t| statics_text(&s, t))?;
+    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
 }
 
-/// The element rows as the CSV and the terminal show them (rounded as they always were).
-fn element_rows(s: &StaticsResult) -> Vec<Vec<String>> {
-    s.elements
-        .iter()
-        .map(|e| {
-            vec![
-                e.name.clone(),
-                e.law.clone(),
-                format!("{:.6}", e.deflection_m),
-                format!("{:.3}", e.force_n),
-                format!("{:.1}", e.tangent_stiffness_n_per_m),
-                format!("{:.1}", e.linearized_damping_n_s_per_m),
-            ]
-        })
-        .collect()
-}
-
-fn statics_text(s: &StaticsResult) -> String {
-    let mut t = Table::new(
-        &[
-            "element",
-            "law",
-            "sag (compression) m",
-            "load N",
-            "tangent N/m",
-            "damping N·s/m",
-        ],
-        &[0, 1],
-    );
-    for r in element_rows(s) {
-        t.row(r);
-    }
-    let mut d = Table::new(&["DOF", "static displacement"], &[0]);
-    for x in &s.displacement {
-        d.row(vec![x.name.clone(), format!("{:.6} {}", x.value, x.unit)]);
-    }
+/// The equilibrium, the DOF displacements (with their units) and the elements.
+fn statics_text(s: &StaticsResult, t: &[Table]) -> String {
+    let mut dofs = t[1].clone();
+    dofs.columns.truncate(2);
+    let d = write::text_with(&dofs, |name, i, cell| match name {
+        "displacement" => format!("{cell} {}", s.displacement[i].unit),
+        _ => cell,
+    });
     format!(
-        "{}: static equilibrium under g = {} m/s² (Newton, {} iterations, force imbalance {:.1e} N)\n\n{}\n{}",
+        "{}: static equilibrium under g = {} m/s² (Newton, {} iterations, force imbalance {:.1e} N)\n\n{d}\n{}",
         s.model,
         s.gravity_m_per_s2,
         s.iterations,
         s.residual,
-        d.render(),
-        t.render()
+        write::text(&t[0])
     )
 }
 
@@ -98,11 +54,9 @@ pub struct CurveArgs {
     pub range: Option<String>,
     #[arg(long, default_value_t = 201)]
     pub points: usize,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Plot to .svg or .png.
+    #[command(flatten)]
+    pub output: Output,
+    /// Plot the curve to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -132,43 +86,21 @@ pub fn element_curve(a: &CurveArgs) -> Result<(), CliError> {
         range,
         points: a.points,
     };
-    let c = req
-        .run(m)
-        .map_err(|e| lib_error(&e, None, &[("element", "")]))?;
-    if let Some(p) = &a.plot {
-        let velocity = abscissa == Abscissa::Velocity;
-        let (xname, xunit) = if velocity {
-            ("rate", "m/s")
-        } else {
-            ("deflection", "m")
-        };
-        plot::write(
-            p,
-            &PlotSpec {
-                title: format!("{} — {} ({})", m.name, c.element, c.law),
-                x_label: format!("{xname} (compression +) [{xunit}]"),
-                y_label: if velocity {
-                    "damper force [N]".into()
-                } else {
-                    "force at rest [N]".into()
-                },
-                log_x: false,
-                log_y: false,
-                phase_panel: false,
-            },
-            &[Curve {
-                label: c.element.clone(),
-                unit: "N".into(),
-                x: c.x().to_vec(),
-                y: c.force_n.clone(),
-                phase_deg: None,
-            }],
-            loaded.path.as_deref(),
-        )?;
-    }
-    let text = match a.format {
-        Format::Json => json_text(&c, true)?,
-        _ => write::csv(&c.tables()[0])?,
+    let c = (req.run(m)).map_err(|e| write::fail(&e, None, &[("element", "")]))?;
+    let (xname, xunit, y) = match abscissa {
+        Abscissa::Velocity => ("rate", "m/s", "damper force [N]"),
+        Abscissa::Deflection => ("deflection", "m", "force at rest [N]"),
     };
-    write_output(a.out.as_deref(), &text, loaded.path.as_deref())
+    if let Some(p) = &a.plot {
+        let title = format!("{} — {} ({})", m.name, c.element, c.law);
+        let x = format!("{xname} (compression +) [{xunit}]");
+        let spec = PlotSpec::new(title, &x, y, (false, false));
+        let curve = Curve::new(c.element.clone(), c.x().to_vec(), c.force_n.clone());
+        plot::write(p, &spec, &[curve], loaded.path.as_deref())?;
+    }
+    let text = write::render(a.output.format, &c, true, |t| {
+        let what = format!("{} — {} ({}): force vs {xname}", m.name, c.element, c.law);
+        format!("{what}\n\n{}", write::text(&t[0]))
+    })?;
+    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
 }

@@ -4,6 +4,9 @@ mod comfort;
 mod commands;
 mod family;
 mod frf;
+// `io::json_text` and `io::lib_error` moved to `write.rs` (`write::json`, `write::fail`); io.rs
+// belongs to another branch, which removes them at the merge.
+#[allow(dead_code)]
 mod io;
 mod laws;
 mod parquet_out;
@@ -16,7 +19,7 @@ mod write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Vehicle ride and vibration analysis: models as data, modal analysis, matrices.
 #[derive(Parser)]
@@ -37,6 +40,26 @@ pub enum Format {
     Csv,
 }
 
+/// `--format` and `--out`, the same on every command that writes a result.
+#[derive(Args)]
+pub struct Output {
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+    /// Write the result to this file (atomically) instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// A model and where its result goes.
+#[derive(Args)]
+pub struct ModelArgs {
+    /// Model file or preset name.
+    pub model: String,
+    #[command(flatten)]
+    pub output: Output,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// List the built-in preset models.
@@ -55,24 +78,9 @@ enum Command {
         model: String,
     },
     /// Natural frequencies, damping ratios and mode shapes; corner ride estimates.
-    Modes {
-        /// Model file or preset name.
-        model: String,
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
-        /// Write to this file (atomically) instead of standard output.
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Modes(ModelArgs),
     /// List the output channels of a model with their units.
-    Channels {
-        /// Model file or preset name.
-        model: String,
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Channels(ModelArgs),
     /// Frequency response of channels to the road, one contact or a force (modal superposition).
     Frf(Box<frf::FrfArgs>),
     /// Steady-state response to a sinusoidal road swept through speed (f = V/λ), with statistics.
@@ -85,35 +93,13 @@ enum Command {
     /// ISO 2631-1 metrics (a_w, VDV, MTVV, crest factor) of a measured acceleration recording, streamed.
     Comfort(Box<comfort::ComfortArgs>),
     /// Static equilibrium under gravity (Newton on the element laws): sag and load of every element.
-    Statics {
-        /// Model file or preset name.
-        model: String,
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Statics(ModelArgs),
     /// Characteristic curve of an element: force vs deflection (at rest) or vs rate.
     ElementCurve(Box<laws::CurveArgs>),
     /// Time-domain simulation over a road at speed and/or force inputs (linear or nonlinear).
     Simulate(Box<simulate::SimulateArgs>),
     /// Frequency weighting of ISO 2631-1 / ISO 8041 (wk, wd, wf, wc, we, wj, wb, wm): magnitude and phase.
-    Weighting {
-        /// Weighting name, e.g. wk.
-        name: String,
-        /// Comma-separated frequencies (Hz); default: nominal one-third-octave centres 0.1–400 Hz.
-        #[arg(long, value_delimiter = ',')]
-        frequencies: Option<Vec<f64>>,
-        /// Also give the digital filter at this sample rate (second-order sections, scipy `sos`
-        /// layout) and its response.
-        #[arg(long)]
-        fs: Option<f64>,
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
-        /// Plot the magnitude (and phase) to .svg or .png.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
+    Weighting(weighting::WeightingArgs),
     /// Export M, C, K, the road-input matrices, the state-space form and the channel rows.
     Matrices {
         /// Model file or preset name.
@@ -131,24 +117,16 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Presets { format } => commands::presets(format),
         Command::Show { name } => commands::show(&name),
         Command::Check { model } => commands::check(&model),
-        Command::Modes { model, format, out } => commands::modes(&model, format, out.as_deref()),
-        Command::Channels { model, format, out } => {
-            commands::channels(&model, format, out.as_deref())
-        }
+        Command::Modes(a) => commands::modes(&a),
+        Command::Channels(a) => commands::channels(&a),
         Command::Frf(args) => frf::run(&args),
         Command::SweepSpeed(args) => frf::sweep(&args),
         Command::Road(cmd) => road::run(&cmd),
         Command::Comfort(args) => comfort::run(&args),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Statics { model, format, out } => laws::statics(&model, format, out.as_deref()),
+        Command::Statics(a) => laws::statics(&a),
         Command::ElementCurve(args) => laws::element_curve(&args),
-        Command::Weighting {
-            name,
-            frequencies,
-            fs,
-            format,
-            plot,
-        } => weighting::weighting(&name, frequencies, fs, format, plot.as_deref()),
+        Command::Weighting(a) => weighting::weighting(&a),
         Command::Random(args) => road::random(&args),
         Command::Matrices { model, format, out } => {
             commands::matrices(&model, format, out.as_deref())

@@ -3,6 +3,7 @@
 use std::path::Path;
 use std::sync::Once;
 
+use jounce::study::{Column, Table};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -23,11 +24,32 @@ fn register_font() {
 /// One curve.
 pub struct Curve {
     pub label: String,
-    #[allow(dead_code)]
-    pub unit: String,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
     pub phase_deg: Option<Vec<f64>>,
+}
+
+impl Curve {
+    /// A curve without phase.
+    pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        let label = label.into();
+        Curve {
+            label,
+            x,
+            y,
+            phase_deg: None,
+        }
+    }
+}
+
+/// The curves of a table's [`jounce::study::PlotHint`]: one per y column against the x column,
+/// with `label` of the column as the legend; none without a hint.
+pub fn curves(t: &Table, label: impl Fn(&Column) -> String) -> Vec<Curve> {
+    let Some(h) = &t.plot else { return Vec::new() };
+    let x = t.column(&h.x).and_then(Column::reals).unwrap_or_default();
+    (h.y.iter().filter_map(|n| t.column(n)))
+        .map(|c| Curve::new(label(c), x.clone(), c.reals().unwrap_or_default()))
+        .collect()
 }
 
 /// What to draw.
@@ -38,6 +60,29 @@ pub struct PlotSpec {
     pub log_x: bool,
     pub log_y: bool,
     pub phase_panel: bool,
+}
+
+impl PlotSpec {
+    /// Title, axis labels and scales (`log`: x, y); no phase panel.
+    pub fn new(title: String, x_label: &str, y_label: &str, log: (bool, bool)) -> Self {
+        let (x_label, y_label) = (x_label.to_string(), y_label.to_string());
+        let (log_x, log_y, phase_panel) = (log.0, log.1, false);
+        PlotSpec {
+            title,
+            x_label,
+            y_label,
+            log_x,
+            log_y,
+            phase_panel,
+        }
+    }
+
+    /// The scales of a table's plot hint (linear without one).
+    pub fn scales(t: &Table) -> (bool, bool) {
+        t.plot
+            .as_ref()
+            .map_or((false, false), |h| (h.log_x, h.log_y))
+    }
 }
 
 const PALETTE: [RGBColor; 10] = [
@@ -161,44 +206,13 @@ where
             .map(|(x, y)| (*x, y.max(y0)))
             .collect()
     };
-    let title = Some(spec.title.as_str());
+    let (t, yl) = (Some(spec.title.as_str()), spec.y_label.as_str());
+    let (lx, ly) = ((x0..x1).log_scale(), (y0..y1).log_scale());
     match (spec.log_x, spec.log_y) {
-        (true, true) => panel!(
-            &top,
-            (x0..x1).log_scale(),
-            (y0..y1).log_scale(),
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
-        (true, false) => panel!(
-            &top,
-            (x0..x1).log_scale(),
-            y0..y1,
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
-        (false, true) => panel!(
-            &top,
-            x0..x1,
-            (y0..y1).log_scale(),
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
-        (false, false) => panel!(
-            &top,
-            x0..x1,
-            y0..y1,
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
+        (true, true) => panel!(&top, lx, ly, yl, mag, true, t),
+        (true, false) => panel!(&top, lx, y0..y1, yl, mag, true, t),
+        (false, true) => panel!(&top, x0..x1, ly, yl, mag, true, t),
+        (false, false) => panel!(&top, x0..x1, y0..y1, yl, mag, true, t),
     }
     if let Some(bottom) = bottom {
         let unwrapped: Vec<Vec<f64>> = curves
@@ -214,19 +228,11 @@ where
                 .map(|(x, y)| (*x, *y))
                 .collect()
         };
-        let none: Option<&str> = None;
+        let (none, yl): (Option<&str>, _) = (None, "phase (deg)");
         if spec.log_x {
-            panel!(
-                &bottom,
-                (x0..x1).log_scale(),
-                p0..p1,
-                "phase (deg)",
-                ph,
-                false,
-                none
-            );
+            panel!(&bottom, (x0..x1).log_scale(), p0..p1, yl, ph, false, none);
         } else {
-            panel!(&bottom, x0..x1, p0..p1, "phase (deg)", ph, false, none);
+            panel!(&bottom, x0..x1, p0..p1, yl, ph, false, none);
         }
     }
     root.present().map_err(e)?;

@@ -9,18 +9,18 @@ use jounce::road::profile::{ProfileData, UniformProfile};
 use jounce::road::shapes::Shape;
 use jounce::road::synth::TrackModel;
 use jounce::road::RoadPsd;
-use jounce::study::random::{RandomRequest, RandomResult};
+use jounce::study::random::RandomRequest;
 use jounce::study::road::{
-    iso8608_boundaries, ClassifyRequest, ClassifyResult, IriRequest, IriResult, PsdRequest,
-    PsdResult, ShapeRequest, SynthRequest,
+    iso8608_boundaries, ClassifyRequest, ClassifyResult, IriRequest, PsdRequest, PsdResult,
+    ShapeRequest, SynthRequest,
 };
 use jounce::study::Tabular;
 use jounce::units::Dimension;
 
 use crate::frf::{channel_by_name, quantity};
-use crate::io::{json_text, lib_error, load_model, read_text, write_output, CliError, Table};
+use crate::io::{load_model, read_text, write_output, CliError, Table};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Format};
+use crate::{write, Output};
 
 #[derive(Subcommand)]
 pub enum RoadCommand {
@@ -99,10 +99,8 @@ pub struct ProfileArgs {
     /// Resample onto this uniform spacing (needed for non-uniform x), e.g. 0.25m.
     #[arg(long)]
     pub resample: Option<String>,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: Output,
     /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png (`road psd` only;
     /// refused elsewhere).
     #[arg(long)]
@@ -125,12 +123,9 @@ pub fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
     s.parse().map_err(|e| CliError::new(format!("error: {e}")))
 }
 
-/// A profile read from a file, on a uniform grid.
-pub type ProfileFile = UniformProfile;
-
 /// Read a profile file ([`ProfileData::parse`]), resampled onto `resample_dx` if given, with
 /// errors naming the file and line.
-pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<ProfileFile, CliError> {
+pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<UniformProfile, CliError> {
     let name = path.display().to_string();
     let data = ProfileData::parse(&read_text(path)?).map_err(|e| CliError(e.render(&name)))?;
     let dx = resample_dx
@@ -142,7 +137,7 @@ pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<ProfileFil
         )));
     }
     data.uniform(dx)
-        .map_err(|e| lib_error(&e.into(), Some(&name), &[]))
+        .map_err(|e| write::fail(&e.into(), Some(&name), &[]))
 }
 
 pub fn run(cmd: &RoadCommand) -> Result<(), CliError> {
@@ -170,7 +165,7 @@ fn synth(a: &SynthArgs) -> Result<(), CliError> {
             .parse()
             .map_err(|e| CliError::new(format!("error: --method: {e}")))?,
     };
-    let p = req.run().map_err(|e| lib_error(&e, None, &[]))?;
+    let p = req.run().map_err(|e| write::fail(&e, None, &[]))?;
     write_output(a.out.as_deref(), &write::csv(&p.tables()[0])?, None)
 }
 
@@ -180,33 +175,23 @@ fn shape(a: &ShapeArgs) -> Result<(), CliError> {
         length: quantity(&a.length, Dimension::Length, "length")?,
         dx: quantity(&a.dx, Dimension::Length, "dx")?,
     };
-    let p = req.run().map_err(|e| lib_error(&e, None, &[]))?;
+    let p = req.run().map_err(|e| write::fail(&e, None, &[]))?;
     write_output(a.out.as_deref(), &write::csv(&p.tables()[0])?, None)
 }
 
 /// `--plot` is drawn by `road psd` only; elsewhere it is refused, not ignored.
 fn no_plot(a: &ProfileArgs, command: &str) -> Result<(), CliError> {
-    match &a.plot {
-        Some(_) => Err(CliError::new(format!(
-            "error: --plot: `jounce road {command}` draws no plot\n  = help: plot the profile's PSD with `jounce road psd FILE --plot FILE.svg`"
-        ))),
-        None => Ok(()),
-    }
+    let why = format!("`jounce road {command}` draws no plot\n  = help: plot the profile's PSD with `jounce road psd FILE --plot FILE.svg`");
+    write::refuse(a.plot.is_some(), "--plot", &why)
 }
 
 fn classify(a: &ProfileArgs) -> Result<(), CliError> {
     no_plot(a, "classify")?;
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
-    let r = ClassifyRequest
-        .run(&p)
-        .map_err(|e| lib_error(&e, Some(&name), &[]))?;
-    let text = match a.format {
-        Format::Json => json_text(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => classify_text(&name, &r),
-    };
-    write_output(a.out.as_deref(), &text, None)
+    let r = (ClassifyRequest.run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
+    let text = write::render(a.output.format, &r, true, |_| classify_text(&name, &r))?;
+    write_output(a.output.out.as_deref(), &text, None)
 }
 
 fn classify_text(name: &str, r: &ClassifyResult) -> String {
@@ -242,58 +227,35 @@ fn classify_text(name: &str, r: &ClassifyResult) -> String {
 fn psd(a: &ProfileArgs) -> Result<(), CliError> {
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
-    let r = PsdRequest::default()
-        .run(&p)
-        .map_err(|e| lib_error(&e, Some(&name), &[]))?;
+    let r = (PsdRequest::default().run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
     if let Some(path) = &a.plot {
         psd_plot(path, &name, &r)?;
     }
-    let text = match a.format {
-        Format::Json => json_text(&r, false)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => {
-            let w = &r.tracks[0].1;
-            format!(
-                "{name}: Welch PSD, {} segments of {} samples (Hann, 50 % overlap, linear detrend)\nresolution {:.4} cycles/m, {:.0} degrees of freedom, 90 % interval ×{:.2}…×{:.2}\nUse --format csv|json for the values or --plot FILE.svg|png.\n",
-                w.segments,
-                r.segment,
-                w.resolution,
-                w.dof,
-                w.confidence_90.0,
-                w.confidence_90.1
-            )
-        }
-    };
-    write_output(a.out.as_deref(), &text, None)
+    let text = write::render(a.output.format, &r, false, |_| {
+        let w = &r.tracks[0].1;
+        format!(
+            "{name}: Welch PSD, {} segments of {} samples (Hann, 50 % overlap, linear detrend)\nresolution {:.4} cycles/m, {:.0} degrees of freedom, 90 % interval ×{:.2}…×{:.2}\nUse --format csv|json for the values or --plot FILE.svg|png.\n",
+            w.segments, r.segment, w.resolution, w.dof, w.confidence_90.0, w.confidence_90.1
+        )
+    })?;
+    write_output(a.output.out.as_deref(), &text, None)
 }
 
 fn psd_plot(path: &Path, name: &str, r: &PsdResult) -> Result<(), CliError> {
-    let mut curves: Vec<Curve> = r
-        .tracks
-        .iter()
-        .map(|(l, w)| Curve {
-            label: format!("{l} (Welch, {} segments)", w.segments),
-            unit: "m³".into(),
-            x: w.frequency[1..].to_vec(),
-            y: w.psd[1..].to_vec(),
-            phase_deg: None,
+    let mut curves: Vec<Curve> = (r.tracks.iter())
+        .map(|(l, w)| {
+            let label = format!("{l} (Welch, {} segments)", w.segments);
+            Curve::new(label, w.frequency[1..].to_vec(), w.psd[1..].to_vec())
         })
         .collect();
-    curves.extend(iso8608_boundaries().into_iter().map(|(label, x, y)| Curve {
-        label,
-        unit: "m³".into(),
-        x,
-        y,
-        phase_deg: None,
-    }));
-    let spec = PlotSpec {
-        title: format!("{name}: displacement PSD"),
-        x_label: "spatial frequency (cycles/m)".into(),
-        y_label: "Gd (m³ = m²/(cycle/m))".into(),
-        log_x: true,
-        log_y: true,
-        phase_panel: false,
-    };
+    curves.extend(
+        iso8608_boundaries()
+            .into_iter()
+            .map(|(l, x, y)| Curve::new(l, x, y)),
+    );
+    let title = format!("{name}: displacement PSD");
+    let y = "Gd (m³ = m²/(cycle/m))";
+    let spec = PlotSpec::new(title, "spatial frequency (cycles/m)", y, (true, true));
     plot::write(path, &spec, &curves, None)
 }
 
@@ -302,41 +264,19 @@ fn iri(a: &IriArgs) -> Result<(), CliError> {
     no_plot(pa, "iri")?;
     let p = read_profile(&pa.file, pa.resample.as_deref())?;
     let name = pa.file.display().to_string();
-    let segment = a
-        .segment
-        .as_deref()
+    let segment = (a.segment.as_deref())
         .map(|s| quantity(s, Dimension::Length, "segment"))
         .transpose()?;
-    let r = IriRequest { segment }
-        .run(&p)
-        .map_err(|e| lib_error(&e, Some(&name), &[]))?;
-    let text = match pa.format {
-        Format::Json => json_text(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => iri_text(&name, &r),
-    };
-    write_output(pa.out.as_deref(), &text, None)
-}
-
-fn iri_text(name: &str, r: &IriResult) -> String {
-    let mut t = Table::new(&["track", "from m", "to m", "IRI m/km"], &[0]);
-    for (l, i) in &r.tracks {
-        for (a0, a1, v) in &i.segments {
-            t.row(vec![
-                l.clone(),
-                format!("{:.1}", r.x0 + a0),
-                format!("{:.1}", r.x0 + a1),
-                format!("{v:.3}"),
-            ]);
-        }
-        t.row(vec![
-            format!("{l} (all)"),
-            String::new(),
-            String::new(),
-            format!("{:.3}", i.iri_m_per_km),
-        ]);
-    }
-    format!("{name}: IRI (ASTM E1926 golden car, 80 km/h, 250 mm moving average)\n\n") + &t.render()
+    let r = (IriRequest { segment }.run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
+    let text = write::render(pa.output.format, &r, true, |t| {
+        let what = format!("{name}: {}\n\n", t[0].description);
+        // A track's total has no segment bounds: blank, not `-`.
+        what + &write::text_with(&t[0], |name, _, cell| match name {
+            "from_m" | "to_m" if cell == "-" => String::new(),
+            _ => cell,
+        })
+    })?;
+    write_output(pa.output.out.as_deref(), &text, None)
 }
 
 /// Options of `jounce random`.
@@ -363,10 +303,8 @@ pub struct RandomArgs {
     pub to: String,
     #[arg(long, default_value_t = 4000)]
     pub points: usize,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: Output,
     /// Plot the output PSDs (log-log) to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -385,7 +323,7 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         points: a.points,
     };
     for o in &a.outputs {
-        channel_by_name(model, o)?;
+        channel_by_name(model, o, "--output")?;
     }
     let req = RandomRequest {
         road,
@@ -395,55 +333,32 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         outputs: a.outputs.clone(),
         frequencies,
     };
-    let r = req
-        .run(model)
-        .map_err(|e| lib_error(&e, Some(&a.model), &[("frequencies", "")]))?;
+    let flags = [("frequencies", "")];
+    let r = (req.run(model)).map_err(|e| write::fail(&e, Some(&a.model), &flags))?;
+    let tables = r.tables();
     if let Some(p) = &a.plot {
-        random_plot(p, &r, loaded.path.as_deref())?;
+        let curves = plot::curves(&tables[0], |c| format!("{} ({})", c.label, c.unit));
+        let kmh = r.speed_m_per_s * 3.6;
+        let title = format!("{} on {} at {kmh:.1} km/h", r.model, r.road);
+        let spec = PlotSpec::new(
+            title,
+            "frequency (Hz)",
+            "response PSD (see legend)",
+            PlotSpec::scales(&tables[0]),
+        );
+        plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let text = match a.format {
-        Format::Json => json_text(&r, false)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => random_text(&r, &a.tracks),
-    };
-    write_output(a.out.as_deref(), &text, loaded.path.as_deref())
-}
-
-fn random_plot(path: &Path, r: &RandomResult, input: Option<&Path>) -> Result<(), CliError> {
-    let curves: Vec<Curve> = r
-        .outputs
-        .iter()
-        .map(|o| Curve {
-            label: format!("{} ({}²/Hz)", o.name, o.unit),
-            unit: format!("{}²/Hz", o.unit),
-            x: r.frequency_hz.clone(),
-            y: o.psd.clone(),
-            phase_deg: None,
-        })
-        .collect();
-    let spec = PlotSpec {
-        title: format!(
-            "{} on {} at {:.1} km/h",
+    let text = write::render(a.output.format, &r, false, |t| {
+        format!(
+            "{}: random road {} at {:.1} km/h, tracks {}; RMS over {}–{} Hz\n\n{}",
             r.model,
             r.road,
-            r.speed_m_per_s * 3.6
-        ),
-        x_label: "frequency (Hz)".into(),
-        y_label: "response PSD (see legend)".into(),
-        log_x: true,
-        log_y: true,
-        phase_panel: false,
-    };
-    plot::write(path, &spec, &curves, input)
-}
-
-fn random_text(r: &RandomResult, tracks: &str) -> String {
-    format!(
-        "{}: random road {} at {:.1} km/h, tracks {tracks}; RMS over {}–{} Hz\n\n",
-        r.model,
-        r.road,
-        r.speed_m_per_s * 3.6,
-        r.band_hz[0],
-        r.band_hz[1]
-    ) + &write::text(&r.tables()[1])
+            r.speed_m_per_s * 3.6,
+            a.tracks,
+            r.band_hz[0],
+            r.band_hz[1],
+            write::text(&t[1])
+        )
+    })?;
+    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
 }

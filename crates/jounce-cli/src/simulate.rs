@@ -11,13 +11,13 @@ use jounce::comfort::weighting::Weighting;
 use jounce::study::simulate::{
     ComfortOptions, MeasuredProfile, RoadSpec, SimulateRequest, SimulateResult,
 };
-use jounce::study::{Table, Values};
+use jounce::study::Table;
 use jounce::time::integrators::SimError;
 use jounce::units::Dimension;
 
 use crate::frf::quantity;
 use crate::io::{load_model, write_output, CliError};
-use crate::plot::{self, Curve, PlotSpec};
+use crate::plot::{self, PlotSpec};
 use crate::road::{parse_tracks, psd_arg, read_profile};
 use crate::{write, Format};
 
@@ -117,46 +117,32 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// The CLI's flag for a request field (the rest are `--field` with `-` for `_`).
-fn flag(field: &str) -> Option<String> {
-    let f = match field {
-        "forces" => "--force",
-        "outputs" => "--output",
-        _ => return None,
-    };
-    Some(f.to_string())
-}
-
 /// A library error with the CLI's flag names (`model` names the input in other messages); the
 /// simulation's refusals name the flags that fix them.
 fn lib_error(e: &jounce::Error, model: &str) -> CliError {
-    match e {
-        jounce::Error::Invalid {
-            field,
-            message,
-            help,
-        } if field == "outputs" => CliError(format!(
-            "error: --output: {message}\n  = help: list them with `jounce channels {model}`; {}",
-            help.as_deref().unwrap_or_default()
-        )),
-        jounce::Error::Simulation(s) => {
-            let text = match s {
-                SimError::StepTooLarge { method, dt, limit, suggest, stops } => format!(
-                    "--dt {dt:e} s is beyond the stability limit of {method} for this model ({limit:.4e} s, from its stiffest mode{stops}); use --dt {suggest:.3e} s or smaller, or --method dopri5"
-                ),
-                SimError::NotLinear(el) => format!(
-                    "the exact method needs a linear model, but element `{el}` has a nonlinear law; use --method rk4, dopri5 or central"
-                ),
-                SimError::TooManyValues { channels, samples, values } => format!(
-                    "recording {channels} channels at {samples} samples would keep {values:.3e} values ({:.1} GB in memory); use a larger --output-dt or fewer --output channels",
-                    values * 8.0 / 1e9
-                ),
-                other => other.to_string(),
-            };
-            CliError(format!("{model}: error: {text}"))
+    let text = match e {
+        jounce::Error::Invalid { field, message, help } if field == "outputs" => {
+            return CliError(format!(
+                "error: --output: {message}\n  = help: list them with `jounce channels {model}`; {}",
+                help.as_deref().unwrap_or_default()
+            ))
         }
-        _ => write::error(e, model, &flag),
-    }
+        jounce::Error::Simulation(s) => match s {
+            SimError::StepTooLarge { method, dt, limit, suggest, stops } => format!(
+                "--dt {dt:e} s is beyond the stability limit of {method} for this model ({limit:.4e} s, from its stiffest mode{stops}); use --dt {suggest:.3e} s or smaller, or --method dopri5"
+            ),
+            SimError::NotLinear(el) => format!(
+                "the exact method needs a linear model, but element `{el}` has a nonlinear law; use --method rk4, dopri5 or central"
+            ),
+            SimError::TooManyValues { channels, samples, values } => format!(
+                "recording {channels} channels at {samples} samples would keep {values:.3e} values ({:.1} GB in memory); use a larger --output-dt or fewer --output channels",
+                values * 8.0 / 1e9
+            ),
+            other => other.to_string(),
+        },
+        _ => return write::fail(e, Some(model), &[("forces", "--force")]),
+    };
+    CliError(format!("{model}: error: {text}"))
 }
 
 /// A road argument; `file:` profiles and `table:` spectra are read here.
@@ -242,81 +228,36 @@ fn progress_bar(show: bool) -> Option<ProgressBar> {
     })
 }
 
-fn reals(t: &Table, k: usize) -> &[f64] {
-    match &t.columns[k].values {
-        Values::Real(v) => v,
-        _ => &[],
-    }
-}
-
 /// The time series to CSV, or Parquet for a `.parquet` path.
 fn write_series(out: &Path, series: &Table, input: Option<&Path>) -> Result<(), CliError> {
-    let parquet = out
+    let ext = out
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-    if parquet {
-        let cols: Vec<(String, &[f64])> = (0..series.columns.len())
-            .map(|k| (series.columns[k].name.clone(), reals(series, k)))
-            .collect();
-        crate::parquet_out::write(out, &cols, input)
-    } else {
-        write_output(Some(out), &write::csv(series)?, input)
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("parquet") => {
+            let reals: Vec<Vec<f64>> = (series.columns.iter())
+                .map(|c| c.reals().unwrap_or_default())
+                .collect();
+            let cols: Vec<(String, &[f64])> = (series.columns.iter().zip(&reals))
+                .map(|(c, v)| (c.name.clone(), v.as_slice()))
+                .collect();
+            crate::parquet_out::write(out, &cols, input)
+        }
+        Some("json") | Some("svg") | Some("png") => Err(CliError::new(format!(
+            "{}: error: --out writes the time series as CSV or Parquet\n  = help: use FILE.csv or FILE.parquet; the summary is --format, the plot --plot",
+            out.display()
+        ))),
+        _ => write_output(Some(out), &write::csv(series)?, input),
     }
 }
 
-/// The channels against time.
-fn write_plot(
-    p: &Path,
-    r: &SimulateResult,
-    series: &Table,
-    input: Option<&Path>,
-) -> Result<(), CliError> {
-    let curves: Vec<Curve> = (1..series.columns.len())
-        .map(|k| Curve {
-            label: series.columns[k].label.clone(),
-            unit: series.columns[k].unit.clone(),
-            x: reals(series, 0).to_vec(),
-            y: reals(series, k).to_vec(),
-            phase_deg: None,
-        })
-        .collect();
-    let spec = PlotSpec {
-        title: format!("{} — {} simulation", r.model, r.runs[0].record.method),
-        x_label: "time [s]".into(),
-        y_label: r.response_label(),
-        log_x: false,
-        log_y: false,
-        phase_panel: false,
-    };
-    plot::write(p, &spec, &curves, input)
-}
-
-/// A table for people (`label unit` headers): an empty variant shows as `-`, an absent settling
-/// time as `not settled`.
+/// A table for people: an empty variant shows as `-`, an absent settling time as `not settled`.
 fn text_table(t: &Table) -> String {
-    let header: Vec<String> = (t.columns.iter())
-        .map(|c| match c.unit.as_str() {
-            "" => c.label.clone(),
-            u => format!("{} {u}", c.label),
-        })
-        .collect();
-    let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
-    let left: Vec<usize> = (0..t.columns.len())
-        .filter(|&k| matches!(t.columns[k].values, Values::Text(_)))
-        .collect();
-    let mut out = crate::io::Table::new(&hdr, &left);
-    for i in 0..t.n_rows() {
-        out.row(
-            (t.columns.iter())
-                .map(|c| match (c.name.as_str(), c.cell(i)) {
-                    ("variant", s) if s.is_empty() => "-".into(),
-                    ("settling_time_s", s) if s == "-" => "not settled".into(),
-                    (_, s) => s,
-                })
-                .collect(),
-        );
-    }
-    out.render()
+    write::text_with(t, |name, _, cell| match (name, cell.as_str()) {
+        ("variant", "") => "-".into(),
+        ("settling_time_s", "-") => "not settled".into(),
+        _ => cell,
+    })
 }
 
 /// The summary for people: counts, statistics, comfort and events.
@@ -375,11 +316,18 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
             write_series(out, &series, input)?;
         }
         if let Some(p) = &a.plot {
-            write_plot(p, &result, &series, input)?;
+            let curves = plot::curves(&series, |c| c.label.clone());
+            let title = format!(
+                "{} — {} simulation",
+                result.model, result.runs[0].record.method
+            );
+            let y = result.response_label();
+            let spec = PlotSpec::new(title, "time [s]", &y, PlotSpec::scales(&series));
+            plot::write(p, &spec, &curves, input)?;
         }
     }
     let text = match a.format {
-        Format::Json => write::json(&result)?,
+        Format::Json => write::json(&result, true)?,
         Format::Csv => write::csv(&result.statistics())?,
         Format::Table => text(&result, a),
     };

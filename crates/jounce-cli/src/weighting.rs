@@ -1,58 +1,62 @@
 //! `jounce weighting NAME`: a weighting's analog curve and optionally its digital filter
 //! ([`jounce::study::comfort::WeightingRequest`]).
 
-use std::path::Path;
+use std::path::PathBuf;
 
+use clap::Args;
 use jounce::study::comfort::WeightingRequest;
 use jounce::study::Tabular;
 
-use crate::comfort::{fail, sorted_json, weighting_arg};
+use crate::comfort::{fail, weighting_arg};
 use crate::io::{write_output, CliError};
-use crate::plot::{Curve, PlotSpec};
-use crate::{write, Format};
+use crate::plot::{self, PlotSpec};
+use crate::{write, Output};
+
+#[derive(Args)]
+pub struct WeightingArgs {
+    /// Weighting name, e.g. wk.
+    pub name: String,
+    /// Comma-separated frequencies (Hz); default: nominal one-third-octave centres 0.1–400 Hz.
+    #[arg(long, value_delimiter = ',')]
+    pub frequencies: Option<Vec<f64>>,
+    /// Also give the digital filter at this sample rate (second-order sections, scipy `sos`
+    /// layout) and its response.
+    #[arg(long)]
+    pub fs: Option<f64>,
+    #[command(flatten)]
+    pub output: Output,
+    /// Plot the magnitude and phase to .svg or .png.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
 
 /// `jounce weighting NAME`: the analog curve, optionally the digital filter at `fs`.
-pub fn weighting(
-    name: &str,
-    frequencies: Option<Vec<f64>>,
-    fs: Option<f64>,
-    format: Format,
-    plot: Option<&Path>,
-) -> Result<(), CliError> {
+pub fn weighting(a: &WeightingArgs) -> Result<(), CliError> {
+    let (frequencies, fs) = (a.frequencies.clone(), a.fs);
+    let weighting = weighting_arg(&a.name)?;
     let req = WeightingRequest {
-        weighting: weighting_arg(name)?,
+        weighting,
         frequencies,
         fs,
     };
-    let r = req.run().map_err(|e| fail(e, name))?;
-    if let Some(p) = plot {
-        let curves = vec![Curve {
-            label: r.weighting.name().to_string(),
-            unit: "1".into(),
-            x: r.frequency_hz.clone(),
-            y: r.magnitude.clone(),
-            phase_deg: Some(r.phase_deg.clone()),
-        }];
-        let spec = PlotSpec {
-            title: format!(
-                "frequency weighting {} (ISO 2631-1 / ISO 8041)",
-                r.weighting.name()
-            ),
-            x_label: "frequency (Hz)".into(),
-            y_label: "weighting factor (1)".into(),
-            log_x: true,
-            log_y: true,
-            phase_panel: true,
-        };
-        crate::plot::write(p, &spec, &curves, None)?;
-    }
-    let text = match format {
-        Format::Json => sorted_json(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => {
-            let t = r.display_table();
-            format!("{}\n\n{}", t.description, write::text(&t))
+    let r = req.run().map_err(|e| fail(e, &a.name))?;
+    if let Some(p) = &a.plot {
+        let t = &r.tables()[0];
+        let mut curves = plot::curves(t, |_| r.weighting.name().to_string());
+        if let Some(c) = curves.first_mut() {
+            c.phase_deg = Some(r.phase_deg.clone());
         }
-    };
-    write_output(None, &text, None)
+        let title = format!(
+            "frequency weighting {} (ISO 2631-1 / ISO 8041)",
+            r.weighting.name()
+        );
+        let y = "weighting factor (1)";
+        let mut spec = PlotSpec::new(title, "frequency (Hz)", y, PlotSpec::scales(t));
+        spec.phase_panel = true;
+        plot::write(p, &spec, &curves, None)?;
+    }
+    let text = write::render(a.output.format, &r, true, |_| {
+        write::described(&r.display_table())
+    })?;
+    write_output(a.output.out.as_deref(), &text, None)
 }

@@ -1,17 +1,66 @@
 //! One writer per format for every study result: a [`jounce::study::Table`] as an aligned
-//! terminal table or CSV, a whole result as JSON; and library errors rendered for the terminal
-//! with the CLI's flag names.
-#![allow(dead_code)] // used by the commands as they move onto the library's studies
+//! terminal table or CSV, a whole result as JSON; library errors rendered for the terminal with
+//! the CLI's flag names; the refusal of an option a command does not honour.
 
-use jounce::study::{Table, Values};
+use jounce::study::{Table, Tabular, Values};
+use serde::Serialize;
 
 use crate::io::{csv_string, CliError};
+use crate::Format;
 
-/// The result as pretty JSON (one trailing newline).
-pub fn json(v: &impl serde::Serialize) -> Result<String, CliError> {
-    serde_json::to_string_pretty(v)
-        .map(|s| s + "\n")
+/// The result as JSON with object keys in sorted order (serde_json without `preserve_order`
+/// sorts the keys of a value), pretty or on one line, with a trailing newline.
+pub fn json(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
+    let err = |e: serde_json::Error| CliError::new(format!("error: cannot format JSON: {e}"));
+    let v = serde_json::to_value(v).map_err(err)?;
+    let s = if pretty {
+        serde_json::to_string_pretty(&v)
+    } else {
+        serde_json::to_string(&v)
+    };
+    Ok(s.map_err(err)? + "\n")
+}
+
+/// The result as JSON in its fields' order (presets and `sweep-speed` have always been written
+/// so), pretty or on one line, with a trailing newline.
+pub fn json_in_order(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
+    let s = match pretty {
+        true => serde_json::to_string_pretty(v),
+        false => serde_json::to_string(v),
+    };
+    s.map(|s| s + "\n")
         .map_err(|e| CliError::new(format!("error: cannot format JSON: {e}")))
+}
+
+/// A result in `format`: JSON of the whole (`pretty` or on one line), CSV of its main table,
+/// or `table` (the text for people, given the result's tables).
+pub fn render<R: Serialize + Tabular>(
+    format: Format,
+    r: &R,
+    pretty: bool,
+    table: impl FnOnce(&[Table]) -> String,
+) -> Result<String, CliError> {
+    render_as(format, r, r, pretty, table)
+}
+
+/// [`render`] with `whole` as the JSON (e.g. the result with its input's name).
+pub fn render_as(
+    format: Format,
+    whole: &impl Serialize,
+    r: &impl Tabular,
+    pretty: bool,
+    table: impl FnOnce(&[Table]) -> String,
+) -> Result<String, CliError> {
+    match format {
+        Format::Json => json(whole, pretty),
+        Format::Csv => csv(&r.tables()[0]),
+        Format::Table => Ok(table(&r.tables())),
+    }
+}
+
+/// The table's description, a blank line, the table.
+pub fn described(t: &Table) -> String {
+    format!("{}\n\n{}", t.description, text(t))
 }
 
 /// The table as CSV: its column names as the header, full-precision values.
@@ -26,9 +75,12 @@ pub fn csv(t: &Table) -> Result<String, CliError> {
 /// The table aligned for people: labels (with units) as the header, text columns left-aligned,
 /// numbers right-aligned in each column's display format.
 pub fn text(t: &Table) -> String {
-    let header: Vec<String> = t
-        .columns
-        .iter()
+    text_with(t, |_, _, cell| cell)
+}
+
+/// [`text`] with the cells passed through `cell(column name, row, text)`.
+pub fn text_with(t: &Table, cell: impl Fn(&str, usize, String) -> String) -> String {
+    let header: Vec<String> = (t.columns.iter())
         .map(|c| {
             let carries_unit = c.label.ends_with(&format!(" {}", c.unit))
                 || c.label.contains(&format!("({})", c.unit))
@@ -41,59 +93,68 @@ pub fn text(t: &Table) -> String {
         })
         .collect();
     let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
-    let left: Vec<usize> = t
-        .columns
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| matches!(c.values, Values::Text(_)))
-        .map(|(i, _)| i)
+    let left: Vec<usize> = (0..t.columns.len())
+        .filter(|&k| matches!(t.columns[k].values, Values::Text(_)))
         .collect();
     let mut out = crate::io::Table::new(&hdr, &left);
     for i in 0..t.n_rows() {
-        out.row(t.columns.iter().map(|c| c.cell(i)).collect());
+        out.row(
+            t.columns
+                .iter()
+                .map(|c| cell(&c.name, i, c.cell(i)))
+                .collect(),
+        );
     }
     out.render()
 }
 
-/// A library error for the terminal. `source` names the input (file, preset) for messages
-/// without their own place; `flag` maps a request field (`speed`) to the CLI's argument
-/// (`--speed`); fields it does not know are shown as `--field` with `_` as `-`.
+/// `Err` naming `option` when it was given to a command that does not honour it: options are
+/// refused, never silently ignored.
+pub fn refuse(given: bool, option: &str, why: &str) -> Result<(), CliError> {
+    match given {
+        true => Err(CliError::new(format!("error: {option}: {why}"))),
+        false => Ok(()),
+    }
+}
+
+/// A library error for the terminal. `source` names the input (file, preset) of messages
+/// without a place of their own (`None`: the message stands alone as `error: …`); `flags` maps
+/// request fields to this command's flags (`("outputs", "--output")`; a field mapped to `""` is
+/// shown without one); other fields show as `--field` with `_` as `-`.
+pub fn fail(e: &jounce::Error, source: Option<&str>, flags: &[(&str, &str)]) -> CliError {
+    let flag = |f: &str| {
+        flags
+            .iter()
+            .find(|(k, _)| *k == f)
+            .map(|(_, v)| v.to_string())
+    };
+    error(e, source.unwrap_or(""), &flag)
+}
+
+/// [`fail`] with the flags as a function and `""` for no source.
 pub fn error(e: &jounce::Error, source: &str, flag: &dyn Fn(&str) -> Option<String>) -> CliError {
-    let flag_of =
-        |field: &str| flag(field).unwrap_or_else(|| format!("--{}", field.replace('_', "-")));
-    let mut s = match e {
-        jounce::Error::Invalid {
-            field,
-            message,
-            help,
-        } => {
-            let mut s = format!("error: {}: {message}\n", flag_of(field));
-            if let Some(h) = help {
-                s.push_str(&format!("  = help: {h}\n"));
-            }
-            s
-        }
-        jounce::Error::Data(d) => d.render(source),
-        jounce::Error::Context {
-            context,
-            source: inner,
-        } => {
+    let help = |h: Option<&str>| h.map_or(String::new(), |h| format!("\n  = help: {h}"));
+    let flag_of = |f: &str| flag(f).unwrap_or_else(|| format!("--{}", f.replace('_', "-")));
+    CliError(match (e, source) {
+        (jounce::Error::Invalid { field, message, .. }, _) => match flag_of(field).as_str() {
+            "" => format!("error: {message}{}", help(e.help())),
+            f => format!("error: {f}: {message}{}", help(e.help())),
+        },
+        (_, "") => format!("error: {e}{}", help(e.help())),
+        (jounce::Error::Data(d), _) => d.render(source).trim_end().to_string(),
+        (
+            jounce::Error::Context {
+                context,
+                source: inner,
+            },
+            _,
+        ) => {
             let inner = error(inner, source, flag);
             let text = inner.0.trim_start_matches("error: ");
-            format!("{source}: error: {context}: {text}\n")
+            format!("{source}: error: {context}: {text}")
         }
-        other => {
-            let mut s = format!("{source}: error: {other}\n");
-            if let Some(h) = other.help() {
-                s.push_str(&format!("  = help: {h}\n"));
-            }
-            s
-        }
-    };
-    if s.ends_with('\n') {
-        s.pop();
-    }
-    CliError(s)
+        (other, _) => format!("{source}: error: {other}{}", help(other.help())),
+    })
 }
 
 #[cfg(test)]
@@ -114,12 +175,45 @@ mod tests {
     }
 
     #[test]
-    fn invalid_fields_get_the_flag_name() {
-        let e = jounce::Error::invalid_with_help("settling_band", "must be positive", "use 0.02");
-        let r = error(&e, "quarter-car", &|_| None);
+    fn json_keys_are_sorted() {
+        #[derive(Serialize)]
+        struct S {
+            b: u8,
+            a: u8,
+        }
         assert_eq!(
-            r.0,
+            json(&S { b: 1, a: 2 }, false).unwrap(),
+            "{\"a\":2,\"b\":1}\n"
+        );
+    }
+
+    #[test]
+    fn library_errors_with_and_without_a_source_or_flag() {
+        let e = jounce::Error::invalid_with_help("settling_band", "must be positive", "use 0.02");
+        assert_eq!(
+            fail(&e, Some("quarter-car"), &[]).0,
             "error: --settling-band: must be positive\n  = help: use 0.02"
         );
+        let e = jounce::Error::invalid("speed", "must be positive");
+        assert_eq!(fail(&e, None, &[]).0, "error: --speed: must be positive");
+        let e = jounce::Error::invalid("outputs", "no channel `x`");
+        assert_eq!(
+            fail(&e, None, &[("outputs", "--output")]).0,
+            "error: --output: no channel `x`"
+        );
+        let e = jounce::Error::invalid_with_help("element", "no element `x`", "elements: a, b");
+        assert_eq!(
+            fail(&e, None, &[("element", "")]).0,
+            "error: no element `x`\n  = help: elements: a, b"
+        );
+        let e = jounce::Error::Data(jounce::DataError::at(Some(3), "`abc` is not a number"));
+        assert_eq!(
+            fail(&e, Some("p.csv"), &[]).0,
+            "p.csv:3: error: `abc` is not a number"
+        );
+        let e: jounce::Error =
+            jounce::road::RoadError::from(jounce::road::psd::PsdError("unknown".into())).into();
+        assert_eq!(fail(&e, None, &[]).0, "error: unknown");
+        assert_eq!(fail(&e, Some("car"), &[]).0, "car: error: unknown");
     }
 }
