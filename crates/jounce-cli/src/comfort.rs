@@ -3,11 +3,9 @@
 //! prints the result.
 
 use std::fs::File;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use jounce::comfort::weighting::Weighting;
 use jounce::road::shapes::Shape;
 use jounce::study::comfort::{
@@ -18,7 +16,7 @@ use jounce::study::Tabular;
 use jounce::units::Dimension;
 use serde::Serialize;
 
-use crate::io::{write_output, CliError};
+use crate::io::CliError;
 use crate::plot::{Curve, PlotSpec};
 use crate::{write, Output};
 
@@ -107,23 +105,16 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         unit: a.unit.parse().map_err(|e| fail(e, &name))?,
         tau: a.tau,
         skip: a.skip,
-        exposure: exposure
-            .map(|e| crate::frf::quantity(e, Dimension::Time, "exposure"))
-            .transpose()?,
+        exposure: crate::frf::quantity_opt(exposure, Dimension::Time, "exposure")?,
         posture: a.posture.parse().map_err(|e| fail(e, &name))?,
     };
     let f = File::open(&a.file)
         .map_err(|e| CliError::new(format!("{name}: error: cannot open: {e}")))?;
     // Progress over the bytes read, for long files on a terminal.
     let size = f.metadata().map(|m| m.len()).unwrap_or(0);
-    let bar = (size > 50_000_000 && std::io::stderr().is_terminal()).then(|| {
-        ProgressBar::new(size).with_style(
-            ProgressStyle::with_template(
-                "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        )
-    });
+    let template =
+        "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})";
+    let bar = write::progress(size > 50_000_000, size, template);
     let r = evaluate_recording(f, &req, &mut |bytes| {
         if let Some(b) = &bar {
             b.set_position(bytes);
@@ -149,10 +140,9 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         result: &r,
         peak_rss_kib,
     };
-    let text = write::render_as(a.output.format, &out, &r, true, |t| {
+    a.output.write_as(&out, &r, true, None, |t| {
         format!("{name}: {}\n{}", write::described(&t[0]), r.summary())
-    })?;
-    write_output(a.output.out.as_deref(), &text, None)
+    })
 }
 
 fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
@@ -197,10 +187,9 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
         road: &road,
         result: &r,
     };
-    let text = write::render_as(a.output.format, &out, &r, false, |_| {
+    a.output.write_as(&out, &r, false, None, |_| {
         format!("{}: comfort on {road}\n\n{}", model.name, r.summary())
-    })?;
-    write_output(a.output.out.as_deref(), &text, None)
+    })
 }
 
 /// The one-third-octave band RMS (unweighted and weighted) against the 1985 FDP boundaries.

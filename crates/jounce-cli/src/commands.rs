@@ -8,17 +8,15 @@ use jounce::study::modes::{self, ModesResult};
 use jounce::study::Table;
 
 use crate::io::{load_model, write_output, CliError};
-use crate::{write, Format, ModelArgs};
+use crate::{write, Format, ModelArgs, Output};
 
-pub fn presets(format: Format) -> Result<(), CliError> {
-    let text = match format {
-        Format::Json => write::json_in_order(&Presets::all(), true)?,
-        _ => write::render(format, &Presets::all(), true, |t| {
-            write::text(&t[0])
-                + "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n"
-        })?,
-    };
-    write_output(None, &text, None)
+pub fn presets(o: &Output) -> Result<(), CliError> {
+    if o.format == Format::Json {
+        let text = write::json(&Presets::all(), true, false)?;
+        return write_output(o.out.as_deref(), &text, None);
+    }
+    let how = "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n";
+    o.write(&Presets::all(), true, None, |t| write::text(&t[0]) + how)
 }
 
 pub fn show(name: &str) -> Result<(), CliError> {
@@ -44,8 +42,8 @@ pub fn modes(a: &ModelArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
     crate::io::note_linearised(&a.model, &loaded.model);
     let r = modes::run(&loaded.model).map_err(|e| write::fail(&e, Some(&a.model), &[]))?;
-    let text = write::render(a.output.format, &r, true, |t| modes_text(&r, &t[0]))?;
-    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
+    a.output
+        .write(&r, true, loaded.path.as_deref(), |t| modes_text(&r, &t[0]))
 }
 
 /// The modes table, the energy matrix (DOF × mode) and the corner estimates.
@@ -70,54 +68,40 @@ fn modes_text(r: &ModesResult, modes: &Table) -> String {
     });
 
     s.push_str("\nKinetic energy per DOF, % of each undamped mode:\n");
-    let header: Vec<String> = std::iter::once("DOF".to_string())
+    let header: Vec<String> = std::iter::once("DOF".into())
         .chain((1..=n).map(|i| i.to_string()))
         .collect();
-    let hdr: Vec<&str> = header.iter().map(|x| x.as_str()).collect();
-    let mut t = crate::io::Table::new(&hdr, &[0]);
-    for (d, name) in m.dofs.iter().enumerate() {
+    let rows = m.dofs.iter().enumerate().map(|(d, name)| {
         let cells = m.modes.iter().map(|x| match 100.0 * x.energy_fractions[d] {
             v if v.abs() < 0.05 => ".".into(),
             v => format!("{v:.1}"),
         });
-        t.row(std::iter::once(name.clone()).chain(cells).collect());
-    }
-    s.push_str(&t.render());
-
+        std::iter::once(name.clone()).chain(cells).collect()
+    });
+    s += &write::table(&header.join("|"), &[0], rows);
     if !r.corners.is_empty() {
         s.push_str(
             "\nCorner estimates (ride rate RR = ks·kt/(ks+kt), fn = √(RR·g/W)/2π, W = static sprung load):\n",
         );
-        let mut t = crate::io::Table::new(
-            &[
-                "tire",
-                "ks N/m",
-                "kt N/m",
-                "RR N/m",
-                "W N",
-                "static defl. mm",
-                "ride Hz",
-                "rigid-tire Hz",
-                "wheel hop Hz",
-                "2-DOF exact Hz",
-            ],
+        let header = "tire|ks N/m|kt N/m|RR N/m|W N|static defl. mm|ride Hz|rigid-tire Hz|wheel hop Hz|2-DOF exact Hz";
+        s += &write::table(
+            header,
             &[0],
+            r.corners.iter().map(|c| {
+                vec![
+                    c.tire.clone(),
+                    format!("{:.0}", c.suspension_rate_n_per_m),
+                    format!("{:.0}", c.tire_rate_n_per_m),
+                    format!("{:.1}", c.ride_rate_n_per_m),
+                    format!("{:.1}", c.sprung_load_n),
+                    format!("{:.1}", 1000.0 * c.static_deflection_m),
+                    format!("{:.3}", c.ride_hz),
+                    format!("{:.3}", c.suspension_only_hz),
+                    format!("{:.2}", c.wheel_hop_hz),
+                    format!("{:.3} / {:.2}", c.quarter_car_hz[0], c.quarter_car_hz[1]),
+                ]
+            }),
         );
-        for c in &r.corners {
-            t.row(vec![
-                c.tire.clone(),
-                format!("{:.0}", c.suspension_rate_n_per_m),
-                format!("{:.0}", c.tire_rate_n_per_m),
-                format!("{:.1}", c.ride_rate_n_per_m),
-                format!("{:.1}", c.sprung_load_n),
-                format!("{:.1}", 1000.0 * c.static_deflection_m),
-                format!("{:.3}", c.ride_hz),
-                format!("{:.3}", c.suspension_only_hz),
-                format!("{:.2}", c.wheel_hop_hz),
-                format!("{:.3} / {:.2}", c.quarter_car_hz[0], c.quarter_car_hz[1]),
-            ]);
-        }
-        s.push_str(&t.render());
     }
     s
 }
@@ -125,8 +109,8 @@ fn modes_text(r: &ModesResult, modes: &Table) -> String {
 pub fn channels(a: &ModelArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
     let c = Channels::of(&loaded.model);
-    let text = write::render(a.output.format, &c, true, |t| write::text(&t[0]))?;
-    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
+    a.output
+        .write(&c, true, loaded.path.as_deref(), |t| write::text(&t[0]))
 }
 
 pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
@@ -137,5 +121,5 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
     }
     let loaded = load_model(arg)?;
     let m = Matrices::of(&loaded.model).map_err(|e| write::fail(&e, Some(arg), &[]))?;
-    write_output(out, &write::json(&m, true)?, loaded.path.as_deref())
+    write_output(out, &write::json(&m, true, true)?, loaded.path.as_deref())
 }

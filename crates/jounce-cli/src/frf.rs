@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use jounce::frequency::{FrequencyGrid, TrackCoupling};
 use jounce::model::{Channel, Model};
 use jounce::study::frf::{FrfRequest, Given};
@@ -14,29 +14,14 @@ use crate::io::{load_model, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
 use crate::{write, Format, Output};
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Tracks {
-    InPhase,
-    AntiPhase,
-    Left,
-    Right,
-}
-
-impl From<Tracks> for TrackCoupling {
-    fn from(t: Tracks) -> Self {
-        match t {
-            Tracks::InPhase => TrackCoupling::InPhase,
-            Tracks::AntiPhase => TrackCoupling::AntiPhase,
-            Tracks::Left => TrackCoupling::LeftOnly,
-            Tracks::Right => TrackCoupling::RightOnly,
-        }
+/// `--tracks` of the frequency commands.
+fn coupling(tracks: &str) -> TrackCoupling {
+    match tracks {
+        "anti-phase" => TrackCoupling::AntiPhase,
+        "left" => TrackCoupling::LeftOnly,
+        "right" => TrackCoupling::RightOnly,
+        _ => TrackCoupling::InPhase,
     }
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum GridArg {
-    Log,
-    Lin,
 }
 
 /// Options shared by the frequency commands.
@@ -52,8 +37,8 @@ pub struct FrfArgs {
     #[arg(long)]
     pub speed: Option<String>,
     /// Relation of the left and right wheel tracks for `--input road`.
-    #[arg(long, value_enum, default_value = "in-phase")]
-    pub tracks: Tracks,
+    #[arg(long, default_value = "in-phase", value_parser = ["in-phase", "anti-phase", "left", "right"])]
+    pub tracks: String,
     /// Instead of --speed: a sinusoidal road of this wavelength swept through speed (V = f·λ),
     /// so the wheelbase delay is the fixed phase 2π·Δx/λ (seeds S1/S4).
     #[arg(long, conflicts_with = "speed")]
@@ -75,8 +60,8 @@ pub struct FrfArgs {
     #[arg(long, default_value_t = 500)]
     pub points: usize,
     /// Spacing of the grid.
-    #[arg(long, value_enum, default_value = "log")]
-    pub grid: GridArg,
+    #[arg(long, default_value = "log", value_parser = ["log", "lin"])]
+    pub grid: String,
     /// Explicit comma-separated frequencies (Hz), instead of --from/--to/--points.
     #[arg(long, value_delimiter = ',')]
     pub frequencies: Option<Vec<f64>>,
@@ -104,6 +89,15 @@ pub struct FrfArgs {
 /// Parse a command-line quantity with units; the error names the option.
 pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError> {
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
+}
+
+/// [`quantity`] of an option that may be absent.
+pub fn quantity_opt(
+    text: Option<&str>,
+    dim: Dimension,
+    what: &str,
+) -> Result<Option<f64>, CliError> {
+    text.map(|t| quantity(t, dim, what)).transpose()
 }
 
 /// The channel of that name, or an error (naming `flag`) listing similar ones.
@@ -169,9 +163,9 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
             let from = quantity(&args.from, Dimension::Frequency, "from")?;
             let to = quantity(&args.to, Dimension::Frequency, "to")?;
             let points = args.points;
-            match args.grid {
-                GridArg::Log => FrequencyGrid::Log { from, to, points },
-                GridArg::Lin => FrequencyGrid::Linear { from, to, points },
+            match args.grid.as_str() {
+                "lin" => FrequencyGrid::Linear { from, to, points },
+                _ => FrequencyGrid::Log { from, to, points },
             }
         }
     };
@@ -179,7 +173,7 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         input: args.input.parse().map_err(fail)?,
         speed: given(args.speed.as_deref(), Dimension::Speed, "speed")?,
         wavelength: given(args.wavelength.as_deref(), Dimension::Length, "wavelength")?,
-        tracks: args.tracks.into(),
+        tracks: coupling(&args.tracks),
         outputs: args.outputs.clone(),
         gains: args.gains.clone(),
         grid,
@@ -188,13 +182,8 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
             .method
             .parse::<jounce::frequency::Method>()
             .map_err(|e| fail(e.into()))?,
-        family: match &args.vary {
-            Some(v) => Some(
-                v.parse()
-                    .map_err(|e| crate::family::error(&e, &args.model))?,
-            ),
-            None => None,
-        },
+        family: (args.vary.as_deref().map(str::parse).transpose())
+            .map_err(|e| crate::family::error(&e, &args.model))?,
     };
     let r = request.run(model).map_err(fail)?;
     let tables = r.tables();
@@ -210,14 +199,13 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         spec.phase_panel = args.phase;
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let text = write::render(args.output.format, &r, false, |t| {
+    args.output.write(&r, false, loaded.path.as_deref(), |t| {
         let footer = match &args.plot {
             Some(p) => format!("\nPlot written to {}.\n", p.display()),
             None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
         };
         format!("{}{footer}", write::described(&t[1]))
-    })?;
-    write_output(args.output.out.as_deref(), &text, loaded.path.as_deref())
+    })
 }
 
 /// Options of `jounce sweep-speed`.
@@ -241,8 +229,8 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 200)]
     pub points: usize,
     /// Relation of the left and right wheel tracks.
-    #[arg(long, value_enum, default_value = "in-phase")]
-    pub tracks: Tracks,
+    #[arg(long, default_value = "in-phase", value_parser = ["in-phase", "anti-phase", "left", "right"])]
+    pub tracks: String,
     /// Output channel (repeatable). Default: every DOF.
     #[arg(long = "output")]
     pub outputs: Vec<String>,
@@ -263,7 +251,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         from: quantity(&args.from, Dimension::Speed, "from")?,
         to: quantity(&args.to, Dimension::Speed, "to")?,
         points: args.points,
-        tracks: args.tracks.into(),
+        tracks: coupling(&args.tracks),
         outputs: args.outputs.clone(),
     };
     let r = request
@@ -290,9 +278,9 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         let spec = PlotSpec::new(title, "speed (km/h)", y, (false, true));
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let text = match args.output.format {
-        Format::Json => write::json_in_order(&r, false)?,
-        f => write::render(f, &r, false, |t| write::described(&t[1]))?,
-    };
-    write_output(args.output.out.as_deref(), &text, loaded.path.as_deref())
+    let (o, input) = (&args.output, loaded.path.as_deref());
+    match o.format {
+        Format::Json => write_output(o.out.as_deref(), &write::json(&r, false, false)?, input),
+        _ => o.write(&r, false, input, |t| write::described(&t[1])),
+    }
 }

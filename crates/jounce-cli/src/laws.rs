@@ -10,15 +10,15 @@ use jounce::study::Table;
 use jounce::units::Dimension;
 
 use crate::frf::quantity;
-use crate::io::{load_model, write_output, CliError};
+use crate::io::{load_model, CliError};
 use crate::plot::{self, Curve, PlotSpec};
 use crate::{write, ModelArgs, Output};
 
 pub fn statics(a: &ModelArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
     let s = static_study(&loaded.model).map_err(|e| write::fail(&e, Some(&a.model), &[]))?;
-    let text = write::render(a.output.format, &s, true, |t| statics_text(&s, t))?;
-    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
+    a.output
+        .write(&s, true, loaded.path.as_deref(), |t| statics_text(&s, t))
 }
 
 /// The equilibrium, the DOF displacements (with their units) and the elements.
@@ -98,9 +98,8 @@ pub fn element_curve(a: &CurveArgs) -> Result<(), CliError> {
         let curve = Curve::new(c.element.clone(), c.x().to_vec(), c.force_n.clone());
         plot::write(p, &spec, &[curve], loaded.path.as_deref())?;
     }
-    let text = write::render(a.output.format, &c, true, |t| {
+    a.output.write(&c, true, loaded.path.as_deref(), |t| {
         let what = format!("{} — {} ({}): force vs {xname}", m.name, c.element, c.law);
         format!("{what}\n\n{}", write::text(&t[0]))
-    })?;
-    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
+    })
 }

@@ -63,10 +63,7 @@ pub struct ModelArgs {
 #[derive(Subcommand)]
 enum Command {
     /// List the built-in preset models.
-    Presets {
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
-    },
+    Presets(Output),
     /// Print a preset's model file, to copy and edit.
     Show {
         /// Preset name (see `jounce presets`).
@@ -114,7 +111,7 @@ enum Command {
 
 fn run(cli: Cli) -> Result<(), io::CliError> {
     match cli.command {
-        Command::Presets { format } => commands::presets(format),
+        Command::Presets(o) => commands::presets(&o),
         Command::Show { name } => commands::show(&name),
         Command::Check { model } => commands::check(&model),
         Command::Modes(a) => commands::modes(&a),

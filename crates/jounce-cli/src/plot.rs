@@ -85,26 +85,15 @@ impl PlotSpec {
     }
 }
 
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
+/// The curve colours (matplotlib's tab10), as 0xRRGGBB.
+const PALETTE: [u32; 10] = [
+    0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd, 0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22,
+    0x17becf,
 ];
 
 /// Pixel size of a plot.
-pub fn size(spec: &PlotSpec) -> (u32, u32) {
-    if spec.phase_panel {
-        (1100, 900)
-    } else {
-        (1100, 650)
-    }
+fn size(spec: &PlotSpec) -> (u32, u32) {
+    (1100, if spec.phase_panel { 900 } else { 650 })
 }
 
 fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
@@ -121,12 +110,8 @@ fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     if log {
         // Keep at least a decade and clip absurd dynamic range (symmetry zeros ~1e-17).
         let lo = lo.max(hi * 1e-12);
-        let (lo, hi) = if hi / lo < 10.0 {
-            (lo / 3.0, hi * 3.0)
-        } else {
-            (lo / 1.5, hi * 1.5)
-        };
-        (lo, hi)
+        let f = if hi / lo < 10.0 { 3.0 } else { 1.5 };
+        (lo / f, hi * f)
     } else if hi == lo {
         (lo - 1.0, hi + 1.0)
     } else {
@@ -175,7 +160,8 @@ where
                 .draw()
                 .map_err(e)?;
             for (i, c) in curves.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
+                let rgb = PALETTE[i % PALETTE.len()];
+                let color = RGBColor((rgb >> 16) as u8, (rgb >> 8) as u8, rgb as u8);
                 let pts: Vec<(f64, f64)> = $series(c);
                 let s = chart
                     .draw_series(LineSeries::new(pts, color.stroke_width(2)))

@@ -17,8 +17,8 @@ use jounce::study::road::{
 use jounce::study::Tabular;
 use jounce::units::Dimension;
 
-use crate::frf::{channel_by_name, quantity};
-use crate::io::{load_model, read_text, write_output, CliError, Table};
+use crate::frf::{channel_by_name, quantity, quantity_opt};
+use crate::io::{load_model, read_text, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
 use crate::{write, Output};
 
@@ -27,7 +27,7 @@ pub enum RoadCommand {
     /// Synthesise a random two-track profile from a PSD; CSV x_m, z_left_m, z_right_m.
     Synth(SynthArgs),
     /// Welch PSD of a profile file (one or two tracks), optionally plotted with the ISO 8608 classes.
-    Psd(ProfileArgs),
+    Psd(PsdArgs),
     /// ISO 8608 class, Gd(n0), waviness and RMS of a profile file.
     Classify(ProfileArgs),
     /// International Roughness Index (ASTM E1926 golden car at 80 km/h), per track and segment.
@@ -101,8 +101,13 @@ pub struct ProfileArgs {
     pub resample: Option<String>,
     #[command(flatten)]
     pub output: Output,
-    /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png (`road psd` only;
-    /// refused elsewhere).
+}
+
+#[derive(Args)]
+pub struct PsdArgs {
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -128,9 +133,7 @@ pub fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
 pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<UniformProfile, CliError> {
     let name = path.display().to_string();
     let data = ProfileData::parse(&read_text(path)?).map_err(|e| CliError(e.render(&name)))?;
-    let dx = resample_dx
-        .map(|r| quantity(r, Dimension::Length, "resample"))
-        .transpose()?;
+    let dx = quantity_opt(resample_dx, Dimension::Length, "resample")?;
     if dx.is_none() && data.spacing().is_none() {
         return Err(CliError::new(format!(
             "{name}: error: the positions are not evenly spaced\n  = help: add --resample DX (e.g. --resample 0.25m) to interpolate onto a uniform grid"
@@ -179,36 +182,17 @@ fn shape(a: &ShapeArgs) -> Result<(), CliError> {
     write_output(a.out.as_deref(), &write::csv(&p.tables()[0])?, None)
 }
 
-/// `--plot` is drawn by `road psd` only; elsewhere it is refused, not ignored.
-fn no_plot(a: &ProfileArgs, command: &str) -> Result<(), CliError> {
-    let why = format!("`jounce road {command}` draws no plot\n  = help: plot the profile's PSD with `jounce road psd FILE --plot FILE.svg`");
-    write::refuse(a.plot.is_some(), "--plot", &why)
-}
-
 fn classify(a: &ProfileArgs) -> Result<(), CliError> {
-    no_plot(a, "classify")?;
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
     let r = (ClassifyRequest.run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
-    let text = write::render(a.output.format, &r, true, |_| classify_text(&name, &r))?;
-    write_output(a.output.out.as_deref(), &text, None)
+    a.output.write(&r, true, None, |_| classify_text(&name, &r))
 }
 
 fn classify_text(name: &str, r: &ClassifyResult) -> String {
-    let mut t = Table::new(
-        &[
-            "track",
-            "class",
-            "Gd(n0) 1e-6 m³",
-            "w (free fit)",
-            "RMS in band mm",
-            "RMS all mm",
-            "band cycles/m",
-        ],
-        &[0, 1],
-    );
-    for (l, c) in &r.tracks {
-        t.row(vec![
+    let header = "track|class|Gd(n0) 1e-6 m³|w (free fit)|RMS in band mm|RMS all mm|band cycles/m";
+    let rows = r.tracks.iter().map(|(l, c)| {
+        vec![
             l.clone(),
             c.class.to_string(),
             format!("{:.1}", c.gd_n0 * 1e6),
@@ -216,29 +200,29 @@ fn classify_text(name: &str, r: &ClassifyResult) -> String {
             format!("{:.2}", c.rms_band_m * 1e3),
             format!("{:.1}", c.rms_m * 1e3),
             format!("{:.3}–{:.2}", c.band_cycles_per_m.0, c.band_cycles_per_m.1),
-        ]);
-    }
+        ]
+    });
     format!(
         "{name}: {:.1} m at {} m spacing; ISO 8608 class from Gd(n0) with w = 2\n\n",
         r.length_m, r.dx_m
-    ) + &t.render()
+    ) + &write::table(header, &[0, 1], rows)
 }
 
-fn psd(a: &ProfileArgs) -> Result<(), CliError> {
+fn psd(args: &PsdArgs) -> Result<(), CliError> {
+    let a = &args.profile;
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
     let r = (PsdRequest::default().run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
-    if let Some(path) = &a.plot {
+    if let Some(path) = &args.plot {
         psd_plot(path, &name, &r)?;
     }
-    let text = write::render(a.output.format, &r, false, |_| {
+    a.output.write(&r, false, None, |_| {
         let w = &r.tracks[0].1;
         format!(
             "{name}: Welch PSD, {} segments of {} samples (Hann, 50 % overlap, linear detrend)\nresolution {:.4} cycles/m, {:.0} degrees of freedom, 90 % interval ×{:.2}…×{:.2}\nUse --format csv|json for the values or --plot FILE.svg|png.\n",
             w.segments, r.segment, w.resolution, w.dof, w.confidence_90.0, w.confidence_90.1
         )
-    })?;
-    write_output(a.output.out.as_deref(), &text, None)
+    })
 }
 
 fn psd_plot(path: &Path, name: &str, r: &PsdResult) -> Result<(), CliError> {
@@ -261,22 +245,18 @@ fn psd_plot(path: &Path, name: &str, r: &PsdResult) -> Result<(), CliError> {
 
 fn iri(a: &IriArgs) -> Result<(), CliError> {
     let pa = &a.profile;
-    no_plot(pa, "iri")?;
     let p = read_profile(&pa.file, pa.resample.as_deref())?;
     let name = pa.file.display().to_string();
-    let segment = (a.segment.as_deref())
-        .map(|s| quantity(s, Dimension::Length, "segment"))
-        .transpose()?;
+    let segment = quantity_opt(a.segment.as_deref(), Dimension::Length, "segment")?;
     let r = (IriRequest { segment }.run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
-    let text = write::render(pa.output.format, &r, true, |t| {
+    pa.output.write(&r, true, None, |t| {
         let what = format!("{name}: {}\n\n", t[0].description);
         // A track's total has no segment bounds: blank, not `-`.
         what + &write::text_with(&t[0], |name, _, cell| match name {
             "from_m" | "to_m" if cell == "-" => String::new(),
             _ => cell,
         })
-    })?;
-    write_output(pa.output.out.as_deref(), &text, None)
+    })
 }
 
 /// Options of `jounce random`.
@@ -348,7 +328,7 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         );
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let text = write::render(a.output.format, &r, false, |t| {
+    a.output.write(&r, false, loaded.path.as_deref(), |t| {
         format!(
             "{}: random road {} at {:.1} km/h, tracks {}; RMS over {}–{} Hz\n\n{}",
             r.model,
@@ -359,6 +339,5 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
             r.band_hz[1],
             write::text(&t[1])
         )
-    })?;
-    write_output(a.output.out.as_deref(), &text, loaded.path.as_deref())
+    })
 }

@@ -1,13 +1,10 @@
 //! `jounce simulate`: time-domain response to a road at speed and to force inputs. The command
 //! maps its arguments to a [`SimulateRequest`], runs the study and hands the result to the writers.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use jounce::comfort::weighting::Weighting;
 use jounce::study::simulate::{
     ComfortOptions, MeasuredProfile, RoadSpec, SimulateRequest, SimulateResult,
 };
@@ -15,7 +12,8 @@ use jounce::study::Table;
 use jounce::time::integrators::SimError;
 use jounce::units::Dimension;
 
-use crate::frf::quantity;
+use crate::comfort::weighting_arg;
+use crate::frf::{quantity, quantity_opt};
 use crate::io::{load_model, write_output, CliError};
 use crate::plot::{self, PlotSpec};
 use crate::road::{parse_tracks, psd_arg, read_profile};
@@ -169,9 +167,7 @@ fn each<T: FromStr<Err = jounce::Error>>(v: &[String]) -> Result<Vec<T>, jounce:
 /// The arguments as a study request.
 fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
     let lib = |e: jounce::Error| lib_error(&e, &a.model);
-    let q = |s: &Option<String>, dim: Dimension, what: &str| {
-        s.as_deref().map(|s| quantity(s, dim, what)).transpose()
-    };
+    let q = |s: &Option<String>, dim, what| quantity_opt(s.as_deref(), dim, what);
     let mut r = SimulateRequest::new(quantity(&a.duration, Dimension::Time, "duration")?);
     let road = |s: &Option<String>| s.as_deref().map(|s| road_spec(s, &a.model)).transpose();
     (r.road, r.road_right) = (road(&a.road)?, road(&a.road_right)?);
@@ -200,32 +196,11 @@ fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
         ));
     }
     if a.comfort {
-        let weighting = match &a.weighting {
-            Some(w) => Some(Weighting::parse(w).ok_or_else(|| {
-                CliError::new(format!(
-                    "error: --weighting `{w}`: use wk, wd, wf, wc, we, wj, wb or wm"
-                ))
-            })?),
-            None => None,
-        };
+        let weighting = a.weighting.as_deref().map(weighting_arg).transpose()?;
         let skip = q(&a.comfort_skip, Dimension::Time, "comfort-skip")?.unwrap_or(0.0);
         r.comfort = Some(ComfortOptions { weighting, skip });
     }
     Ok(r)
-}
-
-/// A progress bar on a terminal, shown once the run is visibly long.
-fn progress_bar(show: bool) -> Option<ProgressBar> {
-    (show && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(1000);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    })
 }
 
 /// The time series to CSV, or Parquet for a `.parquet` path.
@@ -294,7 +269,8 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         None => vec![(String::new(), loaded.model.clone())],
         Some(v) => crate::family::variants(&a.model, &loaded.model, v)?,
     };
-    let bar = progress_bar(runs.len() == 1);
+    let template = "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed} (eta {eta})";
+    let bar = write::progress(runs.len() == 1, 1000, template);
     let started = std::time::Instant::now();
     let mut progress = |f: f64| {
         if let Some(b) = bar
@@ -327,7 +303,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         }
     }
     let text = match a.format {
-        Format::Json => write::json(&result, true)?,
+        Format::Json => write::json(&result, true, true)?,
         Format::Csv => write::csv(&result.statistics())?,
         Format::Table => text(&result, a),
     };

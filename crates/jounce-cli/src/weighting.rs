@@ -8,7 +8,7 @@ use jounce::study::comfort::WeightingRequest;
 use jounce::study::Tabular;
 
 use crate::comfort::{fail, weighting_arg};
-use crate::io::{write_output, CliError};
+use crate::io::CliError;
 use crate::plot::{self, PlotSpec};
 use crate::{write, Output};
 
@@ -55,8 +55,6 @@ pub fn weighting(a: &WeightingArgs) -> Result<(), CliError> {
         spec.phase_panel = true;
         plot::write(p, &spec, &curves, None)?;
     }
-    let text = write::render(a.output.format, &r, true, |_| {
-        write::described(&r.display_table())
-    })?;
-    write_output(a.output.out.as_deref(), &text, None)
+    a.output
+        .write(&r, true, None, |_| write::described(&r.display_table()))
 }

@@ -2,59 +2,56 @@
 //! terminal table or CSV, a whole result as JSON; library errors rendered for the terminal with
 //! the CLI's flag names; the refusal of an option a command does not honour.
 
+use std::path::Path;
+
 use jounce::study::{Table, Tabular, Values};
 use serde::Serialize;
 
 use crate::io::{csv_string, CliError};
 use crate::Format;
 
-/// The result as JSON with object keys in sorted order (serde_json without `preserve_order`
-/// sorts the keys of a value), pretty or on one line, with a trailing newline.
-pub fn json(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
+/// The result as JSON, pretty or on one line, with a trailing newline; `sorted`: object keys in
+/// sorted order (serde_json without `preserve_order` sorts a value's keys), else in the fields'
+/// order (presets and `sweep-speed` have always been written so).
+pub fn json(v: &impl Serialize, pretty: bool, sorted: bool) -> Result<String, CliError> {
     let err = |e: serde_json::Error| CliError::new(format!("error: cannot format JSON: {e}"));
-    let v = serde_json::to_value(v).map_err(err)?;
-    let s = if pretty {
-        serde_json::to_string_pretty(&v)
-    } else {
-        serde_json::to_string(&v)
+    let s = match (sorted, pretty) {
+        (true, _) => return json(&serde_json::to_value(v).map_err(err)?, pretty, false),
+        (false, true) => serde_json::to_string_pretty(v),
+        (false, false) => serde_json::to_string(v),
     };
     Ok(s.map_err(err)? + "\n")
 }
 
-/// The result as JSON in its fields' order (presets and `sweep-speed` have always been written
-/// so), pretty or on one line, with a trailing newline.
-pub fn json_in_order(v: &impl Serialize, pretty: bool) -> Result<String, CliError> {
-    let s = match pretty {
-        true => serde_json::to_string_pretty(v),
-        false => serde_json::to_string(v),
-    };
-    s.map(|s| s + "\n")
-        .map_err(|e| CliError::new(format!("error: cannot format JSON: {e}")))
-}
+impl crate::Output {
+    /// The result to `--out` or standard output (`input`: the model file, never overwritten):
+    /// JSON of the whole (`pretty` or on one line), CSV of its main table, or `table` (the text
+    /// for people, given the result's tables).
+    pub fn write<R: Serialize + Tabular>(
+        &self,
+        r: &R,
+        pretty: bool,
+        input: Option<&Path>,
+        table: impl FnOnce(&[Table]) -> String,
+    ) -> Result<(), CliError> {
+        self.write_as(r, r, pretty, input, table)
+    }
 
-/// A result in `format`: JSON of the whole (`pretty` or on one line), CSV of its main table,
-/// or `table` (the text for people, given the result's tables).
-pub fn render<R: Serialize + Tabular>(
-    format: Format,
-    r: &R,
-    pretty: bool,
-    table: impl FnOnce(&[Table]) -> String,
-) -> Result<String, CliError> {
-    render_as(format, r, r, pretty, table)
-}
-
-/// [`render`] with `whole` as the JSON (e.g. the result with its input's name).
-pub fn render_as(
-    format: Format,
-    whole: &impl Serialize,
-    r: &impl Tabular,
-    pretty: bool,
-    table: impl FnOnce(&[Table]) -> String,
-) -> Result<String, CliError> {
-    match format {
-        Format::Json => json(whole, pretty),
-        Format::Csv => csv(&r.tables()[0]),
-        Format::Table => Ok(table(&r.tables())),
+    /// [`Self::write`] with `whole` as the JSON (e.g. the result with its input's name).
+    pub fn write_as(
+        &self,
+        whole: &impl Serialize,
+        r: &impl Tabular,
+        pretty: bool,
+        input: Option<&Path>,
+        table: impl FnOnce(&[Table]) -> String,
+    ) -> Result<(), CliError> {
+        let text = match self.format {
+            Format::Json => json(whole, pretty, true)?,
+            Format::Csv => csv(&r.tables()[0])?,
+            Format::Table => table(&r.tables()),
+        };
+        crate::io::write_output(self.out.as_deref(), &text, input)
     }
 }
 
@@ -106,6 +103,24 @@ pub fn text_with(t: &Table, cell: impl Fn(&str, usize, String) -> String) -> Str
         );
     }
     out.render()
+}
+
+/// A hand-made terminal table: `header` with its cells separated by `|`, the columns in `left`
+/// left-aligned.
+pub fn table(header: &str, left: &[usize], rows: impl IntoIterator<Item = Vec<String>>) -> String {
+    let mut t = crate::io::Table::new(&header.split('|').collect::<Vec<_>>(), left);
+    rows.into_iter().for_each(|r| t.row(r));
+    t.render()
+}
+
+/// A progress bar on standard error with this `indicatif` template, when `show` and standard
+/// error is a terminal.
+pub fn progress(show: bool, len: u64, template: &str) -> Option<indicatif::ProgressBar> {
+    use indicatif::{ProgressBar, ProgressStyle};
+    let style =
+        ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
+    (show && std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .then(|| ProgressBar::new(len).with_style(style))
 }
 
 /// `Err` naming `option` when it was given to a command that does not honour it: options are
@@ -182,7 +197,7 @@ mod tests {
             a: u8,
         }
         assert_eq!(
-            json(&S { b: 1, a: 2 }, false).unwrap(),
+            json(&S { b: 1, a: 2 }, false, true).unwrap(),
             "{\"a\":2,\"b\":1}\n"
         );
     }
