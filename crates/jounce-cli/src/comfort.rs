@@ -114,15 +114,9 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
     let size = f.metadata().map(|m| m.len()).unwrap_or(0);
     let template =
         "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})";
-    let bar = write::progress(size > 50_000_000, size, template);
-    let r = evaluate_recording(f, &req, &mut |bytes| {
-        if let Some(b) = &bar {
-            b.set_position(bytes);
-        }
+    let r = write::with_progress(size > 50_000_000, size, template, |set| {
+        evaluate_recording(f, &req, &mut |bytes| set(bytes))
     });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
     let r = r.map_err(|e| fail(e, &name))?;
     if let Some(p) = &a.plot {
         plot_bands(p, &name, &r)?;
@@ -146,9 +140,9 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
 }
 
 fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
-    let why =
-        "only a recording's band spectrum is plotted; with --channel use --format json or csv";
-    write::refuse(a.plot.is_some(), "--plot", why)?;
+    if a.plot.is_some() {
+        return Err(CliError::new("error: --plot: only a recording's band spectrum is plotted; with --channel use --format json or csv"));
+    }
     let arg = a.file.display().to_string();
     let loaded = crate::io::load_model(&arg)?;
     crate::io::note_linearised(&arg, &loaded.model);

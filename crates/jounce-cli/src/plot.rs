@@ -267,17 +267,6 @@ fn unwrap_deg(p: &[f64]) -> Vec<f64> {
     out
 }
 
-/// Render to SVG text.
-pub fn svg(spec: &PlotSpec, curves: &[Curve]) -> Result<String, String> {
-    register_font();
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, size(spec)).into_drawing_area();
-        draw(root, spec, curves)?;
-    }
-    Ok(s)
-}
-
 /// Write a plot; the format follows the extension (.svg or .png). Atomic: temp file + rename.
 pub fn write(
     path: &Path,
@@ -287,29 +276,25 @@ pub fn write(
 ) -> Result<(), CliError> {
     let ext = path
         .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase());
-    let fail = |m: String| {
-        CliError::new(format!(
-            "{}: error: cannot draw the plot: {m}",
-            path.display()
-        ))
-    };
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let (name, mut svg) = (path.display(), String::new());
+    register_font();
     match ext.as_deref() {
         Some("svg") => {
-            let s = svg(spec, curves).map_err(fail)?;
-            write_output(Some(path), &s, input)
+            let root = SVGBackend::with_string(&mut svg, size(spec)).into_drawing_area();
+            draw(root, spec, curves)
+                .map_err(|m| CliError::new(format!("{name}: error: cannot draw the plot: {m}")))?;
+            write_output(Some(path), &svg, input)
         }
-        Some("png") => {
-            register_font();
-            write_atomically(path, input, |tmp| {
-                let root = BitMapBackend::new(tmp, size(spec)).into_drawing_area();
-                draw(root, spec, curves)
-            })
-        }
+        Some("png") => write_atomically(path, input, |tmp| {
+            draw(
+                BitMapBackend::new(tmp, size(spec)).into_drawing_area(),
+                spec,
+                curves,
+            )
+        }),
         _ => Err(CliError::new(format!(
-            "{}: error: the plot file must end in .svg or .png",
-            path.display()
+            "{name}: error: the plot file must end in .svg or .png"
         ))),
     }
 }

@@ -172,12 +172,7 @@ fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
     let road = |s: &Option<String>| s.as_deref().map(|s| road_spec(s, &a.model)).transpose();
     (r.road, r.road_right) = (road(&a.road)?, road(&a.road_right)?);
     r.right_scale = a.right_scale;
-    r.speed = a
-        .speed
-        .as_deref()
-        .map(str::parse)
-        .transpose()
-        .map_err(lib)?;
+    r.speed = (a.speed.as_deref().map(str::parse).transpose()).map_err(lib)?;
     r.start = q(&a.start, Dimension::Length, "start")?.unwrap_or(0.0);
     r.seed = a.seed;
     r.tracks = parse_tracks(&a.tracks)?;
@@ -270,20 +265,16 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         Some(v) => crate::family::variants(&a.model, &loaded.model, v)?,
     };
     let template = "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed} (eta {eta})";
-    let bar = write::progress(runs.len() == 1, 1000, template);
     let started = std::time::Instant::now();
-    let mut progress = |f: f64| {
-        if let Some(b) = bar
-            .as_ref()
-            .filter(|_| started.elapsed().as_secs_f64() > 0.5)
-        {
-            b.set_position((f * 1000.0) as u64);
-        }
-    };
-    let result = req.run_family(&runs, &mut progress);
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let result = write::with_progress(runs.len() == 1, 1000, template, |set| {
+        // Shown once the run is visibly long.
+        let shown = || started.elapsed().as_secs_f64() > 0.5;
+        req.run_family(&runs, &mut |f| {
+            if shown() {
+                set((f * 1000.0) as u64)
+            }
+        })
+    });
     let result = result.map_err(|e| lib_error(&e, &a.model))?;
     let input = loaded.path.as_deref();
     if a.out.is_some() || a.plot.is_some() {

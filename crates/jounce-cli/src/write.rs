@@ -113,23 +113,22 @@ pub fn table(header: &str, left: &[usize], rows: impl IntoIterator<Item = Vec<St
     t.render()
 }
 
-/// A progress bar on standard error with this `indicatif` template, when `show` and standard
-/// error is a terminal.
-pub fn progress(show: bool, len: u64, template: &str) -> Option<indicatif::ProgressBar> {
+/// `work` with a progress bar on standard error (this `indicatif` template, `len` steps) when
+/// `show` and standard error is a terminal; `work` gets the function that sets the position.
+pub fn with_progress<T>(
+    show: bool,
+    len: u64,
+    template: &str,
+    work: impl FnOnce(&dyn Fn(u64)) -> T,
+) -> T {
     use indicatif::{ProgressBar, ProgressStyle};
     let style =
         ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
-    (show && std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .then(|| ProgressBar::new(len).with_style(style))
-}
-
-/// `Err` naming `option` when it was given to a command that does not honour it: options are
-/// refused, never silently ignored.
-pub fn refuse(given: bool, option: &str, why: &str) -> Result<(), CliError> {
-    match given {
-        true => Err(CliError::new(format!("error: {option}: {why}"))),
-        false => Ok(()),
-    }
+    let bar = (show && std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .then(|| ProgressBar::new(len).with_style(style));
+    let result = work(&|n| bar.iter().for_each(|b| b.set_position(n)));
+    bar.iter().for_each(ProgressBar::finish_and_clear);
+    result
 }
 
 /// A library error for the terminal. `source` names the input (file, preset) of messages
