@@ -12,7 +12,7 @@ use jounce::study::comfort::{
     evaluate_recording, parse_speeds, ComfortRoad, ModelComfort, ModelComfortRequest,
     RecordingComfort, RecordingRequest,
 };
-use jounce::study::Tabular;
+use jounce::study::{Table, Tabular};
 use jounce::units::Dimension;
 use serde::Serialize;
 
@@ -128,13 +128,18 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         result: &'a RecordingComfort,
         peak_rss_kib: Option<u64>,
     }
+    impl Tabular for Out<'_> {
+        fn tables(&self) -> Vec<Table> {
+            self.result.tables()
+        }
+    }
     let peak_rss_kib = peak_rss_kib();
     let out = Out {
         file: &name,
         result: &r,
         peak_rss_kib,
     };
-    a.output.write_as(&out, &r, true, None, |t| {
+    a.output.write(&out, true, None, |t| {
         format!("{name}: {}\n{}", write::described(&t[0]), r.summary())
     })
 }
@@ -144,8 +149,7 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
         return Err(CliError::new("error: --plot: only a recording's band spectrum is plotted; with --channel use --format json or csv"));
     }
     let arg = a.file.display().to_string();
-    let loaded = crate::io::load_model(&arg)?;
-    crate::io::note_linearised(&arg, &loaded.model);
+    let loaded = crate::frf::linearised(&arg)?;
     let model = &loaded.model;
     let need = |v: &Option<String>, f: &str| {
         v.clone()
@@ -177,11 +181,16 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
         #[serde(flatten)]
         result: &'a ModelComfort,
     }
+    impl Tabular for Out<'_> {
+        fn tables(&self) -> Vec<Table> {
+            self.result.tables()
+        }
+    }
     let out = Out {
         road: &road,
         result: &r,
     };
-    a.output.write_as(&out, &r, false, None, |_| {
+    a.output.write(&out, false, None, |_| {
         format!("{}: comfort on {road}\n\n{}", model.name, r.summary())
     })
 }

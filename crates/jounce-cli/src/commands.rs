@@ -39,8 +39,7 @@ pub fn check(arg: &str) -> Result<(), CliError> {
 }
 
 pub fn modes(a: &ModelArgs) -> Result<(), CliError> {
-    let loaded = load_model(&a.model)?;
-    crate::io::note_linearised(&a.model, &loaded.model);
+    let loaded = crate::frf::linearised(&a.model)?;
     let r = modes::run(&loaded.model).map_err(|e| write::fail(&e, Some(&a.model), &[]))?;
     a.output
         .write(&r, true, loaded.path.as_deref(), |t| modes_text(&r, &t[0]))

@@ -3,16 +3,16 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use jounce::frequency::{FrequencyGrid, TrackCoupling};
+use jounce::frequency::{FrequencyGrid, Method, TrackCoupling};
 use jounce::model::{Channel, Model};
 use jounce::study::frf::{FrfRequest, Given};
 use jounce::study::sweep::SpeedSweepRequest;
 use jounce::study::Tabular;
 use jounce::units::{parse_quantity, Dimension};
 
-use crate::io::{load_model, write_output, CliError};
+use crate::io::{load_model, write_output, CliError, LoadedModel};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Format, Output};
+use crate::{write, Format, ModelArgs};
 
 /// `--tracks` of the frequency commands.
 fn coupling(tracks: &str) -> TrackCoupling {
@@ -27,8 +27,6 @@ fn coupling(tracks: &str) -> TrackCoupling {
 /// Options shared by the frequency commands.
 #[derive(Args)]
 pub struct FrfArgs {
-    /// Model file or preset name.
-    pub model: String,
     /// Input: `road` (every contact, delayed by --speed), `road:CONTACT`, or
     /// `force:BODY[.POINT][:x|y|z]` (unit force, default vertical).
     #[arg(long, default_value = "road")]
@@ -72,7 +70,7 @@ pub struct FrfArgs {
     #[arg(long, default_value = "as-named", value_parser = ["as-named", "velocity", "acceleration"])]
     pub form: String,
     #[command(flatten)]
-    pub output: Output,
+    pub m: ModelArgs,
     /// Plot the magnitude (and phase with --phase) to an .svg or .png file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -91,28 +89,24 @@ pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError>
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
 }
 
+/// The model of a frequency-domain command: a nonlinear one is analysed through its
+/// linearisation about the static equilibrium, which a note on standard error says.
+pub fn linearised(arg: &str) -> Result<LoadedModel, CliError> {
+    let loaded = load_model(arg)?;
+    crate::io::note_linearised(arg, &loaded.model);
+    Ok(loaded)
+}
+
 /// [`quantity`] of an option that may be absent.
-pub fn quantity_opt(
-    text: Option<&str>,
-    dim: Dimension,
-    what: &str,
-) -> Result<Option<f64>, CliError> {
-    text.map(|t| quantity(t, dim, what)).transpose()
+pub fn quantity_opt(t: Option<&str>, d: Dimension, what: &str) -> Result<Option<f64>, CliError> {
+    t.map(|t| quantity(t, d, what)).transpose()
 }
 
 /// The channel of that name, or an error (naming `flag`) listing similar ones.
-pub fn channel_by_name<'a>(
-    model: &'a Model,
-    name: &str,
-    flag: &str,
-) -> Result<&'a Channel, CliError> {
-    model.channel_or_suggest(name, "outputs").map_err(|e| {
-        CliError(
-            error(&e.into(), "", &model.name)
-                .0
-                .replacen("--output", flag, 1),
-        )
-    })
+pub fn channel_by_name<'a>(m: &'a Model, name: &str, flag: &str) -> Result<&'a Channel, CliError> {
+    let e = |e: jounce::diagnostic::InvalidInput| error(&e.into(), "", &m.name);
+    (m.channel_or_suggest(name, "outputs"))
+        .map_err(|x| CliError(e(x).0.replacen("--output", flag, 1)))
 }
 
 fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>, CliError> {
@@ -153,10 +147,9 @@ fn error(e: &jounce::Error, arg: &str, model: &str) -> CliError {
 }
 
 pub fn run(args: &FrfArgs) -> Result<(), CliError> {
-    let loaded = load_model(&args.model)?;
-    crate::io::note_linearised(&args.model, &loaded.model);
+    let loaded = linearised(&args.m.model)?;
     let model = &loaded.model;
-    let fail = |e: jounce::Error| error(&e, &args.model, &model.name);
+    let fail = |e: jounce::Error| error(&e, &args.m.model, &model.name);
     let grid = match &args.frequencies {
         Some(v) => FrequencyGrid::Explicit(v.clone()),
         None => {
@@ -178,12 +171,9 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         gains: args.gains.clone(),
         grid,
         form: args.form.parse().map_err(fail)?,
-        method: args
-            .method
-            .parse::<jounce::frequency::Method>()
-            .map_err(|e| fail(e.into()))?,
+        method: (args.method.parse::<Method>()).map_err(|e| fail(e.into()))?,
         family: (args.vary.as_deref().map(str::parse).transpose())
-            .map_err(|e| crate::family::error(&e, &args.model))?,
+            .map_err(|e| crate::family::error(&e, &args.m.model))?,
     };
     let r = request.run(model).map_err(fail)?;
     let tables = r.tables();
@@ -199,7 +189,7 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         spec.phase_panel = args.phase;
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    args.output.write(&r, false, loaded.path.as_deref(), |t| {
+    args.m.output.write(&r, false, loaded.path.as_deref(), |t| {
         let footer = match &args.plot {
             Some(p) => format!("\nPlot written to {}.\n", p.display()),
             None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
@@ -211,8 +201,6 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
 /// Options of `jounce sweep-speed`.
 #[derive(Args)]
 pub struct SweepArgs {
-    /// Model file or preset name.
-    pub model: String,
     /// Road wavelength, e.g. `4.5m`.
     #[arg(long, default_value = "4.5m")]
     pub wavelength: String,
@@ -235,15 +223,14 @@ pub struct SweepArgs {
     #[arg(long = "output")]
     pub outputs: Vec<String>,
     #[command(flatten)]
-    pub output: Output,
+    pub m: ModelArgs,
     /// Plot amplitude against speed to an .svg or .png file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
-    let loaded = load_model(&args.model)?;
-    crate::io::note_linearised(&args.model, &loaded.model);
+    let loaded = linearised(&args.m.model)?;
     let model = &loaded.model;
     let request = SpeedSweepRequest {
         wavelength: quantity(&args.wavelength, Dimension::Length, "wavelength")?,
@@ -256,7 +243,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     };
     let r = request
         .run(model)
-        .map_err(|e| error(&e, &args.model, &model.name))?;
+        .map_err(|e| error(&e, &args.m.model, &model.name))?;
     let s = &r.sweep;
     if let Some(p) = &args.plot {
         let kmh: Vec<f64> = s.speed_m_per_s.iter().map(|v| v * 3.6).collect();
@@ -278,7 +265,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         let spec = PlotSpec::new(title, "speed (km/h)", y, (false, true));
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let (o, input) = (&args.output, loaded.path.as_deref());
+    let (o, input) = (&args.m.output, loaded.path.as_deref());
     match o.format {
         Format::Json => write_output(o.out.as_deref(), &write::json(&r, false, false)?, input),
         _ => o.write(&r, false, input, |t| write::described(&t[1])),

@@ -65,20 +65,15 @@ pub fn element_curve(a: &CurveArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
     let m = &loaded.model;
     let abscissa: Abscissa =
-        a.vs.parse()
-            .map_err(|e| CliError::new(format!("error: --vs: {e}")))?;
-    let dim = match abscissa {
-        Abscissa::Velocity => Dimension::Speed,
-        Abscissa::Deflection => Dimension::Length,
+        (a.vs.parse()).map_err(|e| CliError::new(format!("error: --vs: {e}")))?;
+    let (xname, xunit, y, dim) = match abscissa {
+        Abscissa::Velocity => ("rate", "m/s", "damper force [N]", Dimension::Speed),
+        Abscissa::Deflection => ("deflection", "m", "force at rest [N]", Dimension::Length),
     };
-    let range = match &a.range {
+    let range = match a.range.as_deref().map(|r| r.split_once("..")) {
         None => None,
-        Some(r) => {
-            let (x, y) = r
-                .split_once("..")
-                .ok_or_else(|| CliError::new("error: --range takes A..B, e.g. -50mm..80mm"))?;
-            Some((quantity(x, dim, "range")?, quantity(y, dim, "range")?))
-        }
+        Some(None) => return Err(CliError::new("error: --range takes A..B, e.g. -50mm..80mm")),
+        Some(Some((x, y))) => Some((quantity(x, dim, "range")?, quantity(y, dim, "range")?)),
     };
     let req = CurveRequest {
         element: a.element.clone(),
@@ -87,10 +82,6 @@ pub fn element_curve(a: &CurveArgs) -> Result<(), CliError> {
         points: a.points,
     };
     let c = (req.run(m)).map_err(|e| write::fail(&e, None, &[("element", "")]))?;
-    let (xname, xunit, y) = match abscissa {
-        Abscissa::Velocity => ("rate", "m/s", "damper force [N]"),
-        Abscissa::Deflection => ("deflection", "m", "force at rest [N]"),
-    };
     if let Some(p) = &a.plot {
         let title = format!("{} — {} ({})", m.name, c.element, c.law);
         let x = format!("{xname} (compression +) [{xunit}]");

@@ -98,11 +98,8 @@ fn size(spec: &PlotSpec) -> (u32, u32) {
 
 fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in v {
-        if x.is_finite() && (!log || x > 0.0) {
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
+    for x in v.filter(|x| x.is_finite() && (!log || *x > 0.0)) {
+        (lo, hi) = (lo.min(x), hi.max(x));
     }
     if !lo.is_finite() {
         return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
@@ -240,27 +237,24 @@ fn tick(v: f64) -> String {
     if v == 0.0 {
         "0".into()
     } else if (1e-3..1e5).contains(&a) {
-        let s = format!("{v:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+        format!("{v:.6}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .into()
     } else {
-        let s = format!("{v:.1e}");
-        s.replace(".0e", "e")
+        format!("{v:.1e}").replace(".0e", "e")
     }
 }
 
 /// Unwrap a phase curve (degrees) so it does not jump by 360°.
 fn unwrap_deg(p: &[f64]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(p.len());
+    let mut out: Vec<f64> = Vec::with_capacity(p.len());
     let mut offset = 0.0;
-    for (i, &x) in p.iter().enumerate() {
-        if i > 0 {
-            let d = x + offset - out[i - 1];
-            if d > 180.0 {
-                offset -= 360.0;
-            } else if d < -180.0 {
-                offset += 360.0;
-            }
+    for &x in p {
+        match out.last().map(|last| x + offset - last) {
+            Some(d) if d > 180.0 => offset -= 360.0,
+            Some(d) if d < -180.0 => offset += 360.0,
+            _ => {}
         }
         out.push(x + offset);
     }

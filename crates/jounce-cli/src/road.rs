@@ -18,9 +18,9 @@ use jounce::study::Tabular;
 use jounce::units::Dimension;
 
 use crate::frf::{channel_by_name, quantity, quantity_opt};
-use crate::io::{load_model, read_text, write_output, CliError};
+use crate::io::{read_text, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Output};
+use crate::{write, ModelArgs, Output};
 
 #[derive(Subcommand)]
 pub enum RoadCommand {
@@ -262,8 +262,6 @@ fn iri(a: &IriArgs) -> Result<(), CliError> {
 /// Options of `jounce random`.
 #[derive(Args)]
 pub struct RandomArgs {
-    /// Model file or preset name.
-    pub model: String,
     /// Road spectrum, e.g. iso8608:C.
     #[arg(long)]
     pub road: String,
@@ -284,15 +282,14 @@ pub struct RandomArgs {
     #[arg(long, default_value_t = 4000)]
     pub points: usize,
     #[command(flatten)]
-    pub output: Output,
+    pub m: ModelArgs,
     /// Plot the output PSDs (log-log) to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
 
 pub fn random(a: &RandomArgs) -> Result<(), CliError> {
-    let loaded = load_model(&a.model)?;
-    crate::io::note_linearised(&a.model, &loaded.model);
+    let loaded = crate::frf::linearised(&a.m.model)?;
     let model = &loaded.model;
     let road = psd_arg(&a.road)?;
     let speed = quantity(&a.speed, Dimension::Speed, "speed")?;
@@ -314,7 +311,7 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         frequencies,
     };
     let flags = [("frequencies", "")];
-    let r = (req.run(model)).map_err(|e| write::fail(&e, Some(&a.model), &flags))?;
+    let r = (req.run(model)).map_err(|e| write::fail(&e, Some(&a.m.model), &flags))?;
     let tables = r.tables();
     if let Some(p) = &a.plot {
         let curves = plot::curves(&tables[0], |c| format!("{} ({})", c.label, c.unit));
@@ -328,7 +325,7 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         );
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    a.output.write(&r, false, loaded.path.as_deref(), |t| {
+    a.m.output.write(&r, false, loaded.path.as_deref(), |t| {
         format!(
             "{}: random road {} at {:.1} km/h, tracks {}; RMS over {}–{} Hz\n\n{}",
             r.model,

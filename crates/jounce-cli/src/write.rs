@@ -34,20 +34,8 @@ impl crate::Output {
         input: Option<&Path>,
         table: impl FnOnce(&[Table]) -> String,
     ) -> Result<(), CliError> {
-        self.write_as(r, r, pretty, input, table)
-    }
-
-    /// [`Self::write`] with `whole` as the JSON (e.g. the result with its input's name).
-    pub fn write_as(
-        &self,
-        whole: &impl Serialize,
-        r: &impl Tabular,
-        pretty: bool,
-        input: Option<&Path>,
-        table: impl FnOnce(&[Table]) -> String,
-    ) -> Result<(), CliError> {
         let text = match self.format {
-            Format::Json => json(whole, pretty, true)?,
+            Format::Json => json(r, pretty, true)?,
             Format::Csv => csv(&r.tables()[0])?,
             Format::Table => table(&r.tables()),
         };
@@ -118,12 +106,11 @@ pub fn table(header: &str, left: &[usize], rows: impl IntoIterator<Item = Vec<St
 pub fn with_progress<T>(
     show: bool,
     len: u64,
-    template: &str,
+    tpl: &str,
     work: impl FnOnce(&dyn Fn(u64)) -> T,
 ) -> T {
     use indicatif::{ProgressBar, ProgressStyle};
-    let style =
-        ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar());
+    let style = ProgressStyle::with_template(tpl).unwrap_or_else(|_| ProgressStyle::default_bar());
     let bar = (show && std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .then(|| ProgressBar::new(len).with_style(style));
     let result = work(&|n| bar.iter().for_each(|b| b.set_position(n)));
