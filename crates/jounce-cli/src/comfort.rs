@@ -16,6 +16,7 @@ use jounce::study::{Table, Tabular};
 use jounce::units::Dimension;
 use serde::Serialize;
 
+use crate::frf::quantity_opt;
 use crate::io::CliError;
 use crate::plot::{Curve, PlotSpec};
 use crate::{write, Output};
@@ -97,7 +98,6 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         return run_model(a);
     }
     let name = a.file.display().to_string();
-    let exposure = a.exposure.as_deref();
     let req = RecordingRequest {
         fs: a.fs,
         axes: a.axes.clone(),
@@ -105,7 +105,7 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         unit: a.unit.parse().map_err(|e| fail(e, &name))?,
         tau: a.tau,
         skip: a.skip,
-        exposure: crate::frf::quantity_opt(exposure, Dimension::Time, "exposure")?,
+        exposure: quantity_opt(a.exposure.as_deref(), Dimension::Time, "exposure")?,
         posture: a.posture.parse().map_err(|e| fail(e, &name))?,
     };
     let f = File::open(&a.file)
@@ -152,8 +152,7 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
     let loaded = crate::frf::linearised(&arg)?;
     let model = &loaded.model;
     let need = |v: &Option<String>, f: &str| {
-        v.clone()
-            .ok_or_else(|| CliError::new(format!("error: model mode needs --{f}")))
+        (v.clone()).ok_or_else(|| CliError::new(format!("error: model mode needs --{f}")))
     };
     let (road, speed) = (need(&a.road, "road")?, need(&a.speed, "speed")?);
     let speeds = parse_speeds(&speed, a.points).map_err(|e| fail(e, &arg))?;

@@ -79,9 +79,8 @@ impl PlotSpec {
 
     /// The scales of a table's plot hint (linear without one).
     pub fn scales(t: &Table) -> (bool, bool) {
-        t.plot
-            .as_ref()
-            .map_or((false, false), |h| (h.log_x, h.log_y))
+        let hint = t.plot.as_ref();
+        hint.map_or((false, false), |h| (h.log_x, h.log_y))
     }
 }
 
@@ -268,12 +267,10 @@ pub fn write(
     curves: &[Curve],
     input: Option<&Path>,
 ) -> Result<(), CliError> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let ext = path.extension().map(|e| e.to_ascii_lowercase());
     let (name, mut svg) = (path.display(), String::new());
     register_font();
-    match ext.as_deref() {
+    match ext.as_ref().and_then(|e| e.to_str()) {
         Some("svg") => {
             let root = SVGBackend::with_string(&mut svg, size(spec)).into_drawing_area();
             draw(root, spec, curves)

@@ -163,10 +163,7 @@ fn synth(a: &SynthArgs) -> Result<(), CliError> {
         band: (a.n_min, a.n_max),
         seed: a.seed,
         tracks: parse_tracks(&a.tracks)?,
-        method: a
-            .method
-            .parse()
-            .map_err(|e| CliError::new(format!("error: --method: {e}")))?,
+        method: (a.method.parse()).map_err(|e| CliError::new(format!("error: --method: {e}")))?,
     };
     let p = req.run().map_err(|e| write::fail(&e, None, &[]))?;
     write_output(a.out.as_deref(), &write::csv(&p.tables()[0])?, None)

@@ -200,10 +200,8 @@ fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
 
 /// The time series to CSV, or Parquet for a `.parquet` path.
 fn write_series(out: &Path, series: &Table, input: Option<&Path>) -> Result<(), CliError> {
-    let ext = out
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    match ext.as_deref() {
+    let ext = out.extension().map(|e| e.to_ascii_lowercase());
+    match ext.as_ref().and_then(|e| e.to_str()) {
         Some("parquet") => {
             let reals: Vec<Vec<f64>> = (series.columns.iter())
                 .map(|c| c.reals().unwrap_or_default())
@@ -233,11 +231,8 @@ fn text_table(t: &Table) -> String {
 /// The summary for people: counts, statistics, comfort and events.
 fn text(r: &SimulateResult, a: &SimulateArgs) -> String {
     let stats = r.statistics();
-    let mut s = stats.description.clone() + "\n";
-    if let Some(n) = &r.note {
-        s.push_str(&format!("({n})\n"));
-    }
-    s = s + "\n" + &text_table(&stats);
+    let note = (r.note.as_ref()).map_or(String::new(), |n| format!("({n})\n"));
+    let mut s = format!("{}\n{note}\n{}", stats.description, text_table(&stats));
     if a.comfort {
         s.push_str("\nISO 2631-1 metrics of the simulated accelerations:\n");
         s.push_str(&text_table(&r.comfort()));

@@ -1,6 +1,6 @@
 //! One writer per format for every study result: a [`jounce::study::Table`] as an aligned
 //! terminal table or CSV, a whole result as JSON; library errors rendered for the terminal with
-//! the CLI's flag names; the refusal of an option a command does not honour.
+//! the CLI's flag names; hand-made terminal tables; a progress bar.
 
 use std::path::Path;
 
@@ -67,13 +67,13 @@ pub fn text(t: &Table) -> String {
 pub fn text_with(t: &Table, cell: impl Fn(&str, usize, String) -> String) -> String {
     let header: Vec<String> = (t.columns.iter())
         .map(|c| {
-            let carries_unit = c.label.ends_with(&format!(" {}", c.unit))
-                || c.label.contains(&format!("({})", c.unit))
-                || c.label.contains(&format!("[{}]", c.unit));
-            if c.unit.is_empty() || carries_unit {
-                c.label.clone()
-            } else {
-                format!("{} {}", c.label, c.unit)
+            let (l, u) = (&c.label, &c.unit);
+            let carries_unit = l.ends_with(&format!(" {u}"))
+                || l.contains(&format!("({u})"))
+                || l.contains(&format!("[{u}]"));
+            match u.is_empty() || carries_unit {
+                true => l.clone(),
+                false => format!("{l} {u}"),
             }
         })
         .collect();
@@ -81,15 +81,9 @@ pub fn text_with(t: &Table, cell: impl Fn(&str, usize, String) -> String) -> Str
     let left: Vec<usize> = (0..t.columns.len())
         .filter(|&k| matches!(t.columns[k].values, Values::Text(_)))
         .collect();
-    let mut out = crate::io::Table::new(&hdr, &left);
-    for i in 0..t.n_rows() {
-        out.row(
-            t.columns
-                .iter()
-                .map(|c| cell(&c.name, i, c.cell(i)))
-                .collect(),
-        );
-    }
+    let (cell, mut out) = (&cell, crate::io::Table::new(&hdr, &left));
+    let row = |i| t.columns.iter().map(move |c| cell(&c.name, i, c.cell(i)));
+    (0..t.n_rows()).for_each(|i| out.row(row(i).collect()));
     out.render()
 }
 
