@@ -2,25 +2,21 @@
 
 use std::path::Path;
 
-use jounce::model::{presets, Model};
+use jounce::model::presets;
 use jounce::study::matrices::{Channels, Matrices, ModelSummary, Presets};
 use jounce::study::modes::{self, ModesResult};
-use jounce::study::Tabular;
+use jounce::study::Table;
 
-use crate::io::{json_text, lib_error, load_model, write_output, CliError, Table};
-use crate::{write, Format};
+use crate::io::{load_model, write_output, CliError};
+use crate::{write, Format, ModelArgs, Output};
 
-pub fn presets(format: Format) -> Result<(), CliError> {
-    let list = Presets::all();
-    let text = match format {
-        Format::Json => write::json(&list)?,
-        Format::Csv => write::csv(&list.tables()[0])?,
-        Format::Table => {
-            write::text(&list.tables()[0])
-                + "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n"
-        }
-    };
-    write_output(None, &text, None)
+pub fn presets(o: &Output) -> Result<(), CliError> {
+    if o.format == Format::Json {
+        let text = write::json(&Presets::all(), true, false)?;
+        return write_output(o.out.as_deref(), &text, None);
+    }
+    let how = "\nPrint one with `jounce show NAME`; use it as MODEL in any command.\n";
+    o.write(&Presets::all(), true, None, |t| write::text(&t[0]) + how)
 }
 
 pub fn show(name: &str) -> Result<(), CliError> {
@@ -42,127 +38,78 @@ pub fn check(arg: &str) -> Result<(), CliError> {
     write_output(None, &text, None)
 }
 
-pub fn modes(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
-    let loaded = load_model(arg)?;
-    crate::io::note_linearised(arg, &loaded.model);
-    let r = modes::run(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
-    let text = match format {
-        Format::Json => json_text(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => modes_text(&loaded.model, &r),
-    };
-    write_output(out, &text, loaded.path.as_deref())
+pub fn modes(a: &ModelArgs) -> Result<(), CliError> {
+    let loaded = crate::frf::linearised(&a.model)?;
+    let r = modes::run(&loaded.model).map_err(|e| write::fail(&e, Some(&a.model), &[]))?;
+    a.output
+        .write(&r, true, loaded.path.as_deref(), |t| modes_text(&r, &t[0]))
 }
 
 /// The modes table, the energy matrix (DOF × mode) and the corner estimates.
-fn modes_text(model: &Model, r: &ModesResult) -> String {
+fn modes_text(r: &ModesResult, modes: &Table) -> String {
     let m = &r.modal;
+    let damping = match m.proportional_damping {
+        true => "proportional (real modes)",
+        false => "non-proportional (complex modes; shapes below are undamped)",
+    };
+    let (dofs, n) = (m.dofs.len(), m.modes.len());
     let mut s = format!(
-        "{}: {} DOFs, {} modes; damping is {}\n\n",
-        model.name(),
-        model.n_dofs(),
-        m.modes.len(),
-        if m.proportional_damping {
-            "proportional (real modes)"
-        } else {
-            "non-proportional (complex modes; shapes below are undamped)"
-        }
+        "{}: {dofs} DOFs, {n} modes; damping is {damping}\n\n",
+        r.model
     );
-    let mut t = Table::new(
-        &[
-            "mode",
-            "undamped Hz",
-            "damped Hz",
-            "damping ratio",
-            "kind",
-            "dominant DOF",
-        ],
-        &[4, 5],
-    );
-    let opt = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |x| format!("{x:.d$}"));
-    for (i, x) in m.modes.iter().enumerate() {
-        let e = x
-            .energy_fractions
-            .iter()
-            .cloned()
-            .fold(f64::NEG_INFINITY, f64::max);
-        t.row(vec![
-            (i + 1).to_string(),
-            format!("{:.4}", x.undamped_hz),
-            opt(x.damped_hz, 4),
-            opt(x.damping_ratio, 3),
-            modes::kind_name(x.kind).to_string(),
-            format!("{} ({:.0} %)", x.dominant_dof, 100.0 * e),
-        ]);
-    }
-    s.push_str(&t.render());
+    let mut t = modes.clone();
+    t.columns.truncate(6);
+    let peak =
+        |i: usize| (m.modes[i].energy_fractions.iter().cloned()).fold(f64::NEG_INFINITY, f64::max);
+    s += &write::text_with(&t, |name, i, cell| match name {
+        "dominant_dof" => format!("{cell} ({:.0} %)", 100.0 * peak(i)),
+        _ => cell,
+    });
 
     s.push_str("\nKinetic energy per DOF, % of each undamped mode:\n");
-    let mut header: Vec<String> = vec!["DOF".into()];
-    header.extend((1..=m.modes.len()).map(|i| i.to_string()));
-    let hdr: Vec<&str> = header.iter().map(|x| x.as_str()).collect();
-    let mut t = Table::new(&hdr, &[0]);
-    for (d, name) in m.dofs.iter().enumerate() {
-        let mut row = vec![name.clone()];
-        for x in &m.modes {
-            let v = 100.0 * x.energy_fractions[d];
-            row.push(if v.abs() < 0.05 {
-                ".".into()
-            } else {
-                format!("{v:.1}")
-            });
-        }
-        t.row(row);
-    }
-    s.push_str(&t.render());
-
+    let header: Vec<String> = std::iter::once("DOF".into())
+        .chain((1..=n).map(|i| i.to_string()))
+        .collect();
+    let rows = m.dofs.iter().enumerate().map(|(d, name)| {
+        let cells = m.modes.iter().map(|x| match 100.0 * x.energy_fractions[d] {
+            v if v.abs() < 0.05 => ".".into(),
+            v => format!("{v:.1}"),
+        });
+        std::iter::once(name.clone()).chain(cells).collect()
+    });
+    s += &write::table(&header.join("|"), &[0], rows);
     if !r.corners.is_empty() {
         s.push_str(
             "\nCorner estimates (ride rate RR = ks·kt/(ks+kt), fn = √(RR·g/W)/2π, W = static sprung load):\n",
         );
-        let mut t = Table::new(
-            &[
-                "tire",
-                "ks N/m",
-                "kt N/m",
-                "RR N/m",
-                "W N",
-                "static defl. mm",
-                "ride Hz",
-                "rigid-tire Hz",
-                "wheel hop Hz",
-                "2-DOF exact Hz",
-            ],
+        let header = "tire|ks N/m|kt N/m|RR N/m|W N|static defl. mm|ride Hz|rigid-tire Hz|wheel hop Hz|2-DOF exact Hz";
+        s += &write::table(
+            header,
             &[0],
+            r.corners.iter().map(|c| {
+                vec![
+                    c.tire.clone(),
+                    format!("{:.0}", c.suspension_rate_n_per_m),
+                    format!("{:.0}", c.tire_rate_n_per_m),
+                    format!("{:.1}", c.ride_rate_n_per_m),
+                    format!("{:.1}", c.sprung_load_n),
+                    format!("{:.1}", 1000.0 * c.static_deflection_m),
+                    format!("{:.3}", c.ride_hz),
+                    format!("{:.3}", c.suspension_only_hz),
+                    format!("{:.2}", c.wheel_hop_hz),
+                    format!("{:.3} / {:.2}", c.quarter_car_hz[0], c.quarter_car_hz[1]),
+                ]
+            }),
         );
-        for c in &r.corners {
-            t.row(vec![
-                c.tire.clone(),
-                format!("{:.0}", c.suspension_rate_n_per_m),
-                format!("{:.0}", c.tire_rate_n_per_m),
-                format!("{:.1}", c.ride_rate_n_per_m),
-                format!("{:.1}", c.sprung_load_n),
-                format!("{:.1}", 1000.0 * c.static_deflection_m),
-                format!("{:.3}", c.ride_hz),
-                format!("{:.3}", c.suspension_only_hz),
-                format!("{:.2}", c.wheel_hop_hz),
-                format!("{:.3} / {:.2}", c.quarter_car_hz[0], c.quarter_car_hz[1]),
-            ]);
-        }
-        s.push_str(&t.render());
     }
     s
 }
 
-pub fn channels(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
-    let loaded = load_model(arg)?;
+pub fn channels(a: &ModelArgs) -> Result<(), CliError> {
+    let loaded = load_model(&a.model)?;
     let c = Channels::of(&loaded.model);
-    let text = match format {
-        Format::Json => json_text(&c, true)?,
-        Format::Csv => write::csv(&c.tables()[0])?,
-        Format::Table => write::text(&c.tables()[0]),
-    };
-    write_output(out, &text, loaded.path.as_deref())
+    a.output
+        .write(&c, true, loaded.path.as_deref(), |t| write::text(&t[0]))
 }
 
 pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), CliError> {
@@ -172,6 +119,6 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
         ));
     }
     let loaded = load_model(arg)?;
-    let m = Matrices::of(&loaded.model).map_err(|e| lib_error(&e, Some(arg), &[]))?;
-    write_output(out, &json_text(&m, true)?, loaded.path.as_deref())
+    let m = Matrices::of(&loaded.model).map_err(|e| write::fail(&e, Some(arg), &[]))?;
+    write_output(out, &write::json(&m, true, true)?, loaded.path.as_deref())
 }

@@ -2,48 +2,31 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
-use jounce::frequency::{Excitation, FrequencyGrid, TrackCoupling};
+use clap::Args;
+use jounce::frequency::{FrequencyGrid, Method, TrackCoupling};
 use jounce::model::{Channel, Model};
 use jounce::study::frf::{FrfRequest, Given};
 use jounce::study::sweep::SpeedSweepRequest;
 use jounce::study::Tabular;
 use jounce::units::{parse_quantity, Dimension};
 
-use crate::io::{load_model, write_output, CliError};
+use crate::io::{load_model, write_output, CliError, LoadedModel};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Format};
+use crate::{write, Format, ModelArgs};
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Tracks {
-    InPhase,
-    AntiPhase,
-    Left,
-    Right,
-}
-
-impl From<Tracks> for TrackCoupling {
-    fn from(t: Tracks) -> Self {
-        match t {
-            Tracks::InPhase => TrackCoupling::InPhase,
-            Tracks::AntiPhase => TrackCoupling::AntiPhase,
-            Tracks::Left => TrackCoupling::LeftOnly,
-            Tracks::Right => TrackCoupling::RightOnly,
-        }
+/// `--tracks` of the frequency commands.
+fn coupling(tracks: &str) -> TrackCoupling {
+    match tracks {
+        "anti-phase" => TrackCoupling::AntiPhase,
+        "left" => TrackCoupling::LeftOnly,
+        "right" => TrackCoupling::RightOnly,
+        _ => TrackCoupling::InPhase,
     }
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum GridArg {
-    Log,
-    Lin,
 }
 
 /// Options shared by the frequency commands.
 #[derive(Args)]
 pub struct FrfArgs {
-    /// Model file or preset name.
-    pub model: String,
     /// Input: `road` (every contact, delayed by --speed), `road:CONTACT`, or
     /// `force:BODY[.POINT][:x|y|z]` (unit force, default vertical).
     #[arg(long, default_value = "road")]
@@ -52,8 +35,8 @@ pub struct FrfArgs {
     #[arg(long)]
     pub speed: Option<String>,
     /// Relation of the left and right wheel tracks for `--input road`.
-    #[arg(long, value_enum, default_value = "in-phase")]
-    pub tracks: Tracks,
+    #[arg(long, default_value = "in-phase", value_parser = ["in-phase", "anti-phase", "left", "right"])]
+    pub tracks: String,
     /// Instead of --speed: a sinusoidal road of this wavelength swept through speed (V = f·λ),
     /// so the wheelbase delay is the fixed phase 2π·Δx/λ (seeds S1/S4).
     #[arg(long, conflicts_with = "speed")]
@@ -75,8 +58,8 @@ pub struct FrfArgs {
     #[arg(long, default_value_t = 500)]
     pub points: usize,
     /// Spacing of the grid.
-    #[arg(long, value_enum, default_value = "log")]
-    pub grid: GridArg,
+    #[arg(long, default_value = "log", value_parser = ["log", "lin"])]
+    pub grid: String,
     /// Explicit comma-separated frequencies (Hz), instead of --from/--to/--points.
     #[arg(long, value_delimiter = ',')]
     pub frequencies: Option<Vec<f64>>,
@@ -86,11 +69,8 @@ pub struct FrfArgs {
     /// Response form of the listed outputs: as named, or differentiated once or twice.
     #[arg(long, default_value = "as-named", value_parser = ["as-named", "velocity", "acceleration"])]
     pub form: String,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    /// Write the data here (atomically) instead of standard output.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub m: ModelArgs,
     /// Plot the magnitude (and phase with --phase) to an .svg or .png file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -109,32 +89,24 @@ pub fn quantity(text: &str, dim: Dimension, what: &str) -> Result<f64, CliError>
     parse_quantity(text, dim).map_err(|e| CliError::new(format!("error: --{what}: {e}")))
 }
 
-/// The excitation of `--input` (with `--speed`, `--wavelength`, `--tracks`) and its label.
-#[allow(dead_code)] // a shared helper for commands that take `--input`
-pub fn parse_excitation(
-    model: &Model,
-    input: &str,
-    speed: Option<&str>,
-    wavelength: Option<&str>,
-    tracks: Tracks,
-) -> Result<(Excitation, String), CliError> {
-    let request = FrfRequest {
-        input: input.parse().map_err(|e| error(&e, "", model.name()))?,
-        speed: given(speed, Dimension::Speed, "speed")?,
-        wavelength: given(wavelength, Dimension::Length, "wavelength")?,
-        tracks: tracks.into(),
-        ..FrfRequest::default()
-    };
-    request
-        .excitation(model)
-        .map_err(|e| error(&e, "", model.name()))
+/// The model of a frequency-domain command: a nonlinear one is analysed through its
+/// linearisation about the static equilibrium, which a note on standard error says.
+pub fn linearised(arg: &str) -> Result<LoadedModel, CliError> {
+    let loaded = load_model(arg)?;
+    crate::io::note_linearised(arg, &loaded.model);
+    Ok(loaded)
 }
 
-/// The channel of that name, or an error listing similar ones.
-pub fn channel_by_name<'a>(model: &'a Model, name: &str) -> Result<&'a Channel, CliError> {
-    model
-        .channel_or_suggest(name, "outputs")
-        .map_err(|e| error(&e.into(), "", model.name()))
+/// [`quantity`] of an option that may be absent.
+pub fn quantity_opt(t: Option<&str>, d: Dimension, what: &str) -> Result<Option<f64>, CliError> {
+    t.map(|t| quantity(t, d, what)).transpose()
+}
+
+/// The channel of that name, or an error (naming `flag`) listing similar ones.
+pub fn channel_by_name<'a>(m: &'a Model, name: &str, flag: &str) -> Result<&'a Channel, CliError> {
+    let e = |e: jounce::diagnostic::InvalidInput| error(&e.into(), "", m.name());
+    (m.channel_or_suggest(name, "outputs"))
+        .map_err(|x| CliError(e(x).0.replacen("--output", flag, 1)))
 }
 
 fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>, CliError> {
@@ -145,56 +117,48 @@ fn given(text: Option<&str>, dim: Dimension, what: &str) -> Result<Option<Given>
 /// A library error of `frf` or `sweep-speed` with the CLI's option names (`arg` names the
 /// model argument, `model` the model, for the channel help).
 fn error(e: &jounce::Error, arg: &str, model: &str) -> CliError {
-    let flag = |field: &str| {
-        let f = match field {
-            "input" => "--input",
-            "input.road" => "--input road",
-            "input.force" => "--input force",
-            "outputs" => "--output",
-            "gains" => "--gain",
-            _ => return None,
-        };
-        Some(f.to_string())
+    let flags = [
+        ("input", "--input"),
+        ("input.road", "--input road"),
+        ("input.force", "--input force"),
+        ("outputs", "--output"),
+        ("gains", "--gain"),
+    ];
+    let (field, message) = match e {
+        jounce::Error::Param(p) => return crate::family::error(p, arg),
+        jounce::Error::Invalid { field, message, .. } => (field.as_str(), message.as_str()),
+        _ => ("", ""),
     };
-    match e {
-        jounce::Error::Param(p) => crate::family::error(p, arg),
-        jounce::Error::Invalid {
-            field,
-            message,
-            help: Some(h),
-        } if field == "outputs" => CliError::new(format!(
-            "error: --output: {message}\n  = help: {h}; `jounce channels {model}` lists all"
-        )),
-        jounce::Error::Invalid { field, message, .. }
-            if field == "speed" && message.starts_with("needed") =>
-        {
-            CliError::new(format!(
-                "error: --input road needs --speed: {}\n  = help: e.g. --speed 72km/h",
-                message.trim_start_matches("needed: ")
-            ))
-        }
-        jounce::Error::Invalid { field, message, .. } if field == "grid" => CliError::new(format!(
+    CliError(match field {
+        "speed" if message.starts_with("needed") => format!(
+            "error: --input road needs --speed: {}\n  = help: e.g. --speed 72km/h",
+            message.trim_start_matches("needed: ")
+        ),
+        "grid" => format!(
             "error: frequency grid: {}",
             message.replace("use a linear grid", "use --grid lin")
-        )),
-        _ => write::error(e, arg, &flag),
-    }
+        ),
+        "outputs" if e.help().is_some() => format!(
+            "{}; `jounce channels {model}` lists all",
+            write::fail(e, None, &flags).0
+        ),
+        _ => write::fail(e, Some(arg), &flags).0,
+    })
 }
 
 pub fn run(args: &FrfArgs) -> Result<(), CliError> {
-    let loaded = load_model(&args.model)?;
-    crate::io::note_linearised(&args.model, &loaded.model);
+    let loaded = linearised(&args.m.model)?;
     let model = &loaded.model;
-    let fail = |e: jounce::Error| error(&e, &args.model, model.name());
+    let fail = |e: jounce::Error| error(&e, &args.m.model, model.name());
     let grid = match &args.frequencies {
         Some(v) => FrequencyGrid::Explicit(v.clone()),
         None => {
             let from = quantity(&args.from, Dimension::Frequency, "from")?;
             let to = quantity(&args.to, Dimension::Frequency, "to")?;
             let points = args.points;
-            match args.grid {
-                GridArg::Log => FrequencyGrid::Log { from, to, points },
-                GridArg::Lin => FrequencyGrid::Linear { from, to, points },
+            match args.grid.as_str() {
+                "lin" => FrequencyGrid::Linear { from, to, points },
+                _ => FrequencyGrid::Log { from, to, points },
             }
         }
     };
@@ -202,74 +166,41 @@ pub fn run(args: &FrfArgs) -> Result<(), CliError> {
         input: args.input.parse().map_err(fail)?,
         speed: given(args.speed.as_deref(), Dimension::Speed, "speed")?,
         wavelength: given(args.wavelength.as_deref(), Dimension::Length, "wavelength")?,
-        tracks: args.tracks.into(),
+        tracks: coupling(&args.tracks),
         outputs: args.outputs.clone(),
         gains: args.gains.clone(),
         grid,
         form: args.form.parse().map_err(fail)?,
-        method: args
-            .method
-            .parse::<jounce::frequency::Method>()
-            .map_err(|e| fail(e.into()))?,
-        family: match &args.vary {
-            Some(v) => Some(
-                v.parse()
-                    .map_err(|e| crate::family::error(&e, &args.model))?,
-            ),
-            None => None,
-        },
+        method: (args.method.parse::<Method>()).map_err(|e| fail(e.into()))?,
+        family: (args.vary.as_deref().map(str::parse).transpose())
+            .map_err(|e| crate::family::error(&e, &args.m.model))?,
     };
     let r = request.run(model).map_err(fail)?;
+    let tables = r.tables();
     if let Some(p) = &args.plot {
-        let curves: Vec<Curve> = r
-            .outputs
-            .iter()
-            .map(|c| Curve {
-                label: c.name.clone(),
-                unit: c.unit.clone(),
-                x: r.frequency_hz.clone(),
-                y: c.magnitude.clone(),
-                phase_deg: Some(c.phase_deg.clone()),
-            })
-            .collect();
-        let spec = PlotSpec {
-            title: format!("{} — frequency response to {}", r.model, r.input),
-            x_label: "frequency (Hz)".into(),
-            y_label: format!("gain ({})", r.common_unit()),
-            log_x: r.log_frequency,
-            log_y: true,
-            phase_panel: args.phase,
-        };
+        let mut curves = plot::curves(&tables[0], |c| c.label.clone());
+        for (c, o) in curves.iter_mut().zip(&r.outputs) {
+            c.phase_deg = Some(o.phase_deg.clone());
+        }
+        let title = format!("{} — frequency response to {}", r.model, r.input);
+        let y_label = format!("gain ({})", r.common_unit());
+        let scales = PlotSpec::scales(&tables[0]);
+        let mut spec = PlotSpec::new(title, "frequency (Hz)", &y_label, scales);
+        spec.phase_panel = args.phase;
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let tables = r.tables();
-    let text = match args.format {
-        Format::Json => compact_json(&r)?,
-        Format::Csv => write::csv(&tables[0])?,
-        Format::Table => {
-            let footer = match &args.plot {
-                Some(p) => format!("\nPlot written to {}.\n", p.display()),
-                None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
-            };
-            let t = &tables[1];
-            format!("{}\n\n{}{footer}", t.description, write::text(t))
-        }
-    };
-    write_output(args.out.as_deref(), &text, loaded.path.as_deref())
-}
-
-/// The result as one line of JSON (as these commands have always written it).
-fn compact_json(v: &impl serde::Serialize) -> Result<String, CliError> {
-    serde_json::to_string(v)
-        .map(|s| s + "\n")
-        .map_err(|e| CliError::new(format!("error: JSON: {e}")))
+    args.m.output.write(&r, false, loaded.path.as_deref(), |t| {
+        let footer = match &args.plot {
+            Some(p) => format!("\nPlot written to {}.\n", p.display()),
+            None => "\nFull curves: --format csv|json, or --plot FILE.svg|png.\n".into(),
+        };
+        format!("{}{footer}", write::described(&t[1]))
+    })
 }
 
 /// Options of `jounce sweep-speed`.
 #[derive(Args)]
 pub struct SweepArgs {
-    /// Model file or preset name.
-    pub model: String,
     /// Road wavelength, e.g. `4.5m`.
     #[arg(long, default_value = "4.5m")]
     pub wavelength: String,
@@ -286,23 +217,20 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 200)]
     pub points: usize,
     /// Relation of the left and right wheel tracks.
-    #[arg(long, value_enum, default_value = "in-phase")]
-    pub tracks: Tracks,
+    #[arg(long, default_value = "in-phase", value_parser = ["in-phase", "anti-phase", "left", "right"])]
+    pub tracks: String,
     /// Output channel (repeatable). Default: every DOF.
     #[arg(long = "output")]
     pub outputs: Vec<String>,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub m: ModelArgs,
     /// Plot amplitude against speed to an .svg or .png file.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
 
 pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
-    let loaded = load_model(&args.model)?;
-    crate::io::note_linearised(&args.model, &loaded.model);
+    let loaded = linearised(&args.m.model)?;
     let model = &loaded.model;
     let request = SpeedSweepRequest {
         wavelength: quantity(&args.wavelength, Dimension::Length, "wavelength")?,
@@ -310,46 +238,36 @@ pub fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         from: quantity(&args.from, Dimension::Speed, "from")?,
         to: quantity(&args.to, Dimension::Speed, "to")?,
         points: args.points,
-        tracks: args.tracks.into(),
+        tracks: coupling(&args.tracks),
         outputs: args.outputs.clone(),
     };
     let r = request
         .run(model)
-        .map_err(|e| error(&e, &args.model, model.name()))?;
+        .map_err(|e| error(&e, &args.m.model, model.name()))?;
     let s = &r.sweep;
     if let Some(p) = &args.plot {
         let kmh: Vec<f64> = s.speed_m_per_s.iter().map(|v| v * 3.6).collect();
-        let curves: Vec<Curve> = s
-            .outputs
-            .iter()
-            .map(|o| Curve {
-                label: format!("{} ({})", o.name, o.unit),
-                unit: o.unit.clone(),
-                x: kmh.clone(),
-                y: o.amplitude.clone(),
-                phase_deg: None,
+        let curves: Vec<Curve> = (s.outputs.iter())
+            .map(|o| {
+                Curve::new(
+                    format!("{} ({})", o.name, o.unit),
+                    kmh.clone(),
+                    o.amplitude.clone(),
+                )
             })
             .collect();
-        let spec = PlotSpec {
-            title: format!(
-                "{} on a sinusoidal road, λ = {} m, amplitude {} mm",
-                model.name(),
-                s.wavelength_m,
-                s.amplitude_m * 1e3
-            ),
-            x_label: "speed (km/h)".into(),
-            y_label: "steady-state amplitude (see legend)".into(),
-            log_x: false,
-            log_y: true,
-            phase_panel: false,
-        };
+        let (a_mm, wl) = (s.amplitude_m * 1e3, s.wavelength_m);
+        let title = format!(
+            "{} on a sinusoidal road, λ = {wl} m, amplitude {a_mm} mm",
+            model.name()
+        );
+        let y = "steady-state amplitude (see legend)";
+        let spec = PlotSpec::new(title, "speed (km/h)", y, (false, true));
         plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let tables = r.tables();
-    let text = match args.format {
-        Format::Json => compact_json(&r)?,
-        Format::Csv => write::csv(&tables[0])?,
-        Format::Table => format!("{}\n\n{}", tables[1].description, write::text(&tables[1])),
-    };
-    write_output(args.out.as_deref(), &text, loaded.path.as_deref())
+    let (o, input) = (&args.m.output, loaded.path.as_deref());
+    match o.format {
+        Format::Json => write_output(o.out.as_deref(), &write::json(&r, false, false)?, input),
+        _ => o.write(&r, false, input, |t| write::described(&t[1])),
+    }
 }

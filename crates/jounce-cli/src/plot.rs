@@ -3,6 +3,7 @@
 use std::path::Path;
 use std::sync::Once;
 
+use jounce::study::{Column, Table};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -23,11 +24,32 @@ fn register_font() {
 /// One curve.
 pub struct Curve {
     pub label: String,
-    #[allow(dead_code)]
-    pub unit: String,
     pub x: Vec<f64>,
     pub y: Vec<f64>,
     pub phase_deg: Option<Vec<f64>>,
+}
+
+impl Curve {
+    /// A curve without phase.
+    pub fn new(label: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+        let label = label.into();
+        Curve {
+            label,
+            x,
+            y,
+            phase_deg: None,
+        }
+    }
+}
+
+/// The curves of a table's [`jounce::study::PlotHint`]: one per y column against the x column,
+/// with `label` of the column as the legend; none without a hint.
+pub fn curves(t: &Table, label: impl Fn(&Column) -> String) -> Vec<Curve> {
+    let Some(h) = &t.plot else { return Vec::new() };
+    let x = t.column(&h.x).and_then(Column::reals).unwrap_or_default();
+    (h.y.iter().filter_map(|n| t.column(n)))
+        .map(|c| Curve::new(label(c), x.clone(), c.reals().unwrap_or_default()))
+        .collect()
 }
 
 /// What to draw.
@@ -40,35 +62,43 @@ pub struct PlotSpec {
     pub phase_panel: bool,
 }
 
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
+impl PlotSpec {
+    /// Title, axis labels and scales (`log`: x, y); no phase panel.
+    pub fn new(title: String, x_label: &str, y_label: &str, log: (bool, bool)) -> Self {
+        let (x_label, y_label) = (x_label.to_string(), y_label.to_string());
+        let (log_x, log_y, phase_panel) = (log.0, log.1, false);
+        PlotSpec {
+            title,
+            x_label,
+            y_label,
+            log_x,
+            log_y,
+            phase_panel,
+        }
+    }
+
+    /// The scales of a table's plot hint (linear without one).
+    pub fn scales(t: &Table) -> (bool, bool) {
+        let hint = t.plot.as_ref();
+        hint.map_or((false, false), |h| (h.log_x, h.log_y))
+    }
+}
+
+/// The curve colours (matplotlib's tab10), as 0xRRGGBB.
+const PALETTE: [u32; 10] = [
+    0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd, 0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22,
+    0x17becf,
 ];
 
 /// Pixel size of a plot.
-pub fn size(spec: &PlotSpec) -> (u32, u32) {
-    if spec.phase_panel {
-        (1100, 900)
-    } else {
-        (1100, 650)
-    }
+fn size(spec: &PlotSpec) -> (u32, u32) {
+    (1100, if spec.phase_panel { 900 } else { 650 })
 }
 
 fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in v {
-        if x.is_finite() && (!log || x > 0.0) {
-            lo = lo.min(x);
-            hi = hi.max(x);
-        }
+    for x in v.filter(|x| x.is_finite() && (!log || *x > 0.0)) {
+        (lo, hi) = (lo.min(x), hi.max(x));
     }
     if !lo.is_finite() {
         return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
@@ -76,12 +106,8 @@ fn range(v: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     if log {
         // Keep at least a decade and clip absurd dynamic range (symmetry zeros ~1e-17).
         let lo = lo.max(hi * 1e-12);
-        let (lo, hi) = if hi / lo < 10.0 {
-            (lo / 3.0, hi * 3.0)
-        } else {
-            (lo / 1.5, hi * 1.5)
-        };
-        (lo, hi)
+        let f = if hi / lo < 10.0 { 3.0 } else { 1.5 };
+        (lo / f, hi * f)
     } else if hi == lo {
         (lo - 1.0, hi + 1.0)
     } else {
@@ -130,7 +156,8 @@ where
                 .draw()
                 .map_err(e)?;
             for (i, c) in curves.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
+                let rgb = PALETTE[i % PALETTE.len()];
+                let color = RGBColor((rgb >> 16) as u8, (rgb >> 8) as u8, rgb as u8);
                 let pts: Vec<(f64, f64)> = $series(c);
                 let s = chart
                     .draw_series(LineSeries::new(pts, color.stroke_width(2)))
@@ -161,44 +188,13 @@ where
             .map(|(x, y)| (*x, y.max(y0)))
             .collect()
     };
-    let title = Some(spec.title.as_str());
+    let (t, yl) = (Some(spec.title.as_str()), spec.y_label.as_str());
+    let (lx, ly) = ((x0..x1).log_scale(), (y0..y1).log_scale());
     match (spec.log_x, spec.log_y) {
-        (true, true) => panel!(
-            &top,
-            (x0..x1).log_scale(),
-            (y0..y1).log_scale(),
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
-        (true, false) => panel!(
-            &top,
-            (x0..x1).log_scale(),
-            y0..y1,
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
-        (false, true) => panel!(
-            &top,
-            x0..x1,
-            (y0..y1).log_scale(),
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
-        (false, false) => panel!(
-            &top,
-            x0..x1,
-            y0..y1,
-            spec.y_label.as_str(),
-            mag,
-            true,
-            title
-        ),
+        (true, true) => panel!(&top, lx, ly, yl, mag, true, t),
+        (true, false) => panel!(&top, lx, y0..y1, yl, mag, true, t),
+        (false, true) => panel!(&top, x0..x1, ly, yl, mag, true, t),
+        (false, false) => panel!(&top, x0..x1, y0..y1, yl, mag, true, t),
     }
     if let Some(bottom) = bottom {
         let unwrapped: Vec<Vec<f64>> = curves
@@ -214,19 +210,11 @@ where
                 .map(|(x, y)| (*x, *y))
                 .collect()
         };
-        let none: Option<&str> = None;
+        let (none, yl): (Option<&str>, _) = (None, "phase (deg)");
         if spec.log_x {
-            panel!(
-                &bottom,
-                (x0..x1).log_scale(),
-                p0..p1,
-                "phase (deg)",
-                ph,
-                false,
-                none
-            );
+            panel!(&bottom, (x0..x1).log_scale(), p0..p1, yl, ph, false, none);
         } else {
-            panel!(&bottom, x0..x1, p0..p1, "phase (deg)", ph, false, none);
+            panel!(&bottom, x0..x1, p0..p1, yl, ph, false, none);
         }
     }
     root.present().map_err(e)?;
@@ -248,42 +236,28 @@ fn tick(v: f64) -> String {
     if v == 0.0 {
         "0".into()
     } else if (1e-3..1e5).contains(&a) {
-        let s = format!("{v:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
+        format!("{v:.6}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .into()
     } else {
-        let s = format!("{v:.1e}");
-        s.replace(".0e", "e")
+        format!("{v:.1e}").replace(".0e", "e")
     }
 }
 
 /// Unwrap a phase curve (degrees) so it does not jump by 360°.
 fn unwrap_deg(p: &[f64]) -> Vec<f64> {
-    let mut out = Vec::with_capacity(p.len());
+    let mut out: Vec<f64> = Vec::with_capacity(p.len());
     let mut offset = 0.0;
-    for (i, &x) in p.iter().enumerate() {
-        if i > 0 {
-            let d = x + offset - out[i - 1];
-            if d > 180.0 {
-                offset -= 360.0;
-            } else if d < -180.0 {
-                offset += 360.0;
-            }
+    for &x in p {
+        match out.last().map(|last| x + offset - last) {
+            Some(d) if d > 180.0 => offset -= 360.0,
+            Some(d) if d < -180.0 => offset += 360.0,
+            _ => {}
         }
         out.push(x + offset);
     }
     out
-}
-
-/// Render to SVG text.
-pub fn svg(spec: &PlotSpec, curves: &[Curve]) -> Result<String, String> {
-    register_font();
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, size(spec)).into_drawing_area();
-        draw(root, spec, curves)?;
-    }
-    Ok(s)
 }
 
 /// Write a plot; the format follows the extension (.svg or .png). Atomic: temp file + rename.
@@ -293,31 +267,25 @@ pub fn write(
     curves: &[Curve],
     input: Option<&Path>,
 ) -> Result<(), CliError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase());
-    let fail = |m: String| {
-        CliError::new(format!(
-            "{}: error: cannot draw the plot: {m}",
-            path.display()
-        ))
-    };
-    match ext.as_deref() {
+    let ext = path.extension().map(|e| e.to_ascii_lowercase());
+    let (name, mut svg) = (path.display(), String::new());
+    register_font();
+    match ext.as_ref().and_then(|e| e.to_str()) {
         Some("svg") => {
-            let s = svg(spec, curves).map_err(fail)?;
-            write_output(Some(path), &s, input)
+            let root = SVGBackend::with_string(&mut svg, size(spec)).into_drawing_area();
+            draw(root, spec, curves)
+                .map_err(|m| CliError::new(format!("{name}: error: cannot draw the plot: {m}")))?;
+            write_output(Some(path), &svg, input)
         }
-        Some("png") => {
-            register_font();
-            write_atomically(path, input, |tmp| {
-                let root = BitMapBackend::new(tmp, size(spec)).into_drawing_area();
-                draw(root, spec, curves)
-            })
-        }
+        Some("png") => write_atomically(path, input, |tmp| {
+            draw(
+                BitMapBackend::new(tmp, size(spec)).into_drawing_area(),
+                spec,
+                curves,
+            )
+        }),
         _ => Err(CliError::new(format!(
-            "{}: error: the plot file must end in .svg or .png",
-            path.display()
+            "{name}: error: the plot file must end in .svg or .png"
         ))),
     }
 }

@@ -9,25 +9,25 @@ use jounce::road::profile::{ProfileData, UniformProfile};
 use jounce::road::shapes::Shape;
 use jounce::road::synth::TrackModel;
 use jounce::road::RoadPsd;
-use jounce::study::random::{RandomRequest, RandomResult};
+use jounce::study::random::RandomRequest;
 use jounce::study::road::{
-    iso8608_boundaries, ClassifyRequest, ClassifyResult, IriRequest, IriResult, PsdRequest,
-    PsdResult, ShapeRequest, SynthRequest,
+    iso8608_boundaries, ClassifyRequest, ClassifyResult, IriRequest, PsdRequest, PsdResult,
+    ShapeRequest, SynthRequest,
 };
 use jounce::study::Tabular;
 use jounce::units::Dimension;
 
-use crate::frf::{channel_by_name, quantity};
-use crate::io::{json_text, lib_error, load_model, read_text, write_output, CliError, Table};
+use crate::frf::{channel_by_name, quantity, quantity_opt};
+use crate::io::{read_text, write_output, CliError};
 use crate::plot::{self, Curve, PlotSpec};
-use crate::{write, Format};
+use crate::{write, ModelArgs, Output};
 
 #[derive(Subcommand)]
 pub enum RoadCommand {
     /// Synthesise a random two-track profile from a PSD; CSV x_m, z_left_m, z_right_m.
     Synth(SynthArgs),
     /// Welch PSD of a profile file (one or two tracks), optionally plotted with the ISO 8608 classes.
-    Psd(ProfileArgs),
+    Psd(PsdArgs),
     /// ISO 8608 class, Gd(n0), waviness and RMS of a profile file.
     Classify(ProfileArgs),
     /// International Roughness Index (ASTM E1926 golden car at 80 km/h), per track and segment.
@@ -99,12 +99,15 @@ pub struct ProfileArgs {
     /// Resample onto this uniform spacing (needed for non-uniform x), e.g. 0.25m.
     #[arg(long)]
     pub resample: Option<String>,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png (`road psd` only;
-    /// refused elsewhere).
+    #[command(flatten)]
+    pub output: Output,
+}
+
+#[derive(Args)]
+pub struct PsdArgs {
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Plot the PSD (log-log, with ISO 8608 class boundaries) to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
@@ -125,36 +128,19 @@ pub fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
     s.parse().map_err(|e| CliError::new(format!("error: {e}")))
 }
 
-/// A profile read from a file, on a uniform grid.
-pub type ProfileFile = UniformProfile;
-
-/// Read a profile file ([`ProfileData::parse`]), or `sample:NAME` one of the library's
-/// [`samples`](jounce::road::samples), resampled onto `resample_dx` if given, with errors naming
-/// the file and line.
-pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<ProfileFile, CliError> {
+/// Read a profile file ([`ProfileData::parse`]), resampled onto `resample_dx` if given, with
+/// errors naming the file and line.
+pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<UniformProfile, CliError> {
     let name = path.display().to_string();
-    let text = match name.strip_prefix("sample:") {
-        Some(s) => jounce::road::samples::text(s)
-            .ok_or_else(|| {
-                CliError::new(format!(
-                    "{name}: error: no sample profile `{s}`\n  = help: samples: {}",
-                    jounce::road::samples::names().join(", ")
-                ))
-            })?
-            .to_string(),
-        None => read_text(path)?,
-    };
-    let data = ProfileData::parse(&text).map_err(|e| CliError(e.render(&name)))?;
-    let dx = resample_dx
-        .map(|r| quantity(r, Dimension::Length, "resample"))
-        .transpose()?;
+    let data = ProfileData::parse(&read_text(path)?).map_err(|e| CliError(e.render(&name)))?;
+    let dx = quantity_opt(resample_dx, Dimension::Length, "resample")?;
     if dx.is_none() && data.spacing().is_none() {
         return Err(CliError::new(format!(
             "{name}: error: the positions are not evenly spaced\n  = help: add --resample DX (e.g. --resample 0.25m) to interpolate onto a uniform grid"
         )));
     }
     data.uniform(dx)
-        .map_err(|e| lib_error(&e.into(), Some(&name), &[]))
+        .map_err(|e| write::fail(&e.into(), Some(&name), &[]))
 }
 
 pub fn run(cmd: &RoadCommand) -> Result<(), CliError> {
@@ -177,12 +163,9 @@ fn synth(a: &SynthArgs) -> Result<(), CliError> {
         band: (a.n_min, a.n_max),
         seed: a.seed,
         tracks: parse_tracks(&a.tracks)?,
-        method: a
-            .method
-            .parse()
-            .map_err(|e| CliError::new(format!("error: --method: {e}")))?,
+        method: (a.method.parse()).map_err(|e| CliError::new(format!("error: --method: {e}")))?,
     };
-    let p = req.run().map_err(|e| lib_error(&e, None, &[]))?;
+    let p = req.run().map_err(|e| write::fail(&e, None, &[]))?;
     write_output(a.out.as_deref(), &write::csv(&p.tables()[0])?, None)
 }
 
@@ -192,50 +175,21 @@ fn shape(a: &ShapeArgs) -> Result<(), CliError> {
         length: quantity(&a.length, Dimension::Length, "length")?,
         dx: quantity(&a.dx, Dimension::Length, "dx")?,
     };
-    let p = req.run().map_err(|e| lib_error(&e, None, &[]))?;
+    let p = req.run().map_err(|e| write::fail(&e, None, &[]))?;
     write_output(a.out.as_deref(), &write::csv(&p.tables()[0])?, None)
 }
 
-/// `--plot` is drawn by `road psd` only; elsewhere it is refused, not ignored.
-fn no_plot(a: &ProfileArgs, command: &str) -> Result<(), CliError> {
-    match &a.plot {
-        Some(_) => Err(CliError::new(format!(
-            "error: --plot: `jounce road {command}` draws no plot\n  = help: plot the profile's PSD with `jounce road psd FILE --plot FILE.svg`"
-        ))),
-        None => Ok(()),
-    }
-}
-
 fn classify(a: &ProfileArgs) -> Result<(), CliError> {
-    no_plot(a, "classify")?;
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
-    let r = ClassifyRequest
-        .run(&p)
-        .map_err(|e| lib_error(&e, Some(&name), &[]))?;
-    let text = match a.format {
-        Format::Json => json_text(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => classify_text(&name, &r),
-    };
-    write_output(a.out.as_deref(), &text, None)
+    let r = (ClassifyRequest.run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
+    a.output.write(&r, true, None, |_| classify_text(&name, &r))
 }
 
 fn classify_text(name: &str, r: &ClassifyResult) -> String {
-    let mut t = Table::new(
-        &[
-            "track",
-            "class",
-            "Gd(n0) 1e-6 m³",
-            "w (free fit)",
-            "RMS in band mm",
-            "RMS all mm",
-            "band cycles/m",
-        ],
-        &[0, 1],
-    );
-    for (l, c) in &r.tracks {
-        t.row(vec![
+    let header = "track|class|Gd(n0) 1e-6 m³|w (free fit)|RMS in band mm|RMS all mm|band cycles/m";
+    let rows = r.tracks.iter().map(|(l, c)| {
+        vec![
             l.clone(),
             c.class.to_string(),
             format!("{:.1}", c.gd_n0 * 1e6),
@@ -243,119 +197,68 @@ fn classify_text(name: &str, r: &ClassifyResult) -> String {
             format!("{:.2}", c.rms_band_m * 1e3),
             format!("{:.1}", c.rms_m * 1e3),
             format!("{:.3}–{:.2}", c.band_cycles_per_m.0, c.band_cycles_per_m.1),
-        ]);
-    }
+        ]
+    });
     format!(
         "{name}: {:.1} m at {} m spacing; ISO 8608 class from Gd(n0) with w = 2\n\n",
         r.length_m, r.dx_m
-    ) + &t.render()
+    ) + &write::table(header, &[0, 1], rows)
 }
 
-fn psd(a: &ProfileArgs) -> Result<(), CliError> {
+fn psd(args: &PsdArgs) -> Result<(), CliError> {
+    let a = &args.profile;
     let p = read_profile(&a.file, a.resample.as_deref())?;
     let name = a.file.display().to_string();
-    let r = PsdRequest::default()
-        .run(&p)
-        .map_err(|e| lib_error(&e, Some(&name), &[]))?;
-    if let Some(path) = &a.plot {
+    let r = (PsdRequest::default().run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
+    if let Some(path) = &args.plot {
         psd_plot(path, &name, &r)?;
     }
-    let text = match a.format {
-        Format::Json => json_text(&r, false)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => {
-            let w = &r.tracks[0].1;
-            format!(
-                "{name}: Welch PSD, {} segments of {} samples (Hann, 50 % overlap, linear detrend)\nresolution {:.4} cycles/m, {:.0} degrees of freedom, 90 % interval ×{:.2}…×{:.2}\nUse --format csv|json for the values or --plot FILE.svg|png.\n",
-                w.segments,
-                r.segment,
-                w.resolution,
-                w.dof,
-                w.confidence_90.0,
-                w.confidence_90.1
-            )
-        }
-    };
-    write_output(a.out.as_deref(), &text, None)
+    a.output.write(&r, false, None, |_| {
+        let w = &r.tracks[0].1;
+        format!(
+            "{name}: Welch PSD, {} segments of {} samples (Hann, 50 % overlap, linear detrend)\nresolution {:.4} cycles/m, {:.0} degrees of freedom, 90 % interval ×{:.2}…×{:.2}\nUse --format csv|json for the values or --plot FILE.svg|png.\n",
+            w.segments, r.segment, w.resolution, w.dof, w.confidence_90.0, w.confidence_90.1
+        )
+    })
 }
 
 fn psd_plot(path: &Path, name: &str, r: &PsdResult) -> Result<(), CliError> {
-    let mut curves: Vec<Curve> = r
-        .tracks
-        .iter()
-        .map(|(l, w)| Curve {
-            label: format!("{l} (Welch, {} segments)", w.segments),
-            unit: "m³".into(),
-            x: w.frequency[1..].to_vec(),
-            y: w.psd[1..].to_vec(),
-            phase_deg: None,
+    let mut curves: Vec<Curve> = (r.tracks.iter())
+        .map(|(l, w)| {
+            let label = format!("{l} (Welch, {} segments)", w.segments);
+            Curve::new(label, w.frequency[1..].to_vec(), w.psd[1..].to_vec())
         })
         .collect();
-    curves.extend(iso8608_boundaries().into_iter().map(|(label, x, y)| Curve {
-        label,
-        unit: "m³".into(),
-        x,
-        y,
-        phase_deg: None,
-    }));
-    let spec = PlotSpec {
-        title: format!("{name}: displacement PSD"),
-        x_label: "spatial frequency (cycles/m)".into(),
-        y_label: "Gd (m³ = m²/(cycle/m))".into(),
-        log_x: true,
-        log_y: true,
-        phase_panel: false,
-    };
+    curves.extend(
+        iso8608_boundaries()
+            .into_iter()
+            .map(|(l, x, y)| Curve::new(l, x, y)),
+    );
+    let title = format!("{name}: displacement PSD");
+    let y = "Gd (m³ = m²/(cycle/m))";
+    let spec = PlotSpec::new(title, "spatial frequency (cycles/m)", y, (true, true));
     plot::write(path, &spec, &curves, None)
 }
 
 fn iri(a: &IriArgs) -> Result<(), CliError> {
     let pa = &a.profile;
-    no_plot(pa, "iri")?;
     let p = read_profile(&pa.file, pa.resample.as_deref())?;
     let name = pa.file.display().to_string();
-    let segment = a
-        .segment
-        .as_deref()
-        .map(|s| quantity(s, Dimension::Length, "segment"))
-        .transpose()?;
-    let r = IriRequest { segment }
-        .run(&p)
-        .map_err(|e| lib_error(&e, Some(&name), &[]))?;
-    let text = match pa.format {
-        Format::Json => json_text(&r, true)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => iri_text(&name, &r),
-    };
-    write_output(pa.out.as_deref(), &text, None)
-}
-
-fn iri_text(name: &str, r: &IriResult) -> String {
-    let mut t = Table::new(&["track", "from m", "to m", "IRI m/km"], &[0]);
-    for (l, i) in &r.tracks {
-        for (a0, a1, v) in &i.segments {
-            t.row(vec![
-                l.clone(),
-                format!("{:.1}", r.x0 + a0),
-                format!("{:.1}", r.x0 + a1),
-                format!("{v:.3}"),
-            ]);
-        }
-        t.row(vec![
-            format!("{l} (all)"),
-            String::new(),
-            String::new(),
-            format!("{:.3}", i.iri_m_per_km),
-        ]);
-    }
-    format!("{name}: IRI (ASTM E1926 golden car, 80 km/h, 250 mm moving average)\n\n") + &t.render()
+    let segment = quantity_opt(a.segment.as_deref(), Dimension::Length, "segment")?;
+    let r = (IriRequest { segment }.run(&p)).map_err(|e| write::fail(&e, Some(&name), &[]))?;
+    pa.output.write(&r, true, None, |t| {
+        let what = format!("{name}: {}\n\n", t[0].description);
+        // A track's total has no segment bounds: blank, not `-`.
+        what + &write::text_with(&t[0], |name, _, cell| match name {
+            "from_m" | "to_m" if cell == "-" => String::new(),
+            _ => cell,
+        })
+    })
 }
 
 /// Options of `jounce random`.
 #[derive(Args)]
 pub struct RandomArgs {
-    /// Model file or preset name.
-    pub model: String,
     /// Road spectrum, e.g. iso8608:C.
     #[arg(long)]
     pub road: String,
@@ -375,18 +278,15 @@ pub struct RandomArgs {
     pub to: String,
     #[arg(long, default_value_t = 4000)]
     pub points: usize,
-    #[arg(long, value_enum, default_value = "table")]
-    pub format: Format,
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub m: ModelArgs,
     /// Plot the output PSDs (log-log) to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
 }
 
 pub fn random(a: &RandomArgs) -> Result<(), CliError> {
-    let loaded = load_model(&a.model)?;
-    crate::io::note_linearised(&a.model, &loaded.model);
+    let loaded = crate::frf::linearised(&a.m.model)?;
     let model = &loaded.model;
     let road = psd_arg(&a.road)?;
     let speed = quantity(&a.speed, Dimension::Speed, "speed")?;
@@ -397,7 +297,7 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         points: a.points,
     };
     for o in &a.outputs {
-        channel_by_name(model, o)?;
+        channel_by_name(model, o, "--output")?;
     }
     let req = RandomRequest {
         road,
@@ -407,55 +307,31 @@ pub fn random(a: &RandomArgs) -> Result<(), CliError> {
         outputs: a.outputs.clone(),
         frequencies,
     };
-    let r = req
-        .run(model)
-        .map_err(|e| lib_error(&e, Some(&a.model), &[("frequencies", "")]))?;
+    let flags = [("frequencies", "")];
+    let r = (req.run(model)).map_err(|e| write::fail(&e, Some(&a.m.model), &flags))?;
+    let tables = r.tables();
     if let Some(p) = &a.plot {
-        random_plot(p, &r, loaded.path.as_deref())?;
+        let curves = plot::curves(&tables[0], |c| format!("{} ({})", c.label, c.unit));
+        let kmh = r.speed_m_per_s * 3.6;
+        let title = format!("{} on {} at {kmh:.1} km/h", r.model, r.road);
+        let spec = PlotSpec::new(
+            title,
+            "frequency (Hz)",
+            "response PSD (see legend)",
+            PlotSpec::scales(&tables[0]),
+        );
+        plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
-    let text = match a.format {
-        Format::Json => json_text(&r, false)?,
-        Format::Csv => write::csv(&r.tables()[0])?,
-        Format::Table => random_text(&r, &a.tracks),
-    };
-    write_output(a.out.as_deref(), &text, loaded.path.as_deref())
-}
-
-fn random_plot(path: &Path, r: &RandomResult, input: Option<&Path>) -> Result<(), CliError> {
-    let curves: Vec<Curve> = r
-        .outputs
-        .iter()
-        .map(|o| Curve {
-            label: format!("{} ({}²/Hz)", o.name, o.unit),
-            unit: format!("{}²/Hz", o.unit),
-            x: r.frequency_hz.clone(),
-            y: o.psd.clone(),
-            phase_deg: None,
-        })
-        .collect();
-    let spec = PlotSpec {
-        title: format!(
-            "{} on {} at {:.1} km/h",
+    a.m.output.write(&r, false, loaded.path.as_deref(), |t| {
+        format!(
+            "{}: random road {} at {:.1} km/h, tracks {}; RMS over {}–{} Hz\n\n{}",
             r.model,
             r.road,
-            r.speed_m_per_s * 3.6
-        ),
-        x_label: "frequency (Hz)".into(),
-        y_label: "response PSD (see legend)".into(),
-        log_x: true,
-        log_y: true,
-        phase_panel: false,
-    };
-    plot::write(path, &spec, &curves, input)
-}
-
-fn random_text(r: &RandomResult, tracks: &str) -> String {
-    format!(
-        "{}: random road {} at {:.1} km/h, tracks {tracks}; RMS over {}–{} Hz\n\n",
-        r.model,
-        r.road,
-        r.speed_m_per_s * 3.6,
-        r.band_hz[0],
-        r.band_hz[1]
-    ) + &write::text(&r.tables()[1])
+            r.speed_m_per_s * 3.6,
+            a.tracks,
+            r.band_hz[0],
+            r.band_hz[1],
+            write::text(&t[1])
+        )
+    })
 }

@@ -1,23 +1,21 @@
 //! `jounce simulate`: time-domain response to a road at speed and to force inputs. The command
 //! maps its arguments to a [`SimulateRequest`], runs the study and hands the result to the writers.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use jounce::comfort::weighting::Weighting;
 use jounce::study::simulate::{
     ComfortOptions, MeasuredProfile, RoadSpec, SimulateRequest, SimulateResult,
 };
-use jounce::study::{Table, Values};
+use jounce::study::Table;
 use jounce::time::integrators::SimError;
 use jounce::units::Dimension;
 
-use crate::frf::quantity;
+use crate::comfort::weighting_arg;
+use crate::frf::{quantity, quantity_opt};
 use crate::io::{load_model, write_output, CliError};
-use crate::plot::{self, Curve, PlotSpec};
+use crate::plot::{self, PlotSpec};
 use crate::road::{parse_tracks, psd_arg, read_profile};
 use crate::{write, Format};
 
@@ -117,46 +115,32 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// The CLI's flag for a request field (the rest are `--field` with `-` for `_`).
-fn flag(field: &str) -> Option<String> {
-    let f = match field {
-        "forces" => "--force",
-        "outputs" => "--output",
-        _ => return None,
-    };
-    Some(f.to_string())
-}
-
 /// A library error with the CLI's flag names (`model` names the input in other messages); the
 /// simulation's refusals name the flags that fix them.
 fn lib_error(e: &jounce::Error, model: &str) -> CliError {
-    match e {
-        jounce::Error::Invalid {
-            field,
-            message,
-            help,
-        } if field == "outputs" => CliError(format!(
-            "error: --output: {message}\n  = help: list them with `jounce channels {model}`; {}",
-            help.as_deref().unwrap_or_default()
-        )),
-        jounce::Error::Simulation(s) => {
-            let text = match s {
-                SimError::StepTooLarge { method, dt, limit, suggest, stops } => format!(
-                    "--dt {dt:e} s is beyond the stability limit of {method} for this model ({limit:.4e} s, from its stiffest mode{stops}); use --dt {suggest:.3e} s or smaller, or --method dopri5"
-                ),
-                SimError::NotLinear(el) => format!(
-                    "the exact method needs a linear model, but element `{el}` has a nonlinear law; use --method rk4, dopri5 or central"
-                ),
-                SimError::TooManyValues { channels, samples, values } => format!(
-                    "recording {channels} channels at {samples} samples would keep {values:.3e} values ({:.1} GB in memory); use a larger --output-dt or fewer --output channels",
-                    values * 8.0 / 1e9
-                ),
-                other => other.to_string(),
-            };
-            CliError(format!("{model}: error: {text}"))
+    let text = match e {
+        jounce::Error::Invalid { field, message, help } if field == "outputs" => {
+            return CliError(format!(
+                "error: --output: {message}\n  = help: list them with `jounce channels {model}`; {}",
+                help.as_deref().unwrap_or_default()
+            ))
         }
-        _ => write::error(e, model, &flag),
-    }
+        jounce::Error::Simulation(s) => match s {
+            SimError::StepTooLarge { method, dt, limit, suggest, stops } => format!(
+                "--dt {dt:e} s is beyond the stability limit of {method} for this model ({limit:.4e} s, from its stiffest mode{stops}); use --dt {suggest:.3e} s or smaller, or --method dopri5"
+            ),
+            SimError::NotLinear(el) => format!(
+                "the exact method needs a linear model, but element `{el}` has a nonlinear law; use --method rk4, dopri5 or central"
+            ),
+            SimError::TooManyValues { channels, samples, values } => format!(
+                "recording {channels} channels at {samples} samples would keep {values:.3e} values ({:.1} GB in memory); use a larger --output-dt or fewer --output channels",
+                values * 8.0 / 1e9
+            ),
+            other => other.to_string(),
+        },
+        _ => return write::fail(e, Some(model), &[("forces", "--force")]),
+    };
+    CliError(format!("{model}: error: {text}"))
 }
 
 /// A road argument; `file:` profiles and `table:` spectra are read here.
@@ -183,19 +167,12 @@ fn each<T: FromStr<Err = jounce::Error>>(v: &[String]) -> Result<Vec<T>, jounce:
 /// The arguments as a study request.
 fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
     let lib = |e: jounce::Error| lib_error(&e, &a.model);
-    let q = |s: &Option<String>, dim: Dimension, what: &str| {
-        s.as_deref().map(|s| quantity(s, dim, what)).transpose()
-    };
+    let q = |s: &Option<String>, dim, what| quantity_opt(s.as_deref(), dim, what);
     let mut r = SimulateRequest::new(quantity(&a.duration, Dimension::Time, "duration")?);
     let road = |s: &Option<String>| s.as_deref().map(|s| road_spec(s, &a.model)).transpose();
     (r.road, r.road_right) = (road(&a.road)?, road(&a.road_right)?);
     r.right_scale = a.right_scale;
-    r.speed = a
-        .speed
-        .as_deref()
-        .map(str::parse)
-        .transpose()
-        .map_err(lib)?;
+    r.speed = (a.speed.as_deref().map(str::parse).transpose()).map_err(lib)?;
     r.start = q(&a.start, Dimension::Length, "start")?.unwrap_or(0.0);
     r.seed = a.seed;
     r.tracks = parse_tracks(&a.tracks)?;
@@ -214,119 +191,48 @@ fn request(a: &SimulateArgs) -> Result<SimulateRequest, CliError> {
         ));
     }
     if a.comfort {
-        let weighting = match &a.weighting {
-            Some(w) => Some(Weighting::parse(w).ok_or_else(|| {
-                CliError::new(format!(
-                    "error: --weighting `{w}`: use wk, wd, wf, wc, we, wj, wb or wm"
-                ))
-            })?),
-            None => None,
-        };
+        let weighting = a.weighting.as_deref().map(weighting_arg).transpose()?;
         let skip = q(&a.comfort_skip, Dimension::Time, "comfort-skip")?.unwrap_or(0.0);
         r.comfort = Some(ComfortOptions { weighting, skip });
     }
     Ok(r)
 }
 
-/// A progress bar on a terminal, shown once the run is visibly long.
-fn progress_bar(show: bool) -> Option<ProgressBar> {
-    (show && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(1000);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    })
-}
-
-fn reals(t: &Table, k: usize) -> &[f64] {
-    match &t.columns[k].values {
-        Values::Real(v) => v,
-        _ => &[],
-    }
-}
-
 /// The time series to CSV, or Parquet for a `.parquet` path.
 fn write_series(out: &Path, series: &Table, input: Option<&Path>) -> Result<(), CliError> {
-    let parquet = out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-    if parquet {
-        let cols: Vec<(String, &[f64])> = (0..series.columns.len())
-            .map(|k| (series.columns[k].name.clone(), reals(series, k)))
-            .collect();
-        crate::parquet_out::write(out, &cols, input)
-    } else {
-        write_output(Some(out), &write::csv(series)?, input)
+    let ext = out.extension().map(|e| e.to_ascii_lowercase());
+    match ext.as_ref().and_then(|e| e.to_str()) {
+        Some("parquet") => {
+            let reals: Vec<Vec<f64>> = (series.columns.iter())
+                .map(|c| c.reals().unwrap_or_default())
+                .collect();
+            let cols: Vec<(String, &[f64])> = (series.columns.iter().zip(&reals))
+                .map(|(c, v)| (c.name.clone(), v.as_slice()))
+                .collect();
+            crate::parquet_out::write(out, &cols, input)
+        }
+        Some("json") | Some("svg") | Some("png") => Err(CliError::new(format!(
+            "{}: error: --out writes the time series as CSV or Parquet\n  = help: use FILE.csv or FILE.parquet; the summary is --format, the plot --plot",
+            out.display()
+        ))),
+        _ => write_output(Some(out), &write::csv(series)?, input),
     }
 }
 
-/// The channels against time.
-fn write_plot(
-    p: &Path,
-    r: &SimulateResult,
-    series: &Table,
-    input: Option<&Path>,
-) -> Result<(), CliError> {
-    let curves: Vec<Curve> = (1..series.columns.len())
-        .map(|k| Curve {
-            label: series.columns[k].label.clone(),
-            unit: series.columns[k].unit.clone(),
-            x: reals(series, 0).to_vec(),
-            y: reals(series, k).to_vec(),
-            phase_deg: None,
-        })
-        .collect();
-    let spec = PlotSpec {
-        title: format!("{} — {} simulation", r.model, r.runs[0].record.method),
-        x_label: "time [s]".into(),
-        y_label: r.response_label(),
-        log_x: false,
-        log_y: false,
-        phase_panel: false,
-    };
-    plot::write(p, &spec, &curves, input)
-}
-
-/// A table for people (`label unit` headers): an empty variant shows as `-`, an absent settling
-/// time as `not settled`.
+/// A table for people: an empty variant shows as `-`, an absent settling time as `not settled`.
 fn text_table(t: &Table) -> String {
-    let header: Vec<String> = (t.columns.iter())
-        .map(|c| match c.unit.as_str() {
-            "" => c.label.clone(),
-            u => format!("{} {u}", c.label),
-        })
-        .collect();
-    let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
-    let left: Vec<usize> = (0..t.columns.len())
-        .filter(|&k| matches!(t.columns[k].values, Values::Text(_)))
-        .collect();
-    let mut out = crate::io::Table::new(&hdr, &left);
-    for i in 0..t.n_rows() {
-        out.row(
-            (t.columns.iter())
-                .map(|c| match (c.name.as_str(), c.cell(i)) {
-                    ("variant", s) if s.is_empty() => "-".into(),
-                    ("settling_time_s", s) if s == "-" => "not settled".into(),
-                    (_, s) => s,
-                })
-                .collect(),
-        );
-    }
-    out.render()
+    write::text_with(t, |name, _, cell| match (name, cell.as_str()) {
+        ("variant", "") => "-".into(),
+        ("settling_time_s", "-") => "not settled".into(),
+        _ => cell,
+    })
 }
 
 /// The summary for people: counts, statistics, comfort and events.
 fn text(r: &SimulateResult, a: &SimulateArgs) -> String {
     let stats = r.statistics();
-    let mut s = stats.description.clone() + "\n";
-    if let Some(n) = &r.note {
-        s.push_str(&format!("({n})\n"));
-    }
-    s = s + "\n" + &text_table(&stats);
+    let note = (r.note.as_ref()).map_or(String::new(), |n| format!("({n})\n"));
+    let mut s = format!("{}\n{note}\n{}", stats.description, text_table(&stats));
     if a.comfort {
         s.push_str("\nISO 2631-1 metrics of the simulated accelerations:\n");
         s.push_str(&text_table(&r.comfort()));
@@ -353,20 +259,17 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         None => vec![(String::new(), loaded.model.clone())],
         Some(v) => crate::family::variants(&a.model, &loaded.model, v)?,
     };
-    let bar = progress_bar(runs.len() == 1);
+    let template = "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed} (eta {eta})";
     let started = std::time::Instant::now();
-    let mut progress = |f: f64| {
-        if let Some(b) = bar
-            .as_ref()
-            .filter(|_| started.elapsed().as_secs_f64() > 0.5)
-        {
-            b.set_position((f * 1000.0) as u64);
-        }
-    };
-    let result = req.run_family(&runs, &mut progress);
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let result = write::with_progress(runs.len() == 1, 1000, template, |set| {
+        // Shown once the run is visibly long.
+        let shown = || started.elapsed().as_secs_f64() > 0.5;
+        req.run_family(&runs, &mut |f| {
+            if shown() {
+                set((f * 1000.0) as u64)
+            }
+        })
+    });
     let result = result.map_err(|e| lib_error(&e, &a.model))?;
     let input = loaded.path.as_deref();
     if a.out.is_some() || a.plot.is_some() {
@@ -375,11 +278,18 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
             write_series(out, &series, input)?;
         }
         if let Some(p) = &a.plot {
-            write_plot(p, &result, &series, input)?;
+            let curves = plot::curves(&series, |c| c.label.clone());
+            let title = format!(
+                "{} — {} simulation",
+                result.model, result.runs[0].record.method
+            );
+            let y = result.response_label();
+            let spec = PlotSpec::new(title, "time [s]", &y, PlotSpec::scales(&series));
+            plot::write(p, &spec, &curves, input)?;
         }
     }
     let text = match a.format {
-        Format::Json => write::json(&result)?,
+        Format::Json => write::json(&result, true, true)?,
         Format::Csv => write::csv(&result.statistics())?,
         Format::Table => text(&result, a),
     };
