@@ -128,11 +128,24 @@ pub fn psd_arg(s: &str) -> Result<RoadPsd, CliError> {
     s.parse().map_err(|e| CliError::new(format!("error: {e}")))
 }
 
-/// Read a profile file ([`ProfileData::parse`]), resampled onto `resample_dx` if given, with
-/// errors naming the file and line.
+/// Read a profile file ([`ProfileData::parse`]), or `sample:NAME` one of the library's
+/// [`samples`](jounce::road::samples), resampled onto `resample_dx` if given, with errors naming
+/// the file and line.
 pub fn read_profile(path: &Path, resample_dx: Option<&str>) -> Result<UniformProfile, CliError> {
     let name = path.display().to_string();
-    let data = ProfileData::parse(&read_text(path)?).map_err(|e| CliError(e.render(&name)))?;
+    let text = match name.strip_prefix("sample:") {
+        Some(s) => jounce::road::samples::text(s)
+            .ok_or_else(|| {
+                CliError::new(format!(
+                    "{name}: error: no sample profile `{s}`
+  = help: samples: {}",
+                    jounce::road::samples::names().join(", ")
+                ))
+            })?
+            .to_string(),
+        None => read_text(path)?,
+    };
+    let data = ProfileData::parse(&text).map_err(|e| CliError(e.render(&name)))?;
     let dx = quantity_opt(resample_dx, Dimension::Length, "resample")?;
     if dx.is_none() && data.spacing().is_none() {
         return Err(CliError::new(format!(
