@@ -31,6 +31,30 @@ fn cells(rec: &csv::StringRecord) -> impl Iterator<Item = &str> {
     })
 }
 
+/// Whether a cell reads as a number written with a decimal comma (`0,0314`, `-1,5`).
+fn decimal_comma(cell: &str) -> bool {
+    let Some((a, b)) = cell.split_once(',') else {
+        return false;
+    };
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|c| c.is_ascii_digit());
+    digits(a.strip_prefix(['-', '+']).unwrap_or(a)) && digits(b)
+}
+
+/// The first number of a record written with a decimal comma, if the record is split by
+/// semicolons or whitespace and a cell between them reads as `0,0314` (`0,001;0,0314` would
+/// otherwise be read as four columns 0, 1, 0, 314).
+fn decimal_comma_cell(rec: &csv::StringRecord) -> Option<String> {
+    let line = rec.iter().collect::<Vec<_>>().join(",");
+    let tokens: Vec<&str> = line
+        .split(|c: char| c == ';' || c.is_whitespace())
+        .filter(|c| !c.is_empty())
+        .collect();
+    (tokens.len() >= 2)
+        .then(|| tokens.into_iter().find(|t| decimal_comma(t)))
+        .flatten()
+        .map(str::to_string)
+}
+
 /// A streamed recording: its column names and its rows of numbers.
 pub struct RecordingReader<R: Read> {
     rdr: csv::Reader<Counting<R>>,
@@ -116,6 +140,16 @@ impl<R: Read> RecordingReader<R> {
     /// Parse the current record into `self.row`.
     fn parse(&mut self, line: usize) -> Result<(), DataError> {
         self.row.clear();
+        if let Some(c) = decimal_comma_cell(&self.rec) {
+            return Err(DataError::at(
+                Some(line),
+                format!("`{c}` is written with a decimal comma"),
+            )
+            .with_help(format!(
+                "write numbers with a decimal point ({}); separate columns with commas, semicolons or spaces",
+                c.replace(',', ".")
+            )));
+        }
         let mut bad: Option<(usize, String)> = None;
         for (i, c) in cells(&self.rec).enumerate() {
             match c.parse::<f64>() {
@@ -137,6 +171,26 @@ impl<R: Read> RecordingReader<R> {
                     self.row.len()
                 ),
             ));
+        }
+        if self.row.len() > self.columns.len() {
+            let names = if self.has_header {
+                "the header names"
+            } else {
+                "the axes name"
+            };
+            return Err(DataError::at(
+                Some(line),
+                format!(
+                    "{} fields, but {names} {} columns",
+                    self.row.len(),
+                    self.columns.len()
+                ),
+            )
+            .with_help(if self.has_header {
+                "name every column in the header, or remove the extra fields"
+            } else {
+                "add a header line naming the columns, or give one axis per column"
+            }));
         }
         if let Some((i, c)) = bad {
             return Err(DataError::at(
@@ -223,5 +277,36 @@ mod tests {
             rows("# only\n\n", &["z"]).unwrap_err().to_string(),
             "the recording is empty"
         );
+    }
+
+    #[test]
+    fn decimal_commas_are_refused_with_the_fix() {
+        for text in [
+            "time_s;z\n0,001;0,0314\n",
+            "t z\n0,001 0,0314\n",
+            "0,001\t-1,5\n",
+        ] {
+            let e = rows(text, &["x", "z"]).unwrap_err();
+            assert!(e.message.contains("decimal comma"), "{text:?}: {e}");
+            assert!(e.help.unwrap().contains("decimal point"), "{text:?}");
+        }
+        // Commas as separators (with spaces around them) are still columns.
+        let (_, r) = rows("t, z\n0, 1\n0.5 ,2\n", &["z"]).unwrap();
+        assert_eq!(r, vec![(2, vec![0.0, 1.0]), (3, vec![0.5, 2.0])]);
+    }
+
+    #[test]
+    fn rows_longer_than_the_header_are_refused() {
+        let e = rows("t,z\n0,1\n1,2,3\n", &["z"]).unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(
+            e.message.contains("3 fields, but the header names 2"),
+            "{e}"
+        );
+        let e = rows("1 2 3\n", &["z"]).unwrap_err();
+        assert!(e.message.contains("the axes name 1"), "{e}");
+        // As many fields as columns: read.
+        let (_, r) = rows("t,z\n0,1\n", &["z"]).unwrap();
+        assert_eq!(r, vec![(2, vec![0.0, 1.0])]);
     }
 }
