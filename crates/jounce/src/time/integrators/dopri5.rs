@@ -328,6 +328,9 @@ impl Integrator for DormandPrince {
             // Accepted (tentatively): look for kinks in (t, t + h].
             let t1 = self.t + h;
             let mut first: Option<(f64, usize, bool)> = None;
+            // Every located root of the step (simultaneous crossings: a symmetric bump lifts
+            // all four tires at once).
+            let mut roots: Vec<(f64, usize, bool)> = Vec::new();
             if m > 0 {
                 sys.switches(t1, &self.xn, &mut self.g_new);
                 let changed = (0..m).any(|k| (self.g_old[k] < 0.0) != (self.g_new[k] < 0.0));
@@ -339,6 +342,7 @@ impl Integrator for DormandPrince {
                             continue;
                         }
                         let root = self.locate_root(sys, k, t1, ga, gb);
+                        roots.push((root, k, gb >= 0.0));
                         if first.is_none_or(|f| root < f.0) {
                             first = Some((root, k, gb >= 0.0));
                         }
@@ -367,6 +371,7 @@ impl Integrator for DormandPrince {
                     self.x.copy_from_slice(&xe);
                     self.x_ev = xe;
                     let (element, kind) = sys.switch_meaning(k, rising);
+                    let start = events.len();
                     events.push(Event {
                         time: root,
                         element,
@@ -375,7 +380,26 @@ impl Integrator for DormandPrince {
                     let t_prev = self.t;
                     self.t = root;
                     self.stats.steps += 1;
+                    let before = self.g_old.clone();
                     sys.switches(root, &self.x, &mut self.g_old);
+                    // Other functions that crossed by the root too (simultaneous events): they
+                    // are on their new side now, so no later step would see them change.
+                    for j in (0..m).filter(|&j| j != k) {
+                        if (before[j] < 0.0) != (self.g_old[j] < 0.0) {
+                            let rising_j = self.g_old[j] >= 0.0;
+                            let time = roots
+                                .iter()
+                                .find(|r| r.1 == j)
+                                .map_or(root, |r| r.0.min(root));
+                            let (element, kind) = sys.switch_meaning(j, rising_j);
+                            events.push(Event {
+                                time,
+                                element,
+                                kind,
+                            });
+                        }
+                    }
+                    events[start..].sort_by(|p, q| p.time.total_cmp(&q.time));
                     // The crossed function is ~0 at the root: put it on its new side.
                     let tiny = f64::MIN_POSITIVE;
                     self.g_old[k] = if rising { tiny } else { -tiny };
