@@ -31,6 +31,7 @@ use crate::road::synth::TrackModel;
 use crate::road::RoadPsd;
 use crate::spectral::random::{random_response, RandomRoad};
 use crate::spectral::welch::StreamingWelch;
+use crate::study::limits;
 use crate::units::STANDARD_GRAVITY;
 
 /// Serialise `(name, value)` pairs as a map (JSON object) in their order.
@@ -291,8 +292,16 @@ pub fn evaluate_recording(
     if req.tau.is_nan() || req.tau <= 0.0 {
         return Err(Error::invalid("tau", "must be positive"));
     }
+    limits::finite("tau", req.tau)?;
     if req.skip.is_nan() || req.skip < 0.0 {
         return Err(Error::invalid("skip", "must not be negative"));
+    }
+    limits::finite("skip", req.skip)?;
+    if let Some(e) = req.exposure {
+        limits::positive("exposure", e)?;
+    }
+    if let Some(fs) = req.fs {
+        limits::positive("fs", fs)?;
     }
     let mut rd = RecordingReader::new(reader, &req.axes)?;
     let columns = rd.columns.clone();
@@ -331,6 +340,29 @@ pub fn evaluate_recording(
     if !(fs > 0.0 && fs.is_finite()) {
         return Err(Error::invalid("fs", "must be positive"));
     }
+    // Sizes known now: the 16 s Welch segment per axis (window, buffer, spectrum: about 40 bytes
+    // a sample) and the running-RMS window (8 bytes a sample at most, grown as rows arrive).
+    let segment = (16.0 * fs).max(1.0);
+    limits::count(
+        "fs",
+        &format!(
+            "bytes for the 16 s spectral segments of {} axes at {fs} Hz",
+            req.axes.len()
+        ),
+        40.0 * segment * req.axes.len() as f64,
+        limits::MAX_BYTES,
+        "give the true sample rate, or resample the recording (ISO 2631 needs no more than a few kHz)",
+    )?;
+    limits::count(
+        "tau",
+        &format!(
+            "bytes for the running-RMS window of {} s at {fs} Hz",
+            req.tau
+        ),
+        8.0 * (req.tau * fs) * (req.axes.len() + 1) as f64,
+        limits::MAX_BYTES,
+        "use the standard 1 s (ISO 2631-1) or a time constant shorter than the recording",
+    )?;
     let filter = |w: Weighting| WeightingFilter::new(w, fs).map_err(|e| DataError::at(None, e.0));
     let weightings: Vec<Weighting> = req
         .axes
@@ -343,7 +375,7 @@ pub fn evaluate_recording(
         .collect::<Result<_, DataError>>()?;
     // One-third-octave spectra: a streaming Welch estimate per axis (16 s segments, so the 1 Hz
     // band holds several bins), and Wf on z for the motion-sickness dose.
-    let nper = ((16.0 * fs) as usize).next_power_of_two();
+    let nper = (segment as usize).next_power_of_two();
     let mut welches: Vec<StreamingWelch> = req
         .axes
         .iter()
@@ -393,6 +425,17 @@ pub fn evaluate_recording(
     }
     if samples == 0 {
         return Err(DataError::at(None, "the recording has no data rows").into());
+    }
+    let duration = samples as f64 / fs;
+    if req.skip > 0.0 && (req.skip * fs).round() >= samples as f64 {
+        return Err(Error::invalid_with_help(
+            "skip",
+            format!(
+                "{} s skips the whole recording ({samples} samples, {duration} s)",
+                req.skip
+            ),
+            "skip less than the recording's duration",
+        ));
     }
     let axes: Vec<AxisComfort> = req
         .axes

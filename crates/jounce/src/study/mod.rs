@@ -8,6 +8,7 @@
 
 pub mod comfort;
 pub mod frf;
+pub mod limits;
 pub mod matrices;
 pub mod modes;
 pub mod random;

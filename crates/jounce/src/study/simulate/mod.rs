@@ -24,6 +24,7 @@ use crate::comfort::metrics::Accumulator;
 use crate::comfort::weighting::Weighting;
 use crate::error::{Error, Result};
 use crate::road::synth::{synthesize, SynthMethod, SynthSpec, TrackModel};
+use crate::study::limits;
 use crate::time::inputs::{ForceInput, Inputs, Profile, RoadInput};
 use crate::time::integrators::Tolerance;
 use crate::time::simulate::{channel_names, simulate, Method, SimResult, SimSpec};
@@ -60,7 +61,8 @@ pub struct SimulateRequest {
     pub start: f64,
     /// Seed of a synthesised road.
     pub seed: u64,
-    /// Track relation of a synthesised road.
+    /// Track relation of a synthesised road (default independent, as for `random` and road
+    /// synthesis: the same road gives the same answer in both domains).
     pub tracks: TrackModel,
     /// Force inputs.
     pub forces: Vec<ForceSpec>,
@@ -90,7 +92,7 @@ pub struct SimulateRequest {
 
 impl SimulateRequest {
     /// A request for `duration` seconds with the defaults: no inputs, automatic method, 1 ms
-    /// step, tolerances 1e-6 / 1e-9, every DOF recorded, 2 % settling band.
+    /// step, tolerances 1e-6 / 1e-9, every DOF recorded, 2 % settling band, independent tracks.
     pub fn new(duration: f64) -> Self {
         SimulateRequest {
             road: None,
@@ -99,7 +101,7 @@ impl SimulateRequest {
             speed: None,
             start: 0.0,
             seed: 1,
-            tracks: TrackModel::Identical,
+            tracks: TrackModel::Independent,
             forces: Vec::new(),
             duration,
             method: MethodChoice::Auto,
@@ -113,6 +115,86 @@ impl SimulateRequest {
             settling_band: 0.02,
             comfort: None,
         }
+    }
+
+    /// Check every numeric field (finite, in range) and the size of the run (time steps,
+    /// recorded samples, synthesised road) before any work, naming the field and the fix.
+    pub fn validate(&self) -> Result<()> {
+        limits::positive("duration", self.duration)?;
+        limits::positive("dt", self.dt)?;
+        if let Some(o) = self.output_dt {
+            limits::positive("output_dt", o)?;
+        }
+        limits::non_negative("start", self.start)?;
+        if let Some(k) = self.right_scale {
+            limits::finite("right_scale", k)?;
+        }
+        if !(self.settling_band.is_finite() && self.settling_band > 0.0 && self.settling_band < 1.0)
+        {
+            return Err(Error::invalid_with_help(
+                "settling_band",
+                format!(
+                    "must be a fraction between 0 and 1, got {}",
+                    self.settling_band
+                ),
+                "e.g. 0.02 for a 2 % band",
+            ));
+        }
+        if let Some(c) = &self.comfort {
+            limits::non_negative("skip", c.skip)?;
+            if c.skip >= self.duration {
+                return Err(Error::invalid_with_help(
+                    "skip",
+                    format!(
+                        "{} s skips the whole simulation ({} s)",
+                        c.skip, self.duration
+                    ),
+                    "skip less than the duration",
+                ));
+            }
+        }
+        for (field, v) in [("rtol", self.rtol), ("atol", self.atol)] {
+            limits::positive(field, v)?;
+        }
+        if let Some(m) = self.max_step {
+            limits::positive("max_step", m)?;
+        }
+        if matches!(
+            self.method,
+            MethodChoice::Exact | MethodChoice::Rk4 | MethodChoice::Central
+        ) || self.output_dt.is_none()
+        {
+            limits::count(
+                "dt",
+                &format!("time steps ({} s at dt = {} s)", self.duration, self.dt),
+                self.duration / self.dt,
+                limits::MAX_STEPS,
+                "use a larger dt or a shorter duration (or dopri5 with an output_dt)",
+            )?;
+        }
+        let out_dt = self.output_dt.unwrap_or(self.dt);
+        limits::count(
+            "output_dt",
+            &format!(
+                "recorded samples per channel ({} s every {out_dt} s)",
+                self.duration
+            ),
+            self.duration / out_dt,
+            limits::MAX_STEPS,
+            "record less often (output_dt) or simulate a shorter duration",
+        )?;
+        if let (Some(RoadSpec::Spectrum(_)), Some(sp)) = (&self.road, self.speed) {
+            let (dist, _) = sp.profile(self.duration)?.at(self.duration);
+            let length = self.start + dist;
+            limits::count(
+                "duration",
+                &format!("road samples to synthesise ({length:.3e} m at {SYNTH_DX} m)"),
+                length / SYNTH_DX,
+                limits::MAX_SAMPLES as f64,
+                "simulate a shorter duration or drive slower",
+            )?;
+        }
+        Ok(())
     }
 
     /// The method for this model (`Auto`: exact if linear, dopri5 if not).
@@ -300,6 +382,7 @@ impl SimulateRequest {
         model: &Model,
         progress: &mut dyn FnMut(f64),
     ) -> Result<SimulateRun> {
+        self.validate()?;
         let spec = self.sim_spec(model)?;
         let inputs = self.inputs(model)?;
         let record = simulate(model, &inputs, &spec, progress)?;

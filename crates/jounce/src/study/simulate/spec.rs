@@ -93,11 +93,12 @@ pub enum SpeedSpec {
 
 impl SpeedSpec {
     pub(super) fn profile(self, duration: f64) -> Result<SpeedProfile> {
-        let negative = || Error::invalid("speed", "must not be negative");
+        let bad = |v: f64| !(v.is_finite() && v >= 0.0);
+        let negative = || Error::invalid("speed", "must not be negative (and must be finite)");
         Ok(match self {
-            SpeedSpec::Constant(v) if v < 0.0 => return Err(negative()),
+            SpeedSpec::Constant(v) if bad(v) => return Err(negative()),
             SpeedSpec::Constant(v) => SpeedProfile::Constant(v),
-            SpeedSpec::Ramp { from, to } if from < 0.0 || to < 0.0 => return Err(negative()),
+            SpeedSpec::Ramp { from, to } if bad(from) || bad(to) => return Err(negative()),
             SpeedSpec::Ramp { from, to } => SpeedProfile::Accelerating {
                 v0: from,
                 accel: (to - from) / duration,
