@@ -46,8 +46,9 @@ pub struct SimulateArgs {
     /// Seed of a synthesised road.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Track relation of a synthesised road: identical, independent, coherent:a=METRES.
-    #[arg(long, default_value = "identical")]
+    /// Track relation of a synthesised road: identical, independent, coherent:a=METRES
+    /// (default independent, as for `random` and `road synth`).
+    #[arg(long, default_value = "independent")]
     pub tracks: String,
     /// Force input `BODY[.POINT][:x|y|z]=PULSE`, e.g. `body:z=sine:force=2kN,duration=0.1s,at=1s`
     /// or `wheel_fl=harmonic:force=200N,frequency=12Hz` (repeatable).
