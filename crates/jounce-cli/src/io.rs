@@ -114,7 +114,10 @@ pub fn write_output(
 
 /// Create `out` atomically: `write` fills a temporary file in the same folder (same extension,
 /// so format-sniffing writers work), which is then renamed over `out`. Refuses to overwrite the
-/// model file that was read; removes the temporary file on failure.
+/// model file that was read, and any file named by another argument of the command line (an
+/// input profile, recording or `--road file:X`, or a second output such as `--plot` equal to
+/// `--out`); writes through a symbolic link to its target (the link stays); removes the
+/// temporary file on failure and on SIGINT/SIGTERM ([`TempGuard`]).
 pub fn write_atomically(
     out: &Path,
     input: Option<&Path>,
@@ -128,6 +131,10 @@ pub fn write_atomically(
             )));
         }
     }
+    let args: Vec<std::ffi::OsString> = std::env::args_os().skip(1).collect();
+    refuse_named_twice(out, &args)?;
+    let target = link_target(out);
+    let out = target.as_path();
     let dir = out
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -144,7 +151,9 @@ pub fn write_atomically(
         name.to_string_lossy(),
         std::process::id()
     ));
+    let guard = TempGuard::new(&tmp);
     let result = write(&tmp).and_then(|()| fs::rename(&tmp, out).map_err(|e| e.to_string()));
+    drop(guard);
     result.map_err(|e| {
         let _ = fs::remove_file(&tmp);
         CliError::new(format!(
@@ -152,6 +161,173 @@ pub fn write_atomically(
             out.display()
         ))
     })
+}
+
+/// The path an output is written to: the final target of a symbolic link (so that the rename
+/// replaces the file the link points to, not the link), else `out` itself.
+fn link_target(out: &Path) -> PathBuf {
+    let mut p = out.to_path_buf();
+    for _ in 0..32 {
+        match fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => match fs::read_link(&p) {
+                Ok(t) if t.is_absolute() => p = t,
+                Ok(t) => {
+                    p = p.parent().map_or_else(|| t.clone(), |d| d.join(&t));
+                }
+                Err(_) => break,
+            },
+            _ => break,
+        }
+    }
+    p
+}
+
+/// `p` made absolute and resolved (symbolic links followed) as far as it exists: a file not
+/// yet written resolves through its folder.
+fn resolved(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = fs::canonicalize(p) {
+        return Some(c);
+    }
+    let name = p.file_name()?;
+    let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
+    let dir = fs::canonicalize(dir.unwrap_or(Path::new("."))).ok()?;
+    Some(dir.join(name))
+}
+
+/// The paths an argument may name: itself, the value of `--flag=VALUE`, and a road or table
+/// given as `file:PATH` / `table:PATH`.
+fn named_paths(arg: &std::ffi::OsStr) -> Vec<PathBuf> {
+    let s = arg.to_string_lossy();
+    let mut v = vec![PathBuf::from(arg)];
+    let value = s
+        .strip_prefix("--")
+        .and_then(|r| r.split_once('='))
+        .map(|(_, v)| v)
+        .unwrap_or(&s);
+    for cand in [
+        Some(value),
+        value.strip_prefix("file:"),
+        value.strip_prefix("table:"),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        v.push(PathBuf::from(cand));
+    }
+    v
+}
+
+/// Refuse to write `out` when more than one argument names it (the `--out` value is one; any
+/// other is an input or a second output, which the write would destroy).
+fn refuse_named_twice(out: &Path, args: &[std::ffi::OsString]) -> Result<(), CliError> {
+    let Some(target) = resolved(&link_target(out)) else {
+        return Ok(());
+    };
+    let naming: Vec<&std::ffi::OsString> = args
+        .iter()
+        .filter(|a| {
+            named_paths(a)
+                .iter()
+                .any(|p| resolved(&link_target(p)).as_ref() == Some(&target))
+        })
+        .collect();
+    if naming.len() > 1 {
+        let list: Vec<String> = naming
+            .iter()
+            .map(|a| format!("`{}`", a.to_string_lossy()))
+            .collect();
+        return Err(CliError::new(format!(
+            "{}: error: refusing to write this file: the command line names it {} times ({}), as an input or another output\n  = help: write the output to another path",
+            out.display(),
+            naming.len(),
+            list.join(", ")
+        )));
+    }
+    Ok(())
+}
+
+/// Removes a temporary output file if the process is interrupted (SIGINT, SIGTERM, SIGHUP)
+/// while it is being written; dropping the guard forgets it (the write finished or failed and
+/// cleaned up itself). SIGKILL cannot be caught: a `kill -9` during a write leaves the hidden
+/// `.NAME.tmp-PID` file next to the output (the output itself is untouched or complete).
+pub struct TempGuard {
+    _private: (),
+}
+
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+mod signals {
+    use std::ffi::{c_char, c_int, CString};
+    use std::sync::atomic::{AtomicPtr, Ordering};
+    use std::sync::Once;
+
+    /// The temporary file being written (a leaked C string), or null.
+    pub static TEMP: AtomicPtr<c_char> = AtomicPtr::new(std::ptr::null_mut());
+    static INSTALL: Once = Once::new();
+
+    extern "C" fn on_signal(sig: c_int) {
+        let p = TEMP.swap(std::ptr::null_mut(), Ordering::SeqCst);
+        // SAFETY: unlink, signal and raise are async-signal-safe; `p` is a valid C string that
+        // is never freed while set (it is taken out before being dropped).
+        unsafe {
+            if !p.is_null() {
+                libc::unlink(p);
+            }
+            libc::signal(sig, libc::SIG_DFL);
+            libc::raise(sig);
+        }
+    }
+
+    pub fn install() {
+        INSTALL.call_once(|| {
+            for sig in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+                // SAFETY: installing a handler that only calls async-signal-safe functions.
+                unsafe {
+                    libc::signal(sig, on_signal as extern "C" fn(c_int) as libc::sighandler_t);
+                }
+            }
+        });
+    }
+
+    pub fn set(path: &std::path::Path) {
+        use std::os::unix::ffi::OsStrExt;
+        let Ok(c) = CString::new(path.as_os_str().as_bytes()) else {
+            return;
+        };
+        let old = TEMP.swap(c.into_raw(), Ordering::SeqCst);
+        free(old);
+    }
+
+    pub fn clear() {
+        free(TEMP.swap(std::ptr::null_mut(), Ordering::SeqCst));
+    }
+
+    fn free(p: *mut c_char) {
+        if !p.is_null() {
+            // SAFETY: `p` came from `CString::into_raw` and was taken out of TEMP.
+            drop(unsafe { CString::from_raw(p) });
+        }
+    }
+}
+
+impl TempGuard {
+    /// Watch `tmp` until the guard is dropped.
+    pub fn new(tmp: &Path) -> Self {
+        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        {
+            signals::install();
+            signals::set(tmp);
+        }
+        #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+        let _ = tmp;
+        TempGuard { _private: () }
+    }
+}
+
+impl Drop for TempGuard {
+    fn drop(&mut self) {
+        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        signals::clear();
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -232,10 +408,21 @@ pub fn csv_string(header: &[String], rows: &[Vec<String>]) -> Result<String, Cli
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
-/// The text of an input file, with the CLI's message if it cannot be read.
+/// The text of an input file, with the CLI's message if it cannot be read (a file that is not
+/// UTF-8 is located: line and column of the first invalid byte).
 pub fn read_text(path: &Path) -> Result<String, CliError> {
-    fs::read_to_string(path)
-        .map_err(|e| CliError::new(format!("{}: error: cannot read: {e}", path.display())))
+    let bytes = fs::read(path)
+        .map_err(|e| CliError::new(format!("{}: error: cannot read: {e}", path.display())))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let col = good.len() - good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1) + 1;
+        CliError::new(format!(
+            "{}:{line}:{col}: error: the file is not UTF-8 text (invalid byte 0x{:02x})\n  = help: save it as UTF-8 (or plain ASCII)",
+            path.display(),
+            e.as_bytes()[good.len()]
+        ))
+    })
 }
 
 /// A result as JSON with object keys in sorted order (the CLI's JSON has always been written
