@@ -56,6 +56,15 @@ pub enum Error {
     /// The model has no static equilibrium.
     #[error(transparent)]
     Statics(#[from] crate::model::statics::NoEquilibrium),
+    /// A result that would hold non-finite or untrustworthy numbers (a study never returns
+    /// NaN or ±∞ as an answer): what went wrong and the likely cause.
+    #[error("{message}")]
+    Unreliable {
+        /// What is not finite (or not trustworthy), where.
+        message: String,
+        /// The likely cause and the fix.
+        help: String,
+    },
     /// A failure with the study's context (what it was doing) around the cause.
     #[error("{context}: {source}")]
     Context {
@@ -104,6 +113,7 @@ impl Error {
             Error::Model(e) => e.help.as_deref(),
             Error::Data(e) => e.help.as_deref(),
             Error::Invalid { help, .. } => help.as_deref(),
+            Error::Unreliable { help, .. } => Some(help),
             Error::Context { source, .. } => source.help(),
             _ => None,
         }

@@ -46,3 +46,135 @@ fn a_symmetric_bump_lists_every_tire_lift_off() {
         "rear {rl} front {fl}"
     );
 }
+
+use jounce::frequency::{FrequencyGrid, Method};
+use jounce::study::frf::FrfRequest;
+use jounce::Model;
+
+/// The quarter-car preset with its suspension damping replaced.
+fn quarter_car_damped(c: &str) -> Model {
+    let src = presets::source("quarter-car").unwrap();
+    let line = src
+        .lines()
+        .find(|l| l.starts_with("damping = "))
+        .expect("the preset's suspension damping");
+    Model::from_toml(&src.replace(line, &format!("damping = {c}"))).unwrap()
+}
+
+fn body_z_at(
+    f: f64,
+    method: Method,
+    model: &Model,
+) -> jounce::error::Result<(f64, Method, Option<String>)> {
+    let req = FrfRequest {
+        outputs: vec!["body.z".into()],
+        grid: FrequencyGrid::Explicit(vec![f, 30.0]),
+        method,
+        ..FrfRequest::default()
+    };
+    let r = req.run(model)?;
+    Ok((r.outputs[0].magnitude[0], r.method, r.note))
+}
+
+/// A suspension damping far above the rest locks body to wheel: at 0.1 Hz the pair is one
+/// mass M = ms + mus on the tyre, |H| = 1 / |1 − ω²M/kt|. At 1e14 N·s/m modal superposition is
+/// off in the fourth digit: the automatic method must notice (direct solve, with a note), an
+/// explicit modal request refuse. At 1e20 (modal superposition gave 0.547) no double-precision
+/// solve is trustworthy: refused, naming the condition number.
+#[test]
+fn an_ill_conditioned_model_is_solved_directly_or_refused() {
+    let m = quarter_car_damped("1e14");
+    let (ms, mus, kt) = (454.5, 45.45, 176e3);
+    let w = 2.0 * std::f64::consts::PI * 0.1;
+    let locked = 1.0 / (1.0 - w * w * (ms + mus) / kt);
+    let (h, used, note) = body_z_at(0.1, Method::Auto, &m).unwrap();
+    assert!((h - locked).abs() < 1e-6, "|H| {h} vs {locked}");
+    assert_eq!(used, Method::Direct);
+    assert!(note.unwrap().contains("ill-conditioned"));
+    let e = body_z_at(0.1, Method::Modal, &m).unwrap_err();
+    assert!(e.to_string().contains("ill-conditioned"), "{e}");
+    let m = quarter_car_damped("1e20");
+    for method in [Method::Auto, Method::Direct, Method::Modal] {
+        let e = body_z_at(0.1, method, &m).unwrap_err();
+        assert!(matches!(e, jounce::Error::Unreliable { .. }), "{e:?}");
+        assert!(e.to_string().contains("condition number"), "{e}");
+    }
+    // The preset itself: modal, no note, and the same answer as the direct solve.
+    let q = presets::load("quarter-car").unwrap().unwrap();
+    let (hm, used, note) = body_z_at(1.2, Method::Auto, &q).unwrap();
+    let (hd, _, _) = body_z_at(1.2, Method::Direct, &q).unwrap();
+    assert_eq!((used, note), (Method::Modal, None));
+    assert!((hm - hd).abs() < 1e-9 * hd);
+}
+
+/// A damping of 1e308 overflows the arithmetic: the response is an error, never NaN numbers.
+#[test]
+fn a_non_finite_response_is_an_error() {
+    let m = quarter_car_damped("1e308");
+    for method in [Method::Auto, Method::Direct] {
+        let e = body_z_at(0.1, method, &m).unwrap_err();
+        assert!(matches!(e, jounce::Error::Unreliable { .. }), "{e:?}");
+        assert!(e.to_string().contains("not finite"), "{e}");
+        assert!(e.help().unwrap().contains("1e308"), "{e}");
+    }
+}
+
+/// Property: any finite, positive, well-conditioned quarter car (masses, stiffnesses, damping
+/// drawn over two decades each) gives finite modes and a finite FRF; the FRF's static limit is 1
+/// (a road input moves the whole car at 0 Hz), its modal and direct answers agree.
+#[test]
+fn well_conditioned_models_give_finite_modes_and_frf() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        lo * (hi / lo).powf((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    for _ in 0..40 {
+        let (ms, mus) = (uniform(100.0, 1000.0), uniform(10.0, 100.0));
+        let (ks, kt, cs) = (uniform(1e4, 1e5), uniform(1e5, 1e6), uniform(300.0, 5000.0));
+        let toml = format!(
+            r#"[model]
+name = "q"
+[[body]]
+name = "body"
+mass = {ms}
+dofs = ["z"]
+cg = [0.0, 0.0, 0.6]
+[[body]]
+name = "wheel"
+mass = {mus}
+dofs = ["z"]
+cg = [0.0, 0.0, 0.3]
+[[contact]]
+name = "patch"
+x = 0.0
+[[element]]
+name = "tire"
+type = "tire"
+from = "road.patch"
+to = "wheel"
+stiffness = {kt}
+[[element]]
+name = "susp"
+type = "spring-damper"
+from = "wheel"
+to = "body"
+stiffness = {ks}
+damping = {cs}
+"#
+        );
+        let m = Model::from_toml(&toml).unwrap();
+        let modes = jounce::study::modes::run(&m).unwrap();
+        for mode in &modes.modal.modes {
+            assert!(mode.undamped_hz.is_finite() && mode.undamped_hz > 0.0);
+        }
+        let (h0, _, note) = body_z_at(1e-4, Method::Auto, &m).unwrap();
+        assert!((h0 - 1.0).abs() < 1e-6, "static limit {h0}");
+        assert!(note.is_none());
+        let (a, _, _) = body_z_at(1.5, Method::Modal, &m).unwrap();
+        let (b, _, _) = body_z_at(1.5, Method::Direct, &m).unwrap();
+        assert!(a.is_finite() && (a - b).abs() < 1e-8 * b, "{a} vs {b}");
+    }
+}

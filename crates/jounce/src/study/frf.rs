@@ -25,11 +25,12 @@ use serde::{Serialize, Serializer};
 use super::table::{Display, Meta, PlotHint, Table, Tabular};
 use crate::error::{Error, Result};
 use crate::frequency::{
-    c64, Excitation, FrequencyGrid, FrequencyResponse, Method, RoadSpeed, TrackCoupling,
+    c64, Excitation, FrequencyGrid, FrequencyResponse, Method, Response, RoadSpeed, TrackCoupling,
 };
 use crate::model::{Channel, Model};
 use crate::ride::gains::{resolve, RideGain};
 use crate::ride::params::Family;
+use crate::study::limits;
 use crate::units::{parse_quantity, Dimension, UnitError};
 
 /// A value read from text with its unit, keeping the text as written for labels
@@ -237,7 +238,84 @@ pub struct FrfResult {
     /// The grid was logarithmic (plot the frequency on a log axis).
     #[serde(skip)]
     pub log_frequency: bool,
+    /// Why the method differs from the one asked for (modal superposition found inaccurate
+    /// on an ill-conditioned model, the direct solve used instead).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
+
+/// Largest 1-norm condition number of the dynamic stiffness `K − ω²M + jωC` accepted: above it
+/// a double-precision solve keeps fewer than about six significant digits (κ·ε > 1e-6).
+const CONDITION_LIMIT: f64 = 1e-6 / f64::EPSILON;
+
+/// The 1-norm condition number of `K − ω²M + jωC` at `f` Hz (∞ if singular), by Gauss–Jordan
+/// inversion with partial pivoting (the models are small).
+pub fn dynamic_condition(model: &Model, f: f64) -> f64 {
+    let n = model.mass.nrows();
+    let w = 2.0 * std::f64::consts::PI * f;
+    let mut a: Vec<Vec<c64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    c64::new(
+                        model.stiffness[(i, j)] - w * w * model.mass[(i, j)],
+                        w * model.damping[(i, j)],
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    let norm1 = |m: &[Vec<c64>]| {
+        (0..n)
+            .map(|j| (0..n).map(|i| m[i][j].norm()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let na = norm1(&a);
+    let mut inv: Vec<Vec<c64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| c64::new(f64::from(u8::from(i == j)), 0.0))
+                .collect()
+        })
+        .collect();
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&x, &y| a[x][c].norm().total_cmp(&a[y][c].norm()))
+            .unwrap_or(c);
+        let pivot = a[p][c].norm();
+        if pivot == 0.0 || pivot.is_nan() {
+            return f64::INFINITY;
+        }
+        a.swap(c, p);
+        inv.swap(c, p);
+        let d = a[c][c];
+        for j in 0..n {
+            a[c][j] /= d;
+            inv[c][j] /= d;
+        }
+        for r in (0..n).filter(|&r| r != c) {
+            let fac = a[r][c];
+            if fac.norm() == 0.0 {
+                continue;
+            }
+            for j in 0..n {
+                let (ac, ic) = (a[c][j], inv[c][j]);
+                a[r][j] -= fac * ac;
+                inv[r][j] -= fac * ic;
+            }
+        }
+    }
+    let k = na * norm1(&inv);
+    if k.is_nan() {
+        f64::INFINITY
+    } else {
+        k
+    }
+}
+
+/// Relative difference between modal superposition and the direct solve, at the probe
+/// frequencies, above which the modal answer is not trusted.
+const MODAL_CHECK_TOLERANCE: f64 = 1e-6;
 
 fn by_name<S: Serializer>(curves: &[FrfCurve], s: S) -> std::result::Result<S::Ok, S::Error> {
     let map: BTreeMap<&str, &FrfCurve> = curves.iter().map(|c| (c.name.as_str(), c)).collect();
@@ -310,6 +388,19 @@ impl FrfRequest {
 
     /// Compute the response of every output and gain (for each family variant).
     pub fn run(&self, model: &Model) -> Result<FrfResult> {
+        let points = match &self.grid {
+            FrequencyGrid::Linear { points, .. } | FrequencyGrid::Log { points, .. } => *points,
+            FrequencyGrid::Explicit(f) => f.len(),
+        };
+        let variants_n = self.family.as_ref().map_or(1, |f| f.values.len().max(1));
+        let curves_n = (self.outputs.len().max(1) + 4 * self.gains.len()) * variants_n;
+        limits::count(
+            "points",
+            &format!("frequency points ({points} for {curves_n} curves)"),
+            (points * curves_n) as f64,
+            limits::MAX_POINTS as f64,
+            "use fewer points (500 resolve any ride resonance) or fewer outputs",
+        )?;
         let freqs = self
             .grid
             .frequencies()
@@ -320,8 +411,10 @@ impl FrfRequest {
         };
         let mut outputs = Vec::new();
         let (mut input, mut method) = (String::new(), Method::Modal);
+        let mut note = None;
         for (tag, m) in &variants {
-            let (curves, label, used) = self.compute(m, &freqs)?;
+            let (curves, label, used, n) = self.compute(m, &freqs)?;
+            note = note.or(n);
             input = label;
             method = used;
             outputs.extend(curves.into_iter().map(|mut c| {
@@ -331,6 +424,19 @@ impl FrfRequest {
                 c
             }));
         }
+        for c in &outputs {
+            if let Some(i) =
+                (0..c.real.len()).find(|&i| !(c.real[i].is_finite() && c.imag[i].is_finite()))
+            {
+                return Err(Error::Unreliable {
+                    message: format!(
+                        "the response `{}` is not finite at {} Hz (real {}, imaginary {})",
+                        c.name, freqs[i], c.real[i], c.imag[i]
+                    ),
+                    help: "a model value is beyond double precision (e.g. a damping or stiffness near 1e308): check the masses, stiffnesses and dampings".into(),
+                });
+            }
+        }
         Ok(FrfResult {
             frequency_hz: freqs,
             input,
@@ -338,12 +444,94 @@ impl FrfRequest {
             model: model.name.clone(),
             outputs,
             log_frequency: matches!(self.grid, FrequencyGrid::Log { .. }),
+            note,
         })
     }
 
+    /// The response by the requested method; a modal answer is checked against the direct
+    /// solve at the first and last frequency: on disagreement (an ill-conditioned model, e.g.
+    /// a damping of 1e20 next to 1e3) `Auto` falls back to the direct method with a note, an
+    /// explicit `Modal` is refused.
+    fn response(
+        &self,
+        frf: &FrequencyResponse,
+        exc: &Excitation,
+        refs: &[&Channel],
+        freqs: &[f64],
+    ) -> Result<(Response, Option<String>)> {
+        let r = frf.response(exc, refs, freqs, self.method)?;
+        if r.method != Method::Modal || freqs.is_empty() {
+            return Ok((r, None));
+        }
+        let probes = [0, freqs.len() - 1];
+        let pf: Vec<f64> = probes.iter().map(|&i| freqs[i]).collect();
+        let Ok(d) = frf.response(exc, refs, &pf, Method::Direct) else {
+            return Ok((r, None));
+        };
+        let mut worst = (0.0f64, 0.0f64);
+        for (o, dv) in d.values.iter().enumerate() {
+            let scale = dv.iter().map(|z| z.norm()).fold(0.0, f64::max);
+            for (p, &i) in probes.iter().enumerate() {
+                let (m, x) = (r.values[o][i], dv[p]);
+                let size = m.norm().max(x.norm());
+                if size <= 1e-12 * scale || !size.is_finite() {
+                    continue;
+                }
+                let rel = (m - x).norm() / size;
+                if rel > worst.0 {
+                    worst = (rel, freqs[i]);
+                }
+            }
+        }
+        if worst.0 <= MODAL_CHECK_TOLERANCE {
+            return Ok((r, None));
+        }
+        let what = format!(
+            "modal superposition differs from the direct solve by {:.1e} (relative) at {} Hz: the model is ill-conditioned (values of very different magnitude, e.g. a damping or stiffness many decades above the rest)",
+            worst.0, worst.1
+        );
+        if self.method == Method::Modal {
+            return Err(Error::invalid_with_help(
+                "method",
+                what,
+                "use the direct method, and check the model's values",
+            ));
+        }
+        let r = frf.response(exc, refs, freqs, Method::Direct)?;
+        Ok((r, Some(format!("{what}; the direct method was used"))))
+    }
+
     /// The curves of one model, the input label and the method used.
-    fn compute(&self, model: &Model, freqs: &[f64]) -> Result<(Vec<FrfCurve>, String, Method)> {
+    fn compute(
+        &self,
+        model: &Model,
+        freqs: &[f64],
+    ) -> Result<(Vec<FrfCurve>, String, Method, Option<String>)> {
+        // Ill-conditioning: the dynamic stiffness at the ends of the grid (above 0 Hz).
+        let ends = [
+            freqs.iter().copied().find(|f| *f > 0.0),
+            freqs.last().copied().filter(|f| *f > 0.0),
+        ];
+        for f in ends.into_iter().flatten() {
+            let k = dynamic_condition(model, f);
+            if k == f64::INFINITY {
+                return Err(Error::Unreliable {
+                    message: format!("the dynamic stiffness K − ω²M + jωC at {f} Hz is singular or not finite (its values overflow double precision)"),
+                    help: "a model value is beyond double precision (e.g. a damping or stiffness near 1e308), or the model is free to move without resistance: check the masses, stiffnesses and dampings".into(),
+                });
+            }
+            if k > CONDITION_LIMIT {
+                return Err(Error::Unreliable {
+                    message: format!(
+                        "the model is too ill-conditioned for a trustworthy response at {f} Hz: the condition number of K − ω²M + jωC is {k:.1e}, so double precision keeps about {:.0} significant digits",
+                        (-(k * f64::EPSILON).log10()).max(0.0)
+                    ),
+                    help: "values of very different magnitude (e.g. a damping or stiffness many decades above the rest, or a tiny mass) make the answer noise: use physical values (a rigid link is a stiff spring a few decades above the others, not 1e20)".into(),
+                });
+            }
+        }
         let frf = FrequencyResponse::new(model)?;
+        let mut note = None;
         let mut curves = Vec::new();
         let mut used = Method::Modal;
         let explicit_input =
@@ -354,7 +542,8 @@ impl FrfRequest {
             label = l;
             let chans = model.channels_or_dofs(&self.outputs, "outputs")?;
             let refs: Vec<&Channel> = chans.iter().collect();
-            let r = frf.response(&exc, &refs, freqs, self.method)?;
+            let (r, n) = self.response(&frf, &exc, &refs, freqs)?;
+            note = note.or(n);
             used = r.method;
             for (o, ch) in chans.iter().enumerate() {
                 curves.push(self.curve(&ch.name, ch.unit, exc.unit(), freqs, &r.values[o]));
@@ -381,7 +570,8 @@ impl FrfRequest {
                 } else {
                     (rg.excitation.clone(), rg.excitation.unit())
                 };
-                let r = frf.response(&exc, &[&rg.channel], freqs, self.method)?;
+                let (r, n) = self.response(&frf, &exc, &[&rg.channel], freqs)?;
+                note = note.or(n);
                 used = r.method;
                 curves.push(self.curve(&rg.name, rg.channel.unit, unit, freqs, &r.values[0]));
             }
@@ -389,7 +579,7 @@ impl FrfRequest {
         if label.is_empty() {
             label = "each gain's own input".into();
         }
-        Ok((curves, label, used))
+        Ok((curves, label, used, note))
     }
 
     /// One curve in the request's form: the response times (jω)^k.
@@ -448,7 +638,15 @@ impl Tabular for FrfResult {
             f.last().copied().unwrap_or(0.0),
             method
         );
+        let description = match &self.note {
+            Some(n) => format!("{description}\nnote: {n}"),
+            None => description,
+        };
         let meta = |t: Table| {
+            let t = match &self.note {
+                Some(n) => t.with_meta("note", Meta::Text(n.clone())),
+                None => t,
+            };
             t.with_meta("model", Meta::Text(self.model.clone()))
                 .with_meta("input", Meta::Text(self.input.clone()))
                 .with_meta("method", Meta::Text(method.into()))

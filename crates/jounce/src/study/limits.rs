@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 /// Most points of a frequency grid, a speed sweep or an element curve.
 pub const MAX_POINTS: usize = 1_000_000;
 /// Most samples of a synthesised, shaped or resampled road profile (per track).
-pub const MAX_SAMPLES: usize = 50_000_000;
+pub const MAX_SAMPLES: usize = crate::road::profile::MAX_SAMPLES;
 /// Most time steps of a simulation.
 pub const MAX_STEPS: f64 = 5e7;
 /// Most bytes a study may allocate for one buffer family (spectra, windows).
@@ -32,7 +32,7 @@ pub fn positive(field: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
         return Err(Error::invalid(
             field,
-            format!("must be a finite number above zero, got {v}"),
+            format!("must be positive (a finite number above zero), got {v}"),
         ));
     }
     Ok(())
@@ -43,7 +43,7 @@ pub fn non_negative(field: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && v >= 0.0) {
         return Err(Error::invalid(
             field,
-            format!("must be a finite number not below zero, got {v}"),
+            format!("must not be negative (and must be finite), got {v}"),
         ));
     }
     Ok(())
@@ -68,11 +68,10 @@ pub fn finite_result<'a>(
     cause: &str,
 ) -> Result<()> {
     if let Some(v) = values.into_iter().find(|v| !v.is_finite()) {
-        return Err(Error::invalid_with_help(
-            "result",
-            format!("{what} is not finite ({v})"),
-            cause,
-        ));
+        return Err(Error::Unreliable {
+            message: format!("{what} is not finite ({v})"),
+            help: cause.into(),
+        });
     }
     Ok(())
 }
