@@ -56,13 +56,26 @@ pub fn uniform_spacing(x: &[f64]) -> Option<f64> {
         .then_some(dx)
 }
 
-/// Linear interpolation of `(x, z)` onto `x[0], x[0] + dx, …` up to the last position.
+/// Most samples of a profile this library makes (synthesis, shapes, resampling), per track: 20
+/// million (1000 km at 5 cm), about 160 MB a track.
+pub const MAX_SAMPLES: usize = 20_000_000;
+
+/// Linear interpolation of `(x, z)` onto `x[0], x[0] + dx, …` up to the last position; refused
+/// above [`MAX_SAMPLES`] samples.
 pub fn resample(x: &[f64], z: &[f64], dx: f64) -> Result<(Vec<f64>, Vec<f64>), ProfileError> {
     check(x, z)?;
-    if dx.is_nan() || dx <= 0.0 {
+    if !(dx.is_finite() && dx > 0.0) {
         return Err(ProfileError("the resampling step must be positive".into()));
     }
-    let n = ((x[x.len() - 1] - x[0]) / dx).floor() as usize + 1;
+    let nf = ((x[x.len() - 1] - x[0]) / dx).floor() + 1.0;
+    if nf > MAX_SAMPLES as f64 {
+        return Err(ProfileError(format!(
+            "resampling {} m every {dx} m gives {nf:.3e} samples, above the limit of {MAX_SAMPLES}: use a step of at least {:.3e} m",
+            x[x.len() - 1] - x[0],
+            (x[x.len() - 1] - x[0]) / MAX_SAMPLES as f64
+        )));
+    }
+    let n = nf as usize;
     let mut xs = Vec::with_capacity(n);
     let mut zs = Vec::with_capacity(n);
     let mut j = 0;

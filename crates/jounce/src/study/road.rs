@@ -19,6 +19,7 @@ use crate::road::synth::{synthesize, Profile2, SynthMethod, SynthSpec, TrackMode
 use crate::road::{RoadError, RoadPsd};
 use crate::spectral::roughness::{classify, segment_length, Classification};
 use crate::spectral::welch::{welch, Detrend, WelchPsd};
+use crate::study::limits;
 
 /// Per-track results written as a JSON object keyed by track label, in label order.
 fn by_label<S: Serializer, T: Serialize>(
@@ -75,6 +76,15 @@ impl Default for SynthRequest {
 impl SynthRequest {
     /// The profile ([`synthesize`]).
     pub fn run(&self) -> Result<Profile2> {
+        limits::positive("length", self.length)?;
+        limits::positive("dx", self.dx)?;
+        limits::count(
+            "length",
+            &format!("samples per track ({} m every {} m)", self.length, self.dx),
+            self.length / self.dx,
+            limits::MAX_SAMPLES as f64,
+            "synthesise a shorter road or use a larger dx (and join several seeds if needed)",
+        )?;
         let spec = SynthSpec {
             length: self.length,
             dx: self.dx,
@@ -128,6 +138,14 @@ impl ShapeRequest {
         if !(self.length > 0.0 && self.dx > 0.0 && self.dx < self.length) {
             return Err(RoadError::from(ShapeError("need 0 < dx < length".into())).into());
         }
+        limits::finite("length", self.length)?;
+        limits::count(
+            "length",
+            &format!("samples ({} m every {} m)", self.length, self.dx),
+            self.length / self.dx,
+            limits::MAX_SAMPLES as f64,
+            "sample a shorter length or use a larger dx",
+        )?;
         let (x, z) = self.shape.sample(self.length, self.dx);
         Ok(ShapeProfile { x, z })
     }
@@ -179,7 +197,14 @@ impl PsdRequest {
                     .map_err(data)?;
                 Ok((l.clone(), w))
             })
-            .collect::<Result<_>>()?;
+            .collect::<Result<Vec<(String, WelchPsd)>>>()?;
+        for (l, w) in &tracks {
+            limits::finite_result(
+                &format!("the PSD of track `{l}`"),
+                &w.psd,
+                "the elevations are too large for double precision: check the profile's units (metres)",
+            )?;
+        }
         Ok(PsdResult { segment, tracks })
     }
 }
@@ -310,6 +335,14 @@ impl ClassifyRequest {
             .iter()
             .map(|(l, z)| Ok((l.clone(), (&classify(z, profile.dx).map_err(data)?).into())))
             .collect::<Result<_>>()?;
+        for ((l, c), (_, z)) in tracks.iter().zip(&profile.tracks) {
+            let peak = z.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            limits::finite_result(
+                &format!("the classification of track `{l}` (Gd(n0), RMS, waviness)"),
+                &[c.gd_n0, c.gd_n0_free, c.rms_band_m, c.rms_m, c.w_free],
+                &format!("the elevations (largest |z| = {peak:e} m) are too large for double precision: check the profile's units (metres)"),
+            )?;
+        }
         let first = tracks[0].1.clone();
         Ok(ClassifyResult {
             class: first.class,
@@ -423,6 +456,16 @@ impl IriRequest {
             .iter()
             .map(|(l, z)| Ok((l.clone(), iri(z, profile.dx, self.segment).map_err(data)?)))
             .collect::<Result<_>>()?;
+        for (l, r) in &tracks {
+            limits::finite_result(
+                &format!("the IRI of track `{l}`"),
+                std::iter::once(&r.iri_m_per_km).chain(r.segments.iter().map(|s| &s.2)),
+                &format!(
+                    "the profile's spacing ({} m) or elevations are out of range for the golden car (IRI needs samples at most a few hundred mm apart, elevations in metres): resample it finer",
+                    profile.dx
+                ),
+            )?;
+        }
         let mean = tracks.iter().map(|(_, r)| r.iri_m_per_km).sum::<f64>() / tracks.len() as f64;
         Ok(IriResult {
             iri_m_per_km: mean,
