@@ -152,15 +152,40 @@ pub fn write_atomically(
         std::process::id()
     ));
     let guard = TempGuard::new(&tmp);
-    let result = write(&tmp).and_then(|()| fs::rename(&tmp, out).map_err(|e| e.to_string()));
+    // Creating the file first gives a plain reason (no such folder, permission denied) before
+    // a writer wraps it in its own error chain.
+    let result = fs::File::create(&tmp)
+        .map(drop)
+        .map_err(|e| {
+            if dir.is_dir() {
+                e.to_string()
+            } else if dir.exists() {
+                format!("{} is not a folder", dir.display())
+            } else {
+                format!("the folder {} does not exist", dir.display())
+            }
+        })
+        .and_then(|()| write(&tmp))
+        .and_then(|()| fs::rename(&tmp, out).map_err(|e| e.to_string()));
     drop(guard);
     result.map_err(|e| {
         let _ = fs::remove_file(&tmp);
         CliError::new(format!(
-            "{}: error: cannot write output: {e}",
-            out.display()
+            "{}: error: cannot write output: {}",
+            out.display(),
+            plain_reason(&e)
         ))
     })
+}
+
+/// The operating system's message inside a writer's debug-formatted error chain
+/// (`…IoError(Os { code: 28, kind: StorageFull, message: "No space left on device" })`), else
+/// the text as it is.
+fn plain_reason(e: &str) -> String {
+    match e.split_once("message: \"") {
+        Some((_, rest)) => rest.split('"').next().unwrap_or(rest).to_string(),
+        None => e.to_string(),
+    }
 }
 
 /// The path an output is written to: the final target of a symbolic link (so that the rename
@@ -335,6 +360,45 @@ fn same_file(a: &Path, b: &Path) -> bool {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
     }
+}
+
+/// The command line with every value that looks like a negative number (`--speed -20m/s`,
+/// `--range -0.1..0.1`) joined to its option (`--speed=-20m/s`), so that clap hands it to the
+/// command, whose checks then say what is wrong with it (clap would read `-2…` as a flag and
+/// suggest `-- -2`, which does not work for an option's value).
+pub fn negative_values(
+    cmd: &clap::Command,
+    args: impl IntoIterator<Item = std::ffi::OsString>,
+) -> Vec<std::ffi::OsString> {
+    let args: Vec<std::ffi::OsString> = args.into_iter().collect();
+    let mut out: Vec<std::ffi::OsString> = Vec::with_capacity(args.len());
+    let mut sub = cmd;
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i].to_string_lossy().into_owned();
+        if let Some(s) = sub.find_subcommand(&a) {
+            sub = s;
+        }
+        let next = args.get(i + 1).map(|n| n.to_string_lossy().into_owned());
+        let negative = next.as_deref().is_some_and(|n| {
+            let mut c = n.chars();
+            c.next() == Some('-') && c.next().is_some_and(|d| d.is_ascii_digit() || d == '.')
+        });
+        let takes_value = a.strip_prefix("--").is_some_and(|long| {
+            !long.contains('=')
+                && sub
+                    .get_arguments()
+                    .any(|arg| arg.get_long() == Some(long) && arg.get_action().takes_values())
+        });
+        if negative && takes_value {
+            out.push(format!("{a}={}", next.unwrap_or_default()).into());
+            i += 2;
+            continue;
+        }
+        out.push(args[i].clone());
+        i += 1;
+    }
+    out
 }
 
 /// A plain text table with right-aligned numeric columns.

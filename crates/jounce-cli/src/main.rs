@@ -174,7 +174,10 @@ fn tune_allocator() {
 
 fn main() -> ExitCode {
     tune_allocator();
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(io::negative_values(
+        &<Cli as clap::CommandFactory>::command(),
+        std::env::args_os(),
+    ));
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -141,6 +141,19 @@ impl RoadPsd {
     /// `wong:smooth-highway` or `wong:csp=4.8e-7,n=2.1`.
     pub fn parse(text: &str) -> Result<RoadPsd, PsdError> {
         let (kind, args) = text.split_once(':').unwrap_or((text, ""));
+        let keys: Vec<&str> = args
+            .split(',')
+            .filter_map(|p| p.split_once('=').map(|(k, _)| k.trim()))
+            .collect();
+        if let Some(k) = keys
+            .iter()
+            .enumerate()
+            .find_map(|(i, k)| keys[..i].contains(k).then_some(k))
+        {
+            return Err(PsdError(format!(
+                "`{text}`: `{k}` is given more than once; give each parameter once"
+            )));
+        }
         let kv = |key: &str| -> Option<Result<f64, PsdError>> {
             args.split(',').find_map(|p| {
                 let (k, v) = p.split_once('=')?;

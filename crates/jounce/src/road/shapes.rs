@@ -108,7 +108,12 @@ pub(crate) fn check_keys(
     kv: &[(String, String)],
     allowed: &[&str],
 ) -> Result<(), ShapeError> {
-    for (k, _) in kv {
+    for (i, (k, _)) in kv.iter().enumerate() {
+        if kv[..i].iter().any(|(p, _)| p == k) {
+            return Err(ShapeError(format!(
+                "`{text}`: `{k}` is given more than once; give each parameter once"
+            )));
+        }
         if !allowed.contains(&k.as_str()) {
             return Err(ShapeError(format!(
                 "`{text}`: unknown parameter `{k}`; expected {}",

@@ -13,6 +13,7 @@ use crate::road::synth::TrackModel;
 use crate::road::RoadPsd;
 use crate::spectral::covariance::white_velocity_variance;
 use crate::spectral::random::{random_response, RandomRoad};
+use crate::study::limits;
 
 /// A random road at a speed and the channels to report.
 #[derive(Debug, Clone, PartialEq)]
@@ -124,6 +125,19 @@ impl RandomRequest {
         if self.speed.is_nan() || self.speed <= 0.0 {
             return Err(Error::invalid("speed", "must be positive"));
         }
+        limits::finite("speed", self.speed)?;
+        let points = match &self.frequencies {
+            FrequencyGrid::Linear { points, .. } | FrequencyGrid::Log { points, .. } => *points,
+            FrequencyGrid::Explicit(f) => f.len(),
+        };
+        let curves = self.outputs.len().max(model.dofs.len()).max(1);
+        limits::count(
+            "points",
+            &format!("frequency points ({points} for {curves} channels)"),
+            (points * curves) as f64,
+            limits::MAX_POINTS as f64,
+            "use fewer points (4000 log-spaced resolve the RMS to well under 1 %) or fewer outputs",
+        )?;
         let f = self
             .frequencies
             .frequencies()
@@ -151,7 +165,17 @@ impl RandomRequest {
                 unit: o.unit,
                 zero_crossing_hz: o.zero_crossing_hz,
             })
-            .collect();
+            .collect::<Vec<RandomChannel>>();
+        for o in &outputs {
+            limits::finite_result(
+                &format!("the response of `{}` (PSD, RMS, crossing rate)", o.name),
+                o.psd
+                    .iter()
+                    .chain(&o.moments)
+                    .chain([&o.rms, &o.zero_crossing_hz]),
+                "a model value is out of range for double precision (e.g. a damping or stiffness near 1e308), or the road spectrum is",
+            )?;
+        }
         Ok(RandomResult {
             band_hz: [f[0], f[f.len() - 1]],
             frequency_hz: f,

@@ -8,6 +8,7 @@ use super::table::{Display, Meta, Table, Tabular};
 use crate::error::{Error, Result};
 use crate::model::statics::static_state;
 use crate::model::Model;
+use crate::study::limits;
 
 /// The static displacement of one DOF.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -248,9 +249,25 @@ impl CurveRequest {
             (e.static_deflection, 0.1)
         };
         let (lo, hi) = self.range.unwrap_or((centre - half, centre + half));
-        if hi.is_nan() || lo.is_nan() || hi <= lo || self.points < 2 {
-            return Err(Error::invalid("range", "needs A < B and at least 2 points"));
+        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            return Err(Error::invalid(
+                "range",
+                format!("needs finite A < B, got {lo}..{hi}"),
+            ));
         }
+        if self.points < 2 {
+            return Err(Error::invalid(
+                "points",
+                format!("needs at least 2 points, got {}", self.points),
+            ));
+        }
+        limits::count(
+            "points",
+            "curve points",
+            self.points as f64,
+            limits::MAX_POINTS as f64,
+            "use fewer points (a few hundred draw any law)",
+        )?;
         let n = self.points;
         let xs: Vec<f64> = (0..n)
             .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)

@@ -16,6 +16,7 @@ use crate::error::{Error, Result};
 use crate::frequency::sweep::{sinusoidal_road, SweepResult};
 use crate::frequency::{FrequencyGrid, FrequencyResponse, TrackCoupling};
 use crate::model::{Channel, Model};
+use crate::study::limits;
 
 /// A speed-sweep request. Errors name these fields.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,6 +90,21 @@ impl SpeedSweepRequest {
         if self.points < 1 {
             return Err(Error::invalid("points", "must be at least 1"));
         }
+        for (field, v) in [
+            ("wavelength", self.wavelength),
+            ("amplitude", self.amplitude),
+            ("to", self.to),
+        ] {
+            limits::finite(field, v)?;
+        }
+        let curves = self.outputs.len().max(model.dofs.len()).max(1);
+        limits::count(
+            "points",
+            &format!("speeds ({} for {curves} channels)", self.points),
+            (self.points * curves) as f64,
+            limits::MAX_POINTS as f64,
+            "use fewer points (200 speeds resolve the wheel-hop and body peaks)",
+        )?;
         let speeds = FrequencyGrid::Linear {
             from: self.from,
             to: self.to,

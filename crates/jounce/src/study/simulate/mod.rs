@@ -159,30 +159,6 @@ impl SimulateRequest {
         if let Some(m) = self.max_step {
             limits::positive("max_step", m)?;
         }
-        if matches!(
-            self.method,
-            MethodChoice::Exact | MethodChoice::Rk4 | MethodChoice::Central
-        ) || self.output_dt.is_none()
-        {
-            limits::count(
-                "dt",
-                &format!("time steps ({} s at dt = {} s)", self.duration, self.dt),
-                self.duration / self.dt,
-                limits::MAX_STEPS,
-                "use a larger dt or a shorter duration (or dopri5 with an output_dt)",
-            )?;
-        }
-        let out_dt = self.output_dt.unwrap_or(self.dt);
-        limits::count(
-            "output_dt",
-            &format!(
-                "recorded samples per channel ({} s every {out_dt} s)",
-                self.duration
-            ),
-            self.duration / out_dt,
-            limits::MAX_STEPS,
-            "record less often (output_dt) or simulate a shorter duration",
-        )?;
         if let (Some(RoadSpec::Spectrum(_)), Some(sp)) = (&self.road, self.speed) {
             let (dist, _) = sp.profile(self.duration)?.at(self.duration);
             let length = self.start + dist;
@@ -384,6 +360,17 @@ impl SimulateRequest {
     ) -> Result<SimulateRun> {
         self.validate()?;
         let spec = self.sim_spec(model)?;
+        // Recording every step is sized by the driver (values kept); stepping more often than
+        // recording is sized here.
+        if self.output_dt.is_some() && !matches!(spec.method, Method::Dopri5(_)) {
+            limits::count(
+                "dt",
+                &format!("time steps ({} s at dt = {} s)", self.duration, self.dt),
+                self.duration / self.dt,
+                limits::MAX_STEPS,
+                "use a larger dt or a shorter duration, or the adaptive dopri5 method",
+            )?;
+        }
         let inputs = self.inputs(model)?;
         let record = simulate(model, &inputs, &spec, progress)?;
         let comfort = match &self.comfort {
