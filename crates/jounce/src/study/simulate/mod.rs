@@ -141,10 +141,10 @@ impl SimulateRequest {
             ));
         }
         if let Some(c) = &self.comfort {
-            limits::non_negative("skip", c.skip)?;
+            limits::non_negative("comfort_skip", c.skip)?;
             if c.skip >= self.duration {
                 return Err(Error::invalid_with_help(
-                    "skip",
+                    "comfort_skip",
                     format!(
                         "{} s skips the whole simulation ({} s)",
                         c.skip, self.duration
