@@ -19,7 +19,15 @@ impl Target {
     }
 }
 
-const NAMES: &[&str] = &["model", "specs", "quantity"];
+const NAMES: &[&str] = &[
+    "model",
+    "specs",
+    "quantity",
+    "profile",
+    "recording",
+    "road-spec",
+    "frf-input",
+];
 
 pub fn names() -> &'static [&'static str] {
     NAMES
@@ -38,6 +46,22 @@ pub fn get(name: &str) -> Option<Target> {
         "quantity" => Target {
             seeds: quantity_seeds,
             run: quantity,
+        },
+        "profile" => Target {
+            seeds: profile_seeds,
+            run: profile,
+        },
+        "recording" => Target {
+            seeds: recording_seeds,
+            run: recording,
+        },
+        "road-spec" => Target {
+            seeds: road_spec_seeds,
+            run: road_spec,
+        },
+        "frf-input" => Target {
+            seeds: frf_input_seeds,
+            run: frf_input,
         },
         _ => return None,
     })
@@ -150,4 +174,179 @@ fn quantity(input: &[u8]) -> Option<String> {
         }
     }
     Some(refused.join(" | "))
+}
+
+fn profile_seeds() -> Vec<Vec<u8>> {
+    let rows = |sep: &str| -> String {
+        (0..24)
+            .map(|i| {
+                format!(
+                    "{}{sep}{:.4}\n",
+                    i as f64 * 0.25,
+                    0.003 * (i as f64 * 0.7).sin()
+                )
+            })
+            .collect()
+    };
+    [
+        format!("# x z\n{}", rows(" ")),
+        format!("x_m,z_m\n{}", rows(",")),
+        format!(
+            "\u{feff}x;left;right\n{}",
+            rows(";").replace('\n', ";0.001\n")
+        ),
+        rows("\t").replace('\n', "\r\n"),
+        rows(" ").replace('\n', "\r"),
+    ]
+    .into_iter()
+    .map(String::into_bytes)
+    .collect()
+}
+
+/// Read a profile, make it uniform (resampled when uneven) and classify it: the analyses every
+/// `road` command runs on a file must not panic, and a result must be finite or refused.
+fn profile(input: &[u8]) -> Option<String> {
+    use jounce::road::profile::ProfileData;
+    let text = std::str::from_utf8(input).ok()?;
+    let p = match ProfileData::parse(text) {
+        Ok(p) => p,
+        Err(e) => return Some(e.render("fuzz.txt")),
+    };
+    let resample = p.spacing().is_none().then_some(0.25);
+    // Keep each execution small (the library itself refuses above 2e7 samples).
+    let span = p.x.last().unwrap_or(&0.0) - p.x.first().unwrap_or(&0.0);
+    if resample.is_some() && span / 0.25 > 1e6 {
+        return Some("too long to resample here".into());
+    }
+    let u = match p.uniform(resample) {
+        Ok(u) => u,
+        Err(e) => return Some(e.render("fuzz.txt")),
+    };
+    match jounce::study::road::ClassifyRequest.run(&u) {
+        Ok(c) => {
+            assert!(
+                c.gd_n0.is_finite() && c.rms_m.is_finite(),
+                "non-finite class"
+            );
+            None
+        }
+        Err(e) => Some(e.to_string()),
+    }
+}
+
+fn recording_seeds() -> Vec<Vec<u8>> {
+    let rows = |sep: &str, fs: f64| -> String {
+        (0..64)
+            .map(|i| {
+                let t = i as f64 / fs;
+                format!(
+                    "{t}{sep}{:.4}{sep}{:.4}\n",
+                    (25.0 * t).sin(),
+                    (40.0 * t).cos()
+                )
+            })
+            .collect()
+    };
+    [
+        format!("time_s,z,x\n{}", rows(",", 200.0)),
+        format!("# comment\ntime_s;z;x\n{}", rows(";", 100.0)),
+        rows(" ", 200.0),
+        format!("\"time_s\"\tz\tx\n{}", rows("\t", 400.0)),
+    ]
+    .into_iter()
+    .map(String::into_bytes)
+    .collect()
+}
+
+/// Evaluate a recording (axes z and x; rate from the time column, or 200 Hz for a file
+/// without a header): any outcome but a panic or a non-finite a_w is fine.
+fn recording(input: &[u8]) -> Option<String> {
+    use jounce::study::comfort::{evaluate_recording, RecordingRequest};
+    let headerless = !input.iter().any(|b| b.is_ascii_alphabetic());
+    let req = RecordingRequest {
+        axes: vec!["z".into(), "x".into()],
+        fs: headerless.then_some(200.0),
+        ..RecordingRequest::default()
+    };
+    match evaluate_recording(input, &req, &mut |_| {}) {
+        Ok(r) => {
+            for a in &r.axes {
+                assert!(a.metrics.a_w.is_finite(), "non-finite a_w");
+            }
+            None
+        }
+        Err(e) => Some(e.to_string()),
+    }
+}
+
+fn road_spec_seeds() -> Vec<Vec<u8>> {
+    [
+        "iso8608:C",
+        "file:road.csv",
+        "table:psd.csv",
+        "sine:wavelength=4.5m,amplitude=50mm",
+        "bump:half-sine,height=10cm,length=0.5m,at=5m",
+        "80km/h",
+        "10..30m/s",
+        "body:z=sine:force=2kN,duration=0.1s,at=1s",
+        "body.z=10mm",
+        "exact",
+        "dopri5",
+    ]
+    .iter()
+    .map(|s| s.as_bytes().to_vec())
+    .collect()
+}
+
+/// The text forms of a simulation request: road, speed, force, initial condition, method.
+fn road_spec(input: &[u8]) -> Option<String> {
+    use jounce::study::simulate::{ForceSpec, InitialCondition, MethodChoice, RoadSpec, SpeedSpec};
+    let s = text(input);
+    let errors = [
+        s.parse::<RoadSpec>().err().map(|e| e.to_string()),
+        s.parse::<SpeedSpec>().err().map(|e| e.to_string()),
+        s.parse::<ForceSpec>().err().map(|e| e.to_string()),
+        s.parse::<InitialCondition>().err().map(|e| e.to_string()),
+        s.parse::<MethodChoice>().err().map(|e| e.to_string()),
+    ];
+    if errors.iter().any(Option::is_none) {
+        None
+    } else {
+        Some(errors.into_iter().flatten().collect::<Vec<_>>().join(" | "))
+    }
+}
+
+fn frf_input_seeds() -> Vec<Vec<u8>> {
+    [
+        "road",
+        "road:front_left",
+        "force:body:z",
+        "force:body.seat:y",
+        "velocity",
+        "acceleration",
+        "as-named",
+    ]
+    .iter()
+    .map(|s| s.as_bytes().to_vec())
+    .collect()
+}
+
+/// An FRF input (and form) parsed, then resolved on the full-car preset (excitation lookup).
+fn frf_input(input: &[u8]) -> Option<String> {
+    use jounce::study::frf::{Form, FrfRequest, Input};
+    thread_local! {
+        static CAR: jounce::Model = presets::load("full-car-7dof").unwrap().unwrap();
+    }
+    let s = text(input);
+    let form = s.parse::<Form>().err().map(|e| e.to_string());
+    match s.parse::<Input>() {
+        Ok(i) => CAR.with(|car| {
+            let req = FrfRequest {
+                input: i,
+                ..FrfRequest::default()
+            };
+            req.excitation(car).err().map(|e| e.to_string())
+        }),
+        Err(e) => Some(format!("{e} | {}", form.unwrap_or_default())),
+    }
 }

@@ -178,3 +178,26 @@ damping = {cs}
         assert!(a.is_finite() && (a - b).abs() < 1e-8 * b, "{a} vs {b}");
     }
 }
+
+/// A recording sample of −1e308 overflows the weighting filter: an error naming the axis and
+/// the sample, never a NaN a_w (found by the `recording` fuzz target).
+#[test]
+fn an_overflowing_recording_is_an_error() {
+    use jounce::study::comfort::{evaluate_recording, RecordingRequest};
+    let text = |outlier: f64| {
+        let mut text = String::from("time_s,z\n");
+        for i in 0..400 {
+            let t = i as f64 / 400.0;
+            let v = if i == 10 { outlier } else { (25.0 * t).sin() };
+            text.push_str(&format!("{t},{v:e}\n"));
+        }
+        text
+    };
+    let req = RecordingRequest::default();
+    let e = evaluate_recording(text(-1e308).as_bytes(), &req, &mut |_| {}).unwrap_err();
+    assert!(matches!(e, jounce::Error::Unreliable { .. }), "{e:?}");
+    assert!(e.help().unwrap().contains("1e308"), "{e}");
+    // The same recording with an ordinary sample there is evaluated.
+    let r = evaluate_recording(text(0.5).as_bytes(), &req, &mut |_| {}).unwrap();
+    assert!(r.axes[0].metrics.a_w.is_finite() && r.axes[0].metrics.a_w > 0.0);
+}

@@ -391,6 +391,7 @@ pub fn evaluate_recording(
     let check_time = time_col.filter(|_| req.fs.is_none());
     let mut last_t: Option<f64> = None;
     let mut samples = 0usize;
+    let mut largest = vec![0.0f64; req.axes.len()];
     while let Some((line, row)) = rd.next_row()? {
         if let Some(tc) = check_time {
             let t = row[tc];
@@ -410,8 +411,14 @@ pub fn evaluate_recording(
             }
             last_t = Some(t);
         }
-        for ((acc, wl), &c) in accs.iter_mut().zip(welches.iter_mut()).zip(&axis_cols) {
+        for (((acc, wl), &c), big) in accs
+            .iter_mut()
+            .zip(welches.iter_mut())
+            .zip(&axis_cols)
+            .zip(largest.iter_mut())
+        {
             let v = row[c] * scale;
+            *big = big.max(v.abs());
             acc.push(v);
             wl.push(v);
         }
@@ -448,6 +455,16 @@ pub fn evaluate_recording(
             metrics: acc.finish(),
         })
         .collect();
+    for (a, big) in axes.iter().zip(&largest) {
+        let m = &a.metrics;
+        limits::finite_result(
+            &format!("axis `{}` (a_w, VDV or MTVV)", a.axis),
+            &[m.a_w, m.vdv, m.mtvv, m.mtvv_exponential, m.peak],
+            &format!(
+                "a sample is too large for the weighting filter in double precision (largest |a| = {big:e} m/s²): check the recording's values and --unit"
+            ),
+        )?;
+    }
     Ok(assess(
         fs,
         samples,
