@@ -72,7 +72,7 @@ impl Accumulator {
             sum2: 0.0,
             sum4: 0.0,
             peak: 0.0,
-            window: VecDeque::with_capacity(window_len + 1),
+            window: VecDeque::with_capacity((window_len + 1).min(1 << 16)),
             window_len,
             window_sum: 0.0,
             mtvv: 0.0,

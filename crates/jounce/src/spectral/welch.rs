@@ -207,55 +207,60 @@ mod tests {
 
 /// Welch's estimate accumulated sample by sample (memory: one segment), for records too long to
 /// hold. Hann window, 50 % overlap, mean removed per segment, density scaling as [`welch`].
+/// Buffers are allocated as samples arrive and the FFT is planned at the first full segment, so
+/// a short record never pays for a long segment (memory follows the data, not `nperseg`).
 pub struct StreamingWelch {
     fs: f64,
     nperseg: usize,
     window: Vec<f64>,
     s2: f64,
     buf: Vec<f64>,
-    filled: usize,
     acc: Vec<f64>,
     segments: usize,
-    fft: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
+    fft: Option<std::sync::Arc<dyn realfft::RealToComplex<f64>>>,
     scratch_in: Vec<f64>,
     scratch_out: Vec<realfft::num_complex::Complex<f64>>,
 }
 
 impl StreamingWelch {
-    /// A new estimator at sample rate `fs` with segments of `nperseg` samples.
+    /// A new estimator at sample rate `fs` with segments of `nperseg` samples (at least 2).
     pub fn new(fs: f64, nperseg: usize) -> Self {
-        let window = hann(nperseg);
-        let s2 = window.iter().map(|v| v * v).sum();
-        let mut planner = RealFftPlanner::<f64>::new();
-        let fft = planner.plan_fft_forward(nperseg);
-        let scratch_in = fft.make_input_vec();
-        let scratch_out = fft.make_output_vec();
         StreamingWelch {
             fs,
-            nperseg,
-            window,
-            s2,
-            buf: vec![0.0; nperseg],
-            filled: 0,
-            acc: vec![0.0; nperseg / 2 + 1],
+            nperseg: nperseg.max(2),
+            window: Vec::new(),
+            s2: 0.0,
+            buf: Vec::new(),
+            acc: Vec::new(),
             segments: 0,
-            fft,
-            scratch_in,
-            scratch_out,
+            fft: None,
+            scratch_in: Vec::new(),
+            scratch_out: Vec::new(),
         }
     }
 
     /// Add one sample.
     pub fn push(&mut self, x: f64) {
-        self.buf[self.filled] = x;
-        self.filled += 1;
-        if self.filled == self.nperseg {
+        self.buf.push(x);
+        if self.buf.len() == self.nperseg {
+            let fft = match &self.fft {
+                Some(f) => f.clone(),
+                None => {
+                    self.window = hann(self.nperseg);
+                    self.s2 = self.window.iter().map(|v| v * v).sum();
+                    let f = RealFftPlanner::<f64>::new().plan_fft_forward(self.nperseg);
+                    self.scratch_in = f.make_input_vec();
+                    self.scratch_out = f.make_output_vec();
+                    self.acc = vec![0.0; self.nperseg / 2 + 1];
+                    self.fft = Some(f.clone());
+                    f
+                }
+            };
             let mean = self.buf.iter().sum::<f64>() / self.nperseg as f64;
             for ((d, s), w) in self.scratch_in.iter_mut().zip(&self.buf).zip(&self.window) {
                 *d = (s - mean) * w;
             }
-            self.fft
-                .process(&mut self.scratch_in, &mut self.scratch_out)
+            fft.process(&mut self.scratch_in, &mut self.scratch_out)
                 .expect("sizes from the plan");
             for (a, z) in self.acc.iter_mut().zip(&self.scratch_out) {
                 *a += z.norm_sqr();
@@ -263,8 +268,7 @@ impl StreamingWelch {
             self.segments += 1;
             // Keep the second half for the 50 % overlap.
             let half = self.nperseg / 2;
-            self.buf.copy_within(half.., 0);
-            self.filled = self.nperseg - half;
+            self.buf.drain(..half);
         }
     }
 

@@ -32,9 +32,20 @@ pub fn kind_name(k: ModeKind) -> &'static str {
 
 /// Modes ([`modes`]) and corner estimates ([`corner_estimates`]) of `model`.
 pub fn run(model: &Model) -> Result<ModesResult> {
+    let modal = modes(model)?;
+    for m in &modal.modes {
+        super::limits::finite_result(
+            "a natural frequency or damping ratio",
+            std::iter::once(&m.undamped_hz)
+                .chain(&m.damped_hz)
+                .chain(&m.damping_ratio)
+                .chain(m.energy_fractions.iter()),
+            "a model value is beyond double precision (e.g. a damping or stiffness near 1e308): check the masses, stiffnesses and dampings",
+        )?;
+    }
     Ok(ModesResult {
         model: model.name.clone(),
-        modal: modes(model)?,
+        modal,
         corners: corner_estimates(model),
     })
 }
