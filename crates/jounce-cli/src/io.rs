@@ -536,6 +536,110 @@ pub fn lib_error(e: &jounce::Error, source: Option<&str>, flags: &[(&str, &str)]
 mod tests {
     use super::*;
 
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("jounce-io-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn an_output_named_by_another_argument_is_refused() {
+        let d = scratch("named");
+        let input = d.join("p.txt");
+        fs::write(&input, "data").unwrap();
+        let out = input.display().to_string();
+        let os = |v: &[&str]| -> Vec<std::ffi::OsString> { v.iter().map(|s| s.into()).collect() };
+        // The input itself, `--out=`, and a `file:` road all name it.
+        for args in [
+            os(&["road", "psd", &out, "--out", &out]),
+            os(&["road", "psd", &out, &format!("--out={out}")]),
+            os(&[
+                "simulate",
+                "q",
+                "--road",
+                &format!("file:{out}"),
+                "--out",
+                &out,
+            ]),
+        ] {
+            let e = refuse_named_twice(&input, &args).unwrap_err();
+            assert!(e.0.contains("names it 2 times"), "{}", e.0);
+        }
+        // A different output is fine, and so is a name given once.
+        assert!(refuse_named_twice(
+            &d.join("o.csv"),
+            &os(&["road", "psd", &out, "--out", "o.csv"])
+        )
+        .is_ok());
+        assert_eq!(fs::read_to_string(&input).unwrap(), "data");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_output_through_a_symlink_writes_its_target() {
+        let d = scratch("link");
+        let target = d.join("real.csv");
+        fs::write(&target, "old").unwrap();
+        let link = d.join("link.csv");
+        std::os::unix::fs::symlink("real.csv", &link).unwrap();
+        write_atomically(&link, None, |tmp| {
+            fs::write(tmp, "new").map_err(|e| e.to_string())
+        })
+        .unwrap();
+        assert!(fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(fs::read_to_string(&target).unwrap(), "new");
+        // Nothing else is left in the folder (no temporary file).
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 2);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_failed_write_leaves_no_temporary_file_and_says_why() {
+        let d = scratch("fail");
+        let out = d.join("o.png");
+        let e = write_atomically(&out, None, |_| {
+            Err("backend error: ImageError(IoError(Os { code: 28, kind: StorageFull, message: \"No space left on device\" }))".into())
+        })
+        .unwrap_err();
+        assert!(
+            e.0.ends_with("cannot write output: No space left on device"),
+            "{}",
+            e.0
+        );
+        assert_eq!(fs::read_dir(&d).unwrap().count(), 0);
+        let e = write_atomically(&d.join("no/o.csv"), None, |_| Ok(())).unwrap_err();
+        assert!(e.0.contains("does not exist"), "{}", e.0);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn negative_looking_values_are_joined_to_their_option() {
+        let cmd = clap::Command::new("j").subcommand(
+            clap::Command::new("sim")
+                .arg(clap::Arg::new("speed").long("speed"))
+                .arg(
+                    clap::Arg::new("quiet")
+                        .long("quiet")
+                        .action(clap::ArgAction::SetTrue),
+                ),
+        );
+        let args = |v: &[&str]| -> Vec<std::ffi::OsString> { v.iter().map(|s| s.into()).collect() };
+        assert_eq!(
+            negative_values(&cmd, args(&["j", "sim", "--speed", "-20m/s", "--quiet"])),
+            args(&["j", "sim", "--speed=-20m/s", "--quiet"])
+        );
+        // A flag without a value and a non-numeric value are left alone.
+        assert_eq!(
+            negative_values(&cmd, args(&["j", "sim", "--quiet", "-2", "--speed", "-x"])),
+            args(&["j", "sim", "--quiet", "-2", "--speed", "-x"])
+        );
+    }
+
     #[test]
     fn library_errors_with_and_without_a_source_or_flag() {
         let e = jounce::Error::invalid("speed", "must be positive");

@@ -132,3 +132,61 @@ fn every_bad_input_is_refused_with_its_message_and_changes_nothing() {
         failures.join("\n")
     );
 }
+
+/// SIGTERM while `--out` is being written removes the temporary file (and the process dies of
+/// the signal, exit status 143 in a shell); the output is not created. The test watches the
+/// folder for the hidden `.NAME.tmp-PID` file and sends the signal as soon as it appears.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_interrupted_write_leaves_no_temporary_file() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = std::env::temp_dir().join(format!("jounce-sigterm-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_jounce"))
+        .args(["road", "synth", "--psd", "iso8608:C", "--length", "50000m"])
+        .args(["--dx", "0.05m", "--out", "big.csv"])
+        .current_dir(&dir)
+        .spawn()
+        .unwrap();
+    let tmp_exists = || {
+        fs::read_dir(&dir).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with(".big.csv.tmp")
+        })
+    };
+    let mut signalled = false;
+    for _ in 0..60_000 {
+        if tmp_exists() {
+            let pid = child.id().to_string();
+            Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+            signalled = true;
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let status = child.wait().unwrap();
+    let left: Vec<String> = fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let _ = fs::remove_dir_all(&dir);
+    if signalled && status.signal() == Some(15) {
+        assert!(left.is_empty(), "left behind: {left:?}");
+    } else {
+        // The write finished before the signal landed: then it must be complete and alone.
+        assert!(
+            status.success() || status.signal() == Some(15),
+            "{status:?}"
+        );
+        assert!(
+            left.iter().all(|f| !f.contains(".tmp")),
+            "left behind: {left:?}"
+        );
+    }
+}
