@@ -201,3 +201,16 @@ fn an_overflowing_recording_is_an_error() {
     let r = evaluate_recording(text(0.5).as_bytes(), &req, &mut |_| {}).unwrap();
     assert!(r.axes[0].metrics.a_w.is_finite() && r.axes[0].metrics.a_w > 0.0);
 }
+
+/// One `tracks` default for every study of a random road (issue 12, item 5): `simulate` and
+/// `random` (and road synthesis) agree, so the same road gives the same answer by default.
+#[test]
+fn random_and_simulate_share_the_tracks_default() {
+    use jounce::road::synth::TrackModel;
+    use jounce::study::random::RandomRequest;
+    use jounce::study::road::SynthRequest;
+    let sim = SimulateRequest::new(1.0).tracks;
+    assert_eq!(sim, RandomRequest::default().tracks);
+    assert_eq!(sim, SynthRequest::default().tracks);
+    assert_eq!(sim, TrackModel::Independent);
+}
