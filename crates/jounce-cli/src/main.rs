@@ -4,8 +4,6 @@ mod comfort;
 mod commands;
 mod family;
 mod frf;
-// `io::json_text` and `io::lib_error` moved to `write.rs` (`write::json`, `write::fail`); io.rs
-// belongs to another branch, which removes them at the merge.
 mod io;
 mod laws;
 mod parquet_out;
@@ -148,7 +146,10 @@ fn tune_allocator() {
 
 fn main() -> ExitCode {
     tune_allocator();
-    let cli = Cli::parse();
+    let cli = Cli::parse_from(io::negative_values(
+        &<Cli as clap::CommandFactory>::command(),
+        std::env::args_os(),
+    ));
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
