@@ -468,7 +468,7 @@ pub fn evaluate_recording(
             &format!("axis `{}` (a_w, VDV or MTVV)", a.axis),
             &[m.a_w, m.vdv, m.mtvv, m.mtvv_exponential, m.peak],
             &format!(
-                "a sample is too large for the weighting filter in double precision (largest |a| = {big:e} m/s²): check the recording's values and --unit"
+                "a sample is too large for the weighting filter in double precision (largest |a| = {big:e} m/s²): check the recording's values and their unit (m/s² or g)"
             ),
         )?;
     }
