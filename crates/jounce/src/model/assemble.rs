@@ -78,6 +78,12 @@ impl Names {
     }
 }
 
+/// Body masses jounce computes with, kg: a milligram to a million tonnes. Beyond them the mass
+/// matrix's range (and products with arms and stiffnesses) leaves too few digits, or underflows
+/// (a mass of 5e-324 kg is subnormal: its energy fractions vanish and a DOF has no name in
+/// messages).
+const MASS_RANGE: (f64, f64) = (1e-6, 1e9);
+
 fn body_from_spec(b: &BodySpec, gravity: f64, first_dof: usize) -> Result<Body, ModelError> {
     let name = b.name.get_ref().clone();
     let mass = match (&b.mass, &b.weight) {
@@ -89,6 +95,16 @@ fn body_from_spec(b: &BodySpec, gravity: f64, first_dof: usize) -> Result<Body, 
                     format!("mass of body `{name}` must be positive, got {v} kg"),
                 )
                 .with_help("give the mass in kg or with a unit, e.g. mass = \"454.5 kg\""));
+            }
+            if !(MASS_RANGE.0..=MASS_RANGE.1).contains(&v) {
+                return Err(ModelError::at(
+                    span(m),
+                    format!(
+                        "mass of body `{name}` is {v:e} kg, outside what jounce computes with ({:e} to {:e} kg)",
+                        MASS_RANGE.0, MASS_RANGE.1
+                    ),
+                )
+                .with_help("check the value and its unit; a massless link is a joint or a stiff element, not a tiny body"));
             }
             v
         }
