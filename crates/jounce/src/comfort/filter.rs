@@ -101,6 +101,9 @@ pub struct WeightingFilter {
     pub fs: f64,
 }
 
+/// The lowest corner a digital section may have, in radians per sample (see [`WeightingFilter::new`]).
+const MIN_CORNER_PER_SAMPLE: f64 = 1e-5;
+
 /// Why a filter cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -119,6 +122,18 @@ impl WeightingFilter {
                 w.name(),
                 s.warp / (2.0 * PI),
                 s.warp / PI
+            )));
+        }
+        // Far above its corners a section's poles sit within ω/fs of z = 1 and its coefficients
+        // differ from (1, −2, 1) only in the (ω/fs)² term: below ω/fs = 1e-5 (about 5 digits
+        // left) the filter is rounding, not a weighting (at fs = 1e20 Hz it was exactly
+        // (1, −2, 1) and its response NaN).
+        if let Some(s) = secs.iter().find(|s| s.warp / fs < MIN_CORNER_PER_SAMPLE) {
+            let corner = s.warp / (2.0 * PI);
+            return Err(FilterError(format!(
+                "sample rate {fs} Hz is too high for {}: its corner at {corner:.3} Hz is below what a digital filter resolves in double precision; resample to at most {:.3e} Hz",
+                w.name(),
+                s.warp / MIN_CORNER_PER_SAMPLE
             )));
         }
         let sections: Vec<Biquad> = secs.iter().map(|s| bilinear(s, fs)).collect();
@@ -202,5 +217,16 @@ mod tests {
             .unwrap_err()
             .0
             .contains("too low"));
+    }
+
+    /// Far above its corners the bilinear sections round to (1, −2, 1) and respond NaN: such a
+    /// rate is refused with the highest usable one (Wk's lowest corner 0.4 Hz: 2π·0.4/1e-5).
+    #[test]
+    fn a_sample_rate_beyond_double_precision_is_refused() {
+        let e = WeightingFilter::new(Weighting::Wk, 1e20).unwrap_err();
+        assert!(e.0.contains("too high for wk"), "{}", e.0);
+        let f = WeightingFilter::new(Weighting::Wk, 1e5).unwrap();
+        let want = Weighting::Wk.magnitude(10.0);
+        assert!((f.response(10.0).norm() - want).abs() < 1e-4 * want);
     }
 }

@@ -124,6 +124,13 @@ impl SpeedSweepRequest {
             self.tracks,
             &refs,
         )?;
+        for o in &sweep.outputs {
+            limits::finite_result(
+                &format!("the steady-state amplitude of `{}`", o.name),
+                o.amplitude.iter().chain(&o.rms),
+                "a model value is beyond double precision (e.g. a damping or stiffness near 1e308): check the model's values",
+            )?;
+        }
         Ok(SpeedSweepResult {
             model: model.name.clone(),
             tracks: self.tracks,
