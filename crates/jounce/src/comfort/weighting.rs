@@ -63,6 +63,14 @@ pub struct Params {
 
 const INF: f64 = f64::INFINITY;
 
+/// The axis an axis or channel name is about: the last part before an optional `.acc`
+/// (`seat_driver.z.acc` → `z`, `body.pitch` → `pitch`, `x` → `x`). The one reading of axis names
+/// for the weighting, the vector-sum factors and the 1985 boundaries.
+pub fn axis_name(axis: &str) -> &str {
+    let base = axis.strip_suffix(".acc").unwrap_or(axis);
+    base.rsplit('.').next().unwrap_or(base)
+}
+
 impl Weighting {
     /// All weightings.
     pub const ALL: [Weighting; 8] = [
@@ -103,8 +111,7 @@ impl Weighting {
     /// part before an optional `.acc` is one (`seat_driver.z.acc`, `body.pitch`); anything else
     /// is taken as vertical. The one rule every study uses.
     pub fn for_axis(axis: &str) -> Weighting {
-        let base = axis.strip_suffix(".acc").unwrap_or(axis);
-        match base.rsplit('.').next().unwrap_or(base) {
+        match axis_name(axis) {
             "x" | "y" => Weighting::Wd,
             "roll" | "pitch" | "yaw" => Weighting::We,
             _ => Weighting::Wk,

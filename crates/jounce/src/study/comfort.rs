@@ -142,8 +142,7 @@ impl Default for RecordingRequest {
 /// Whether an axis is vertical: `z`, or a channel name ending in `.z` / `.z.acc`
 /// (`seat_driver.z.acc`, as [`Weighting::for_axis`] reads it).
 fn is_vertical(axis: &str) -> bool {
-    let base = axis.strip_suffix(".acc").unwrap_or(axis);
-    base.rsplit('.').next() == Some("z")
+    crate::comfort::weighting::axis_name(axis) == "z"
 }
 
 /// The seated health vector-sum factor of an axis (1 for z, 1.4 otherwise).
@@ -927,10 +926,9 @@ impl ModelComfortRequest {
                     format!("model `{}` has no channel `{c}`", model.name),
                 )
             })?;
-            let dir = if c.ends_with(".z.acc") {
-                Direction::Vertical
-            } else if c.ends_with(".x.acc") || c.ends_with(".y.acc") {
-                Direction::Horizontal
+            let translation = ["x", "y", "z"].contains(&crate::comfort::weighting::axis_name(c));
+            let dir = if c.ends_with(".acc") && translation {
+                axis_direction(c)
             } else {
                 return Err(Error::invalid(
                     "channels",
