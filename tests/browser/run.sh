@@ -25,16 +25,22 @@ command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 || skip "node 
 cd "$here"
 npm ci --no-audit --no-fund --silent || skip "npm ci could not install playwright-core (no registry access?)"
 
-cargo build --release -p jounce-cli --locked -q
+# JOUNCE_BIN: a jounce binary already built (.ci/run passes the release build's); else build one.
+bin="${JOUNCE_BIN:-}"
+if [ -z "$bin" ]; then
+  cargo build --release -p jounce-cli --locked -q
+  bin="$root/target/release/jounce"
+fi
+case "$bin" in /*) ;; *) bin="$root/$bin" ;; esac
 out="$root/target/browser-report"
 rm -rf "$out"
 mkdir -p "$out"
 shot="$out/report.png"
 [ "${UPDATE_SCREENSHOT:-0}" = 1 ] && shot="$root/docs/img/report.png" && mkdir -p "$root/docs/img"
 start=$(date +%s%N)
-"$root/target/release/jounce" report --out "$out/full-car-10dof"
+"$bin" report --out "$out/full-car-10dof"
 end=$(date +%s%N)
 echo "default report: $(( (end - start) / 1000000 )) ms wall clock (release build)"
-"$root/target/release/jounce" report full-car-7dof-nonlinear --speeds 40,80km/h --out "$out/full-car-7dof-nonlinear"
+"$bin" report full-car-7dof-nonlinear --speeds 40,80km/h --out "$out/full-car-7dof-nonlinear"
 node report.mjs "$out/full-car-10dof" "$shot"
 node report.mjs "$out/full-car-7dof-nonlinear"

@@ -61,10 +61,11 @@ impl Out {
         )
     }
 
-    /// A section's JSON under `data/`.
+    /// A section's JSON under `data/`, compact (these files are for programs; the pretty form
+    /// doubled the report's size, 9 MB of the random section's 4,000-point PSDs alone).
     fn json(&mut self, name: &str, v: &impl Serialize) -> Result<String, String> {
         let path = format!("data/{name}.json");
-        let text = serde_json::to_string_pretty(v).map_err(|e| format!("{name}: {e}"))?;
+        let text = serde_json::to_string(v).map_err(|e| format!("{name}: {e}"))?;
         self.files.push((path.clone(), text.into_bytes()));
         Ok(path)
     }

@@ -109,11 +109,11 @@ impl Column {
         }
     }
 
-    /// The cell text of row `i` for CSV (full precision, empty when absent).
+    /// The cell text of row `i` for CSV (full precision, empty when absent; see [`csv_real`]).
     pub fn csv_cell(&self, i: usize) -> String {
         match &self.values {
-            Values::Real(v) => format!("{}", v[i]),
-            Values::Optional(v) => v[i].map_or(String::new(), |x| format!("{x}")),
+            Values::Real(v) => csv_real(v[i]),
+            Values::Optional(v) => v[i].map_or(String::new(), csv_real),
             Values::Integer(v) => v[i].to_string(),
             Values::Text(v) => v[i].clone(),
         }
@@ -269,9 +269,47 @@ pub trait Tabular {
     fn tables(&self) -> Vec<Table>;
 }
 
+/// A real number for CSV: the shortest text that reads back as the same `f64` (nothing is lost),
+/// in plain decimals for magnitudes 1e-4 … 1e15 and in scientific notation outside them, so a PSD
+/// of 1.34e-8 is written `1.3416597634266836e-8`, not `0.000000013416597634266836`.
+pub fn csv_real(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn csv_reals_read_back_exactly_and_stay_short() {
+        for x in [
+            1.3416597634266836e-8,
+            -2.5e-300,
+            6.02214076e23,
+            0.1 + 0.2,
+            1e-4,
+            9.999999999999999e-5,
+            1e15,
+            123.456,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        ] {
+            let s = csv_real(x);
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
+            assert!(s.len() <= 24, "{s}");
+        }
+        assert_eq!(csv_real(1.3416597634266836e-8), "1.3416597634266836e-8");
+        assert_eq!(csv_real(2.5e-5), "2.5e-5");
+        assert_eq!(csv_real(0.00025), "0.00025");
+        assert_eq!(csv_real(2e20), "2e20");
+        assert_eq!(csv_real(f64::NAN), "NaN");
+    }
 
     #[test]
     fn significant_digits_read_well() {
