@@ -3,7 +3,6 @@
 //! renamed into place, so an error leaves no partial report and an existing report is replaced
 //! only after success; a folder that is not a previous report (no marker file) is never touched.
 
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -16,6 +15,8 @@ use crate::write;
 
 /// The file that marks a folder as a jounce report (the only kind `--out` replaces).
 pub const MARKER: &str = ".jounce-report";
+const MARKER_TEXT: &str =
+    "This folder is a report written by `jounce report`; a new report at this path replaces it.\n";
 
 #[derive(Args)]
 pub struct ReportArgs {
@@ -80,7 +81,14 @@ pub fn run(a: &ReportArgs) -> Result<(), CliError> {
     };
     let road = crate::road::psd_arg(&a.road)?;
     let speeds = parse_speeds(&a.speeds)?;
-    check_out(&a.out, loaded.path.as_deref())?;
+    let folder = jounce_io::Folder {
+        out: &a.out,
+        marker: (MARKER, MARKER_TEXT),
+        kind: "report",
+    };
+    folder
+        .check(loaded.path.as_deref())
+        .map_err(|e| CliError::new(e.0))?;
 
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let style = indicatif::ProgressStyle::with_template(
@@ -114,7 +122,7 @@ pub fn run(a: &ReportArgs) -> Result<(), CliError> {
     })?;
     let files = jounce_report::render(&r, &toml)
         .map_err(|e| CliError::new(format!("error: cannot render the report: {e}")))?;
-    write_report(&a.out, &files)?;
+    folder.write(&files).map_err(|e| CliError::new(e.0))?;
     let skipped: Vec<&str> = [
         ("modes", r.modes.skipped()),
         ("frequency response", r.frf.skipped()),
@@ -141,105 +149,6 @@ pub fn run(a: &ReportArgs) -> Result<(), CliError> {
     );
     if a.open {
         open(&index);
-    }
-    Ok(())
-}
-
-/// Refuse an output folder that is a file, that is not a previous report, or that holds the
-/// model file.
-fn check_out(out: &Path, model: Option<&Path>) -> Result<(), CliError> {
-    let shown = out.display();
-    if out.file_name().is_none() {
-        return Err(CliError::new(format!(
-            "{shown}: error: --out needs a folder name (not `.`, `..` or `/`)"
-        )));
-    }
-    if out.exists() || out.is_symlink() {
-        if out.is_symlink() || !out.is_dir() {
-            return Err(CliError::new(format!(
-                "{shown}: error: exists and is not a folder; the report is a folder\n  = help: choose another --out"
-            )));
-        }
-        if !out.join(MARKER).is_file() {
-            return Err(CliError::new(format!(
-                "{shown}: error: the folder exists and is not a jounce report (no {MARKER} file in it); refusing to replace it\n  = help: choose another --out, or remove the folder yourself"
-            )));
-        }
-        if let (Some(m), Ok(o)) = (model, out.canonicalize()) {
-            if m.canonicalize().is_ok_and(|m| m.starts_with(&o)) {
-                return Err(CliError::new(format!(
-                    "{shown}: error: the model file {} is inside the report folder it would replace\n  = help: copy the model elsewhere or choose another --out",
-                    m.display()
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Removes a folder when dropped, unless disarmed.
-struct DirGuard(Option<PathBuf>);
-
-impl Drop for DirGuard {
-    fn drop(&mut self) {
-        if let Some(p) = self.0.take() {
-            let _ = fs::remove_dir_all(p);
-        }
-    }
-}
-
-/// Write `files` into `.NAME.tmp-PID` next to `out`, then rename it to `out` (a previous
-/// report at `out` is moved aside first and removed after the rename).
-fn write_report(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let pid = std::process::id();
-    let tmp = parent.join(format!(".{name}.tmp-{pid}"));
-    let err = |what: &str, p: &Path, e: std::io::Error| {
-        CliError::new(format!("{}: error: cannot {what}: {e}", p.display()))
-    };
-    if tmp.exists() {
-        fs::remove_dir_all(&tmp).map_err(|e| err("remove a stale temporary folder", &tmp, e))?;
-    }
-    fs::create_dir(&tmp).map_err(|e| err("create the temporary folder", &tmp, e))?;
-    let mut guard = DirGuard(Some(tmp.clone()));
-    for (rel, bytes) in files {
-        let rel = Path::new(rel);
-        if rel.is_absolute() || rel.components().any(|c| c.as_os_str() == "..") {
-            return Err(CliError::new(format!(
-                "error: the report holds an unsafe path {}",
-                rel.display()
-            )));
-        }
-        let p = tmp.join(rel);
-        if let Some(d) = p.parent() {
-            fs::create_dir_all(d).map_err(|e| err("create the folder", d, e))?;
-        }
-        fs::write(&p, bytes).map_err(|e| err("write", &p, e))?;
-    }
-    let marker = tmp.join(MARKER);
-    fs::write(
-        &marker,
-        "This folder is a report written by `jounce report`; a new report at this path replaces it.\n",
-    )
-    .map_err(|e| err("write", &marker, e))?;
-    if out.exists() {
-        let old = parent.join(format!(".{name}.old-{pid}"));
-        fs::rename(out, &old).map_err(|e| err("move the previous report aside", out, e))?;
-        if let Err(e) = fs::rename(&tmp, out) {
-            let _ = fs::rename(&old, out);
-            return Err(err("move the new report into place", out, e));
-        }
-        guard.0 = Some(old);
-    } else {
-        fs::rename(&tmp, out).map_err(|e| err("move the new report into place", out, e))?;
-        guard.0 = None;
     }
     Ok(())
 }

@@ -94,6 +94,124 @@ pub fn write_atomically(
     })
 }
 
+/// A folder of output files written as one (a report): the files go into a hidden
+/// `.NAME.tmp-PID` folder next to `out`, which is then renamed to `out`, so an error or a signal
+/// leaves no partial folder and a previous one is replaced only after success.
+pub struct Folder<'a> {
+    /// The folder to create or replace.
+    pub out: &'a Path,
+    /// The file (inside the folder) that marks it as ours, and its text: an existing folder is
+    /// replaced only when it holds this file.
+    pub marker: (&'a str, &'a str),
+    /// What wrote it, for messages ("report").
+    pub kind: &'a str,
+}
+
+impl Folder<'_> {
+    /// Refuse an `out` that is not a folder name, is a file or link, is a folder without the
+    /// marker (someone else's), or holds `input` (the model file read).
+    pub fn check(&self, input: Option<&Path>) -> Result<(), WriteError> {
+        let out = self.out;
+        let shown = out.display();
+        let kind = self.kind;
+        if out.file_name().is_none() {
+            return Err(WriteError::new(format!(
+                "{shown}: error: --out needs a folder name (not `.`, `..` or `/`)"
+            )));
+        }
+        if out.exists() || out.is_symlink() {
+            if out.is_symlink() || !out.is_dir() {
+                return Err(WriteError::new(format!(
+                    "{shown}: error: exists and is not a folder; the {kind} is a folder\n  = help: choose another --out"
+                )));
+            }
+            let marker = self.marker.0;
+            if !out.join(marker).is_file() {
+                return Err(WriteError::new(format!(
+                    "{shown}: error: the folder exists and is not a jounce {kind} (no {marker} file in it); refusing to replace it\n  = help: choose another --out, or remove the folder yourself"
+                )));
+            }
+            if let (Some(m), Ok(o)) = (input, out.canonicalize()) {
+                if m.canonicalize().is_ok_and(|m| m.starts_with(&o)) {
+                    return Err(WriteError::new(format!(
+                        "{shown}: error: the model file {} is inside the {kind} folder it would replace\n  = help: copy the model elsewhere or choose another --out",
+                        m.display()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Write `files` (paths relative to the folder, no `..`) and the marker, then put the folder
+    /// in place. SIGINT/SIGTERM/SIGHUP arriving meanwhile are held until the folder is complete
+    /// in place or cleaned up ([`HoldSignals`]), then take effect.
+    pub fn write(&self, files: &[(String, Vec<u8>)]) -> Result<(), WriteError> {
+        let out = self.out;
+        let parent = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let name = out
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let pid = std::process::id();
+        let tmp = parent.join(format!(".{name}.tmp-{pid}"));
+        let err = |what: &str, p: &Path, e: std::io::Error| {
+            WriteError::new(format!("{}: error: cannot {what}: {e}", p.display()))
+        };
+        let _hold = HoldSignals::new();
+        if tmp.exists() {
+            fs::remove_dir_all(&tmp)
+                .map_err(|e| err("remove a stale temporary folder", &tmp, e))?;
+        }
+        fs::create_dir(&tmp).map_err(|e| err("create the temporary folder", &tmp, e))?;
+        let mut guard = DirGuard(Some(tmp.clone()));
+        for (rel, bytes) in files {
+            let rel = Path::new(rel);
+            if rel.is_absolute() || rel.components().any(|c| c.as_os_str() == "..") {
+                return Err(WriteError::new(format!(
+                    "error: the {} holds an unsafe path {}",
+                    self.kind,
+                    rel.display()
+                )));
+            }
+            let p = tmp.join(rel);
+            if let Some(d) = p.parent() {
+                fs::create_dir_all(d).map_err(|e| err("create the folder", d, e))?;
+            }
+            fs::write(&p, bytes).map_err(|e| err("write", &p, e))?;
+        }
+        let marker = tmp.join(self.marker.0);
+        fs::write(&marker, self.marker.1).map_err(|e| err("write", &marker, e))?;
+        if out.exists() {
+            let old = parent.join(format!(".{name}.old-{pid}"));
+            fs::rename(out, &old).map_err(|e| err("move the previous folder aside", out, e))?;
+            if let Err(e) = fs::rename(&tmp, out) {
+                let _ = fs::rename(&old, out);
+                return Err(err("move the new folder into place", out, e));
+            }
+            guard.0 = Some(old);
+        } else {
+            fs::rename(&tmp, out).map_err(|e| err("move the new folder into place", out, e))?;
+            guard.0 = None;
+        }
+        Ok(())
+    }
+}
+
+/// Removes a folder when dropped, unless disarmed.
+struct DirGuard(Option<PathBuf>);
+
+impl Drop for DirGuard {
+    fn drop(&mut self) {
+        if let Some(p) = self.0.take() {
+            let _ = fs::remove_dir_all(p);
+        }
+    }
+}
+
 /// The operating system's message inside a writer's debug-formatted error chain
 /// (`…IoError(Os { code: 28, kind: StorageFull, message: "No space left on device" })`), else
 /// the text as it is.
@@ -198,14 +316,22 @@ pub struct TempGuard {
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 mod signals {
     use std::ffi::{c_char, c_int, CString};
-    use std::sync::atomic::{AtomicPtr, Ordering};
+    use std::sync::atomic::{AtomicI32, AtomicPtr, AtomicUsize, Ordering};
     use std::sync::Once;
 
     /// The temporary file being written (a leaked C string), or null.
     pub static TEMP: AtomicPtr<c_char> = AtomicPtr::new(std::ptr::null_mut());
+    /// While non-zero (the number of live holds), a signal is recorded in PENDING instead of
+    /// acted on (a folder being written).
+    pub static HOLD: AtomicUsize = AtomicUsize::new(0);
+    pub static PENDING: AtomicI32 = AtomicI32::new(0);
     static INSTALL: Once = Once::new();
 
     extern "C" fn on_signal(sig: c_int) {
+        if HOLD.load(Ordering::SeqCst) > 0 {
+            PENDING.store(sig, Ordering::SeqCst);
+            return;
+        }
         let p = TEMP.swap(std::ptr::null_mut(), Ordering::SeqCst);
         // SAFETY: unlink, signal and raise are async-signal-safe; `p` is a valid C string that
         // is never freed while set (it is taken out before being dropped).
@@ -242,6 +368,27 @@ mod signals {
         free(TEMP.swap(std::ptr::null_mut(), Ordering::SeqCst));
     }
 
+    /// Start a hold.
+    pub fn hold() {
+        install();
+        HOLD.fetch_add(1, Ordering::SeqCst);
+    }
+
+    /// End a hold: when it was the last, a signal that came meanwhile takes its default effect.
+    pub fn release() {
+        if HOLD.fetch_sub(1, Ordering::SeqCst) != 1 {
+            return;
+        }
+        let sig = PENDING.swap(0, Ordering::SeqCst);
+        if sig != 0 {
+            // SAFETY: restoring the default action and re-raising the signal that was held.
+            unsafe {
+                libc::signal(sig, libc::SIG_DFL);
+                libc::raise(sig);
+            }
+        }
+    }
+
     fn free(p: *mut c_char) {
         if !p.is_null() {
             // SAFETY: `p` came from `CString::into_raw` and was taken out of TEMP.
@@ -268,6 +415,36 @@ impl Drop for TempGuard {
     fn drop(&mut self) {
         #[cfg(all(target_os = "linux", target_env = "gnu"))]
         signals::clear();
+    }
+}
+
+/// Holds SIGINT, SIGTERM and SIGHUP while alive (they are recorded, not acted on) and lets a
+/// held one take effect when dropped: for work that must finish or clean up as a whole, such as
+/// writing a folder, which a signal handler cannot remove. Any thread may receive the signal;
+/// the hold is process-wide. SIGKILL cannot be held.
+pub struct HoldSignals {
+    _private: (),
+}
+
+impl HoldSignals {
+    /// Start holding.
+    pub fn new() -> Self {
+        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        signals::hold();
+        HoldSignals { _private: () }
+    }
+}
+
+impl Default for HoldSignals {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Drop for HoldSignals {
+    fn drop(&mut self) {
+        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        signals::release();
     }
 }
 
@@ -342,6 +519,58 @@ mod tests {
         // Nothing else is left in the folder (no temporary file).
         assert_eq!(fs::read_dir(&d).unwrap().count(), 2);
         fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_folder_is_written_whole_and_replaces_only_its_own_kind() {
+        let d = scratch("folder");
+        let out = d.join("rep");
+        let f = Folder {
+            out: &out,
+            marker: (".mark", "ours\n"),
+            kind: "report",
+        };
+        f.check(None).unwrap();
+        f.write(&[
+            ("a.txt".into(), b"1".to_vec()),
+            ("data/b.txt".into(), b"2".to_vec()),
+        ])
+        .unwrap();
+        assert_eq!(fs::read_to_string(out.join("data/b.txt")).unwrap(), "2");
+        // A second write replaces it (marker present) and leaves no hidden folder behind.
+        f.check(None).unwrap();
+        f.write(&[("c.txt".into(), b"3".to_vec())]).unwrap();
+        assert!(!out.join("a.txt").exists() && out.join("c.txt").exists());
+        let hidden: Vec<_> = fs::read_dir(&d)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+            .collect();
+        assert!(hidden.is_empty(), "{hidden:?}");
+        // An unsafe path fails and cleans up; the previous folder stays.
+        let e = f.write(&[("../x".into(), vec![])]).unwrap_err();
+        assert!(e.0.contains("unsafe path"), "{e}");
+        assert!(out.join("c.txt").exists());
+        // Someone else's folder is refused.
+        let other = d.join("other");
+        fs::create_dir(&other).unwrap();
+        let g = Folder { out: &other, ..f };
+        let e = g.check(None).unwrap_err();
+        assert!(e.0.contains("not a jounce report"), "{e}");
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    #[test]
+    fn a_held_signal_is_recorded_not_acted_on() {
+        // A handled SIGHUP during a hold is recorded (the process survives it); the hold's end
+        // would re-raise it, so the test takes it out before releasing.
+        let hold = HoldSignals::new();
+        // SAFETY: raising a signal whose handler is installed and only records it.
+        unsafe { libc::raise(libc::SIGHUP) };
+        let sig = signals::PENDING.swap(0, std::sync::atomic::Ordering::SeqCst);
+        assert_eq!(sig, libc::SIGHUP);
+        drop(hold);
     }
 
     #[test]
