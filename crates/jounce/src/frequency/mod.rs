@@ -88,6 +88,9 @@ pub enum FrfError {
     /// The modal method was requested but the eigenvectors are too ill-conditioned.
     #[error("the state matrix is (nearly) defective: eigenvector condition number {0:.3e}; use the direct method")]
     IllConditioned(f64),
+    /// The modal method was asked of a model with Maxwell elements (internal states).
+    #[error("the modal frequency response does not handle the Maxwell elements ({0}) yet; use the direct method (auto picks it)")]
+    SecondOrderOnly(String),
     /// A frequency is negative or not finite.
     #[error("frequency {0} Hz is not a finite non-negative number")]
     BadFrequency(f64),
@@ -163,13 +166,19 @@ impl<'m> FrequencyResponse<'m> {
     /// Prepare a model: eigen-decomposition of the state matrix and the modal input matrix.
     pub fn new(model: &'m Model) -> Result<Self, FrfError> {
         model.mass.llt(Side::Lower).map_err(|_| FrfError::Mass)?;
-        let sparse = sparse::pencil_of(model);
+        // Maxwell elements (frequency-dependent stiffness): the dense direct method only.
+        let series = model.n_internal_states() > 0;
+        let sparse = if series {
+            None
+        } else {
+            sparse::pencil_of(model)
+        };
         let this = FrequencyResponse {
             model,
             modal: std::sync::OnceLock::new(),
             sparse,
         };
-        if this.sparse.is_none() {
+        if this.sparse.is_none() && !series {
             this.basis();
         }
         Ok(this)
@@ -290,6 +299,14 @@ impl<'m> FrequencyResponse<'m> {
         let terms = excitation.terms(self.model);
         let used = match method {
             Method::Direct => Method::Direct,
+            // The per-frequency dynamic stiffness of Maxwell elements is added to the direct
+            // solve; the modal basis would need their internal states.
+            Method::Auto if self.model.n_internal_states() > 0 => Method::Direct,
+            Method::Modal if self.model.n_internal_states() > 0 => {
+                return Err(FrfError::SecondOrderOnly(
+                    self.model.second_order_only().unwrap_or_default(),
+                ))
+            }
             Method::Modal => match self.basis() {
                 Ok(b) if b.condition <= MODAL_CONDITION_LIMIT => Method::Modal,
                 Ok(b) => return Err(FrfError::IllConditioned(b.condition)),
@@ -733,6 +750,11 @@ fn direct_kernel(
     let mut q = vec![c64::new(0.0, 0.0); n];
     let mut phi = vec![c64::new(0.0, 0.0); terms.len()];
     let two_pi = 2.0 * std::f64::consts::PI;
+    // Maxwell elements: their dynamic stiffness K*(ω) on g·gᵀ, and −K*(ω)·g·(h·W) as road force.
+    let series: Vec<(&crate::model::Element, crate::model::Series)> = model
+        .series_elements()
+        .map(|(i, s)| (&model.elements[i], *s))
+        .collect();
     for (fi, &f) in freqs.iter().enumerate() {
         let w = two_pi * f;
         for i in 0..n {
@@ -752,6 +774,25 @@ fn direct_kernel(
                 s += c64::new(term.k[i], w * term.c[i]) * phi[t];
             }
             *qi = s;
+        }
+        for (e, s) in &series {
+            let kd = s.dynamic_stiffness(w);
+            let g = &e.dof_gradient;
+            let mut hw = c64::new(0.0, 0.0);
+            for (t, term) in terms.iter().enumerate() {
+                for (hj, fj) in e.road_gradient.iter().zip(&term.feed) {
+                    hw += phi[t] * (hj * fj);
+                }
+            }
+            for i in 0..n {
+                if g[i] == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    z[i * n + j] += kd * (g[i] * g[j]);
+                }
+                q[i] -= kd * hw * g[i];
+            }
         }
         solve_in_place(&mut z, &mut q, n);
         for (o, ch) in outputs.iter().enumerate() {

@@ -48,6 +48,9 @@ pub(crate) fn modes_below_path(
 
 /// The reduced path, `None` when it does not apply or a check fails.
 fn reduced(model: &Model, below_hz: f64) -> Result<Option<ModalResult>, ModalError> {
+    if model.n_internal_states() > 0 {
+        return Ok(None); // Maxwell elements: their states are in the full analysis only
+    }
     let n = model.n_dofs();
     let und = undamped(&model.mass, &model.stiffness)?;
     let keep: Vec<bool> = (0..n).map(|k| und.frequency_hz(k) <= below_hz).collect();

@@ -230,7 +230,9 @@ pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
     let u = evd.U();
     let scale = s.iter().map(|l| l.norm()).fold(0.0, f64::max).max(1e-300);
     let mut roots: Vec<Root> = Vec::new();
-    for i in 0..2 * n {
+    // 2n roots, and one more per Maxwell element (its internal state; usually a real root that
+    // no undamped mode claims).
+    for i in 0..s.nrows() {
         let l = s[i];
         if l.norm() <= 1e-9 * scale {
             continue; // rigid-body poles

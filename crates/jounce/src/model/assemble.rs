@@ -11,7 +11,7 @@ use super::laws::{Curve, DamperLaw, ElementLaw, Interpolation, SpringLaw, Stop};
 use super::spec::{BodySpec, ElementSpec, Position, StopSpec, VehicleSpec};
 use super::{
     element_matrices, Body, Contact, Dof, DofRef, Element, ElementKind, ElementMatrices, Endpoint,
-    Model, Track,
+    Model, Series, Track,
 };
 use crate::diagnostic::ModelError;
 use crate::linalg::eigen::undamped;
@@ -518,6 +518,18 @@ fn linear_law(e: &ElementSpec) -> Result<ElementLaw, ModelError> {
                 .with_help("give it in kg, e.g. inertance = \"150 kg\""));
             }
         }
+        ElementKind::Maxwell if k.is_none() || !c.is_some_and(|c| c > 0.0) => {
+            let missing = if k.is_none() { "stiffness" } else { "damping" };
+            let at = match (&e.damping, k) {
+                (Some(d), Some(_)) => span(d),
+                _ => span(&e.name),
+            };
+            return Err(ModelError::at(
+                at,
+                format!("Maxwell element `{name}` needs a positive `{missing}` (a spring in series with a damper)"),
+            )
+            .with_help("give both, e.g. stiffness = \"200 kN/m\" and damping = \"1.5 kN·s/m\"; for a spring alone use type = \"spring\""));
+        }
         ElementKind::AntiRollBar if k.is_none() => {
             return Err(ModelError::at(
                 span(&e.name),
@@ -732,7 +744,17 @@ fn axis_of(e: &ElementSpec, default: [f64; 3]) -> Result<[f64; 3], ModelError> {
 fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Element, ModelError> {
     let name = e.name.get_ref().clone();
     let kind = *e.kind.get_ref();
-    let law = law_from_spec(e)?;
+    let mut law = law_from_spec(e)?;
+    // A Maxwell element carries no static force and adds nothing to K or C: its spring and
+    // damper act through the internal state (`Element::series`).
+    let series = (kind == ElementKind::Maxwell).then(|| {
+        let (k, c) = law.linearized(0.0);
+        law = ElementLaw::linear(0.0, 0.0);
+        Series {
+            stiffness: k,
+            damping: c,
+        }
+    });
     let (stiffness, damping) = law.linearized(0.0);
     let nc = res.contacts.len();
     let kin = match kind {
@@ -838,6 +860,7 @@ fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Elemen
         static_force: 0.0,
         dof_gradient: kin.g,
         road_gradient: kin.h,
+        series,
     })
 }
 
@@ -1222,7 +1245,14 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         }
     }
 
-    let channels = build_channels(&bodies, &elements, n, nc);
+    let mut channels = build_channels(&bodies, &elements, n, nc);
+    // A Maxwell element's force is its spring's, k·s with s the internal state: not a linear
+    // form of q, q̇, q̈, w, ẇ, so it is no channel (its deflection and rate are).
+    channels.retain(|ch| {
+        !elements
+            .iter()
+            .any(|e| e.series.is_some() && ch.name == format!("{}.force", e.name))
+    });
     let model = Model {
         name: spec.model.name.clone().unwrap_or_default(),
         description: spec.model.description.clone().unwrap_or_default(),

@@ -60,6 +60,7 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
                 ElementKind::Tire,
                 ElementKind::Torsional,
                 ElementKind::Inerter,
+                ElementKind::Maxwell,
             ],
         ),
         (
@@ -72,6 +73,7 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
                 ElementKind::Tire,
                 ElementKind::Torsional,
                 ElementKind::Inerter,
+                ElementKind::Maxwell,
             ],
         ),
         (
@@ -144,7 +146,7 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
     ];
     for (key, rate, lin, rot) in rates {
         let Some((at, rk)) = rate else { continue };
-        if kind.is_axial() && rk == RateKind::Torsional {
+        if (kind.is_axial() || kind == ElementKind::Maxwell) && rk == RateKind::Torsional {
             return Err(ModelError::at(
                 Some(at),
                 format!(

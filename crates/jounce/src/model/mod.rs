@@ -124,6 +124,29 @@ pub struct Element {
     pub dof_gradient: Vec<f64>,
     /// `∂δ/∂w`, one entry per road contact.
     pub road_gradient: Vec<f64>,
+    /// For a Maxwell element, its series spring and damper (then `stiffness`, `damping` and the
+    /// law are zero: it adds nothing to K or C and carries no static force); `None` otherwise.
+    pub series: Option<Series>,
+}
+
+/// A spring `stiffness` in series with a damper `damping` (a Maxwell element), joined at a
+/// massless node. Its internal state is the spring's compression `s`: the element's force is
+/// `k·s` and `ṡ = δ̇ − (k/c)·s`, so its dynamic stiffness is `k·c·jω/(k + c·jω)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Series {
+    /// Spring rate k, N/m.
+    pub stiffness: f64,
+    /// Damper rate c, N·s/m.
+    pub damping: f64,
+}
+
+impl Series {
+    /// Dynamic stiffness `k·c·jω/(k + c·jω)` at `omega` rad/s, N/m.
+    pub fn dynamic_stiffness(&self, omega: f64) -> faer::c64 {
+        let (k, c) = (self.stiffness, self.damping);
+        let jw = faer::c64::new(0.0, omega);
+        (jw * (k * c)) / (jw * c + k)
+    }
 }
 
 impl Element {
@@ -398,6 +421,31 @@ impl Model {
     /// ```
     pub fn require_equilibrium(&self) -> Result<&statics::StaticState, statics::NoEquilibrium> {
         self.equilibrium.as_ref().map_err(Clone::clone)
+    }
+
+    /// The Maxwell elements `(element index, series spring and damper)`, in file order: each
+    /// adds one first-order state to the state space ([`state_space::StateSpace`]).
+    pub fn series_elements(&self) -> impl Iterator<Item = (usize, &Series)> + '_ {
+        self.elements
+            .iter()
+            .enumerate()
+            .filter_map(|(i, e)| e.series.as_ref().map(|s| (i, s)))
+    }
+
+    /// Number of internal first-order states (one per Maxwell element); 0 for a purely
+    /// second-order model.
+    pub fn n_internal_states(&self) -> usize {
+        self.series_elements().count()
+    }
+
+    /// The names of the Maxwell elements, for messages of the paths that need a purely
+    /// second-order model (`None` when there is none).
+    pub fn second_order_only(&self) -> Option<String> {
+        let names: Vec<&str> = self
+            .series_elements()
+            .map(|(i, _)| self.elements[i].name.as_str())
+            .collect();
+        (!names.is_empty()).then(|| names.join(", "))
     }
 
     /// Number of DOFs.

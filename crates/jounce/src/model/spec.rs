@@ -283,6 +283,9 @@ pub enum ElementKind {
     AntiRollBar,
     /// A spring and/or damper on any linear combination of motions (`terms`).
     Coupling,
+    /// Maxwell element: a damper (`damping`) in series with a spring (`stiffness`) along an axis
+    /// between two points, through a massless node whose motion is one first-order state.
+    Maxwell,
 }
 
 impl ElementKind {
@@ -297,6 +300,7 @@ impl ElementKind {
             ElementKind::Inerter => "inerter",
             ElementKind::AntiRollBar => "anti-roll-bar",
             ElementKind::Coupling => "coupling",
+            ElementKind::Maxwell => "maxwell",
         }
     }
 
@@ -312,6 +316,7 @@ impl ElementKind {
             ElementKind::Inerter => "an inerter",
             ElementKind::AntiRollBar => "an anti-roll bar",
             ElementKind::Coupling => "a coupling",
+            ElementKind::Maxwell => "a Maxwell element",
         }
     }
 

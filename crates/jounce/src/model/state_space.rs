@@ -6,6 +6,15 @@
 //! ẋ = A x + B u,   A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0, 0], [M⁻¹Kᵤ, M⁻¹Cᵤ]]
 //! y = Cᵧ x + Dᵧ u  for any channel (accelerations use q̈ from the equations of motion)
 //! ```
+//!
+//! A model with Maxwell elements (a spring k in series with a damper c, [`super::Series`]) has
+//! one more state per element, its spring's compression `s` (the massless series node's
+//! motion), after the velocities: `x = [q; q̇; s]` (2n + m). With `g`, `h` the element's
+//! deflection gradients (`δ = g·q + h·w`):
+//!
+//! ```text
+//! M q̈ = … − g·k·s,      ṡ = g·q̇ + h·ẇ − (k/c)·s
+//! ```
 
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
@@ -16,11 +25,11 @@ use crate::linalg::eigen::EigenError;
 /// `ẋ = A x + B u` with state and input names.
 #[derive(Debug, Clone)]
 pub struct StateSpace {
-    /// State matrix (2n×2n).
+    /// State matrix ((2n + m)×(2n + m), m the Maxwell elements).
     pub a: Mat<f64>,
-    /// Input matrix (2n×2·contacts): columns for road displacements then road velocities.
+    /// Input matrix ((2n + m)×2·contacts): columns for road displacements then road velocities.
     pub b: Mat<f64>,
-    /// `body.dof` then `body.dof.vel`.
+    /// `body.dof`, then `body.dof.vel`, then `ELEMENT.spring_compression` per Maxwell element.
     pub state_names: Vec<String>,
     /// `road.NAME` then `road.NAME.vel`.
     pub input_names: Vec<String>,
@@ -28,6 +37,8 @@ pub struct StateSpace {
     minv_c: Mat<f64>,
     minv_ku: Mat<f64>,
     minv_cu: Mat<f64>,
+    /// Per Maxwell element, `M⁻¹·g·k` (its spring force's effect on q̈), n×m.
+    minv_gk: Mat<f64>,
 }
 
 impl StateSpace {
@@ -53,8 +64,28 @@ impl StateSpace {
         let minv_c = llt.solve(damping);
         let minv_ku = llt.solve(&model.road_stiffness);
         let minv_cu = llt.solve(&model.road_damping);
-        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
-        let mut b = Mat::<f64>::zeros(2 * n, 2 * nc);
+        let series: Vec<(usize, super::Series)> =
+            model.series_elements().map(|(i, s)| (i, *s)).collect();
+        let m = series.len();
+        let gk = Mat::<f64>::from_fn(n, m, |i, e| {
+            let (el, s) = &series[e];
+            model.elements[*el].dof_gradient[i] * s.stiffness
+        });
+        let minv_gk = llt.solve(&gk);
+        let mut a = Mat::<f64>::zeros(2 * n + m, 2 * n + m);
+        let mut b = Mat::<f64>::zeros(2 * n + m, 2 * nc);
+        for (e, (el, s)) in series.iter().enumerate() {
+            let el = &model.elements[*el];
+            let r = 2 * n + e;
+            for i in 0..n {
+                a[(n + i, r)] = -minv_gk[(i, e)];
+                a[(r, n + i)] = el.dof_gradient[i];
+            }
+            a[(r, r)] = -s.stiffness / s.damping;
+            for j in 0..nc {
+                b[(r, nc + j)] = el.road_gradient[j];
+            }
+        }
         for i in 0..n {
             a[(i, n + i)] = 1.0;
             for j in 0..n {
@@ -68,6 +99,11 @@ impl StateSpace {
         }
         let mut state_names = model.dof_names();
         state_names.extend(model.dofs.iter().map(|d| format!("{}.vel", d.name)));
+        state_names.extend(
+            series
+                .iter()
+                .map(|(el, _)| format!("{}.spring_compression", model.elements[*el].name)),
+        );
         let mut input_names: Vec<String> = model
             .contacts
             .iter()
@@ -88,18 +124,20 @@ impl StateSpace {
             minv_c,
             minv_ku,
             minv_cu,
+            minv_gk,
         })
     }
 
-    /// Output row `(Cᵧ, Dᵧ)` of a channel: `y = Cᵧ·x + Dᵧ·u`.
+    /// Output row `(Cᵧ, Dᵧ)` of a channel: `y = Cᵧ·x + Dᵧ·u` (`Cᵧ` has 2n + m entries).
     pub fn output_row(&self, channel: &Channel) -> (Vec<f64>, Vec<f64>) {
         let f = &channel.form;
         let n = f.q.len();
         let nc = f.w.len();
-        let mut c = vec![0.0; 2 * n];
+        let m = self.minv_gk.ncols();
+        let mut c = vec![0.0; 2 * n + m];
         let mut d = vec![0.0; 2 * nc];
         c[..n].copy_from_slice(&f.q);
-        c[n..].copy_from_slice(&f.qd);
+        c[n..2 * n].copy_from_slice(&f.qd);
         d[..nc].copy_from_slice(&f.w);
         d[nc..].copy_from_slice(&f.wd);
         // q̈ = −M⁻¹K q − M⁻¹C q̇ + M⁻¹Kᵤ w + M⁻¹Cᵤ ẇ
@@ -110,6 +148,9 @@ impl StateSpace {
             for j in 0..n {
                 c[j] -= a * self.minv_k[(i, j)];
                 c[n + j] -= a * self.minv_c[(i, j)];
+            }
+            for e in 0..m {
+                c[2 * n + e] -= a * self.minv_gk[(i, e)];
             }
             for j in 0..nc {
                 d[j] += a * self.minv_ku[(i, j)];

@@ -84,6 +84,11 @@ impl System {
     /// Compile a model with its inputs. Elements with linear laws go into matrices; the rest are
     /// evaluated by their law.
     pub fn new(model: &Model, inputs: &Inputs) -> Result<System, String> {
+        if let Some(names) = model.second_order_only() {
+            return Err(format!(
+                "the time-domain simulation does not handle Maxwell elements ({names}) yet: their internal states are in the state space (jounce::model::state_space) but not in the integrators; replace each by a spring-damper for a time-domain run"
+            ));
+        }
         let n = model.n_dofs();
         let nc = model.contacts.len();
         let llt = model
