@@ -220,6 +220,54 @@ fn pair_roots(
     (owner, best_mac)
 }
 
+/// Kinetic-energy fractions of a mode shape `phi` (reduced DOFs) of a model with joints.
+///
+/// With joints the reduced mass matrix `TᵀMT` is not diagonal, and `φᵢ(Mφ)ᵢ` can be negative or
+/// above 1 (a semitrailer's hitch DOFs showed −40 % and 140 %). Here each body's energy is taken
+/// in its own, full coordinates — `m·u²` per translation, `θ_r·(Iθ)_r` per rotation, `u`, `θ`
+/// the body's motion from the reduced shape — and a DOF a joint eliminated gives its energy to
+/// the remaining DOFs it follows, in proportion to `|coefficient·φⱼ|`. Normalised by the total,
+/// the fractions sum to 1 and each is within 0…1 (for bodies without products of inertia).
+fn joint_energy_fractions(model: &Model, phi: &[f64]) -> Vec<f64> {
+    let n = phi.len();
+    let mut e = vec![0.0; n];
+    for b in &model.bodies {
+        let motion: Vec<f64> = b
+            .dof_map
+            .iter()
+            .map(|row| row.iter().map(|&(j, c)| c * phi[j]).sum())
+            .collect();
+        for (k, dof) in b.dofs.iter().enumerate() {
+            let ek = if dof.is_rotation() {
+                let r = dof.index() - 3;
+                let iv: f64 = b
+                    .dofs
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, d)| d.is_rotation())
+                    .map(|(l, d)| b.inertia[r][d.index() - 3] * motion[l])
+                    .sum();
+                motion[k] * iv
+            } else {
+                b.mass * motion[k] * motion[k]
+            };
+            let row = &b.dof_map[k];
+            let weights: Vec<f64> = row.iter().map(|&(j, c)| (c * phi[j]).abs()).collect();
+            let total: f64 = weights.iter().sum();
+            if total > 0.0 {
+                for (&(j, _), w) in row.iter().zip(&weights) {
+                    e[j] += ek * w / total;
+                }
+            }
+        }
+    }
+    let sum: f64 = e.iter().sum();
+    if sum > 0.0 {
+        e.iter_mut().for_each(|x| *x /= sum);
+    }
+    e
+}
+
 /// Full modal analysis of an assembled model.
 pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
     let n = model.n_dofs();
@@ -291,8 +339,14 @@ fn finish(
     let mut out = Vec::new();
     for k in (0..n).filter(|k| keep[*k]) {
         let phi = und.shapes.col(k);
-        // Kinetic-energy fraction per DOF: φᵢ (Mφ)ᵢ (they sum to 1, Φ M-orthonormal).
-        let energy: Vec<f64> = (0..n).map(|i| phi[i] * m_phi[(i, k)]).collect();
+        // Kinetic-energy fraction per DOF: φᵢ (Mφ)ᵢ (they sum to 1, Φ M-orthonormal); with
+        // joints, from the bodies' own motions (see `joint_energy_fractions`).
+        let energy: Vec<f64> = if model.eliminated.is_empty() {
+            (0..n).map(|i| phi[i] * m_phi[(i, k)]).collect()
+        } else {
+            let phi: Vec<f64> = phi.iter().copied().collect();
+            joint_energy_fractions(model, &phi)
+        };
         let dominant = energy
             .iter()
             .enumerate()
