@@ -369,6 +369,71 @@ mod tests {
         }
     }
 
+    /// Seed S3's pulse set (unit amplitude; 1.5 s pulses, 5 s for the step and exponential
+    /// families), γ = 0.1, Ω = 1, 20 s from rest.
+    const S3_PULSES: [(&str, &str); 8] = [
+        ("cosine", "cosine:a=2,duration=1.5"),
+        ("sine", "sine:a=2,duration=1.5"),
+        ("exponential", "exp:a=0.5,duration=5"),
+        ("step", "step:duration=5"),
+        ("step + sine", "step:duration=5+sine:a=2,duration=5"),
+        ("step + cosine", "step:duration=5+cosine:a=2,duration=5"),
+        (
+            "exponential + sine",
+            "exp:a=0.5,duration=5+sine:a=2,duration=5",
+        ),
+        (
+            "exponential + cosine",
+            "exp:a=0.5,duration=5+cosine:a=2,duration=5",
+        ),
+    ];
+
+    /// max |approximation − RK4| / max |RK4| per λ (0, ½) for one pulse at one ε.
+    fn pulse_difference(text: &str, eps: f64) -> Vec<f64> {
+        let osc = Oscillator {
+            gamma: 0.1,
+            omega: 1.0,
+            epsilon: eps,
+        };
+        let pulse = DuffingPulse::parse(text).unwrap();
+        let r = pulse_responses(&osc, &pulse, &[0.0, 0.5], 20.0, 1e-3).unwrap();
+        relative_differences(&r)
+    }
+
+    /// Seed S3: the ultraspherical approximation departs from RK4 more as ε grows. For every
+    /// pulse of the set and both λ the difference grows strictly from ε = 0.1 to 0.6, and at
+    /// ε = 0.01 it is below 10⁻⁴ of the peak (the small-ε agreement). Prints the table of
+    /// docs/nonlinear.md (`cargo test -p jounce --release pulse_set -- --nocapture`).
+    #[test]
+    fn pulse_set_difference_grows_with_epsilon() {
+        let eps = [0.1, 0.2, 0.3, 0.45, 0.6];
+        println!("| pulse | λ | ε = 0.01 | ε = 0.1 | 0.2 | 0.3 | 0.45 | 0.6 |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for (name, text) in S3_PULSES {
+            let small = pulse_difference(text, 0.01);
+            let rows: Vec<Vec<f64>> = eps.iter().map(|e| pulse_difference(text, *e)).collect();
+            for (l, lam) in ["0", "1/2"].iter().enumerate() {
+                let col: Vec<f64> = rows.iter().map(|r| r[l]).collect();
+                println!(
+                    "| {name} | {lam} | {:.1e} | {} |",
+                    small[l],
+                    col.iter()
+                        .map(|v| format!("{v:.1e}"))
+                        .collect::<Vec<_>>()
+                        .join(" | ")
+                );
+                assert!(
+                    small[l] < 1e-4,
+                    "{name} λ={lam}: ε = 0.01 gives {}",
+                    small[l]
+                );
+                for w in col.windows(2) {
+                    assert!(w[1] > w[0], "{name} λ={lam}: not growing with ε: {col:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn pulses_parse_and_refuse_bad_text() {
         let p = DuffingPulse::parse("step:amplitude=2+sine:a=3,duration=1").unwrap();
