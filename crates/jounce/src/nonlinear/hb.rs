@@ -33,7 +33,6 @@ use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 use super::{Forcing, NonlinearError, Probe};
-use crate::linalg::expm;
 use crate::model::Model;
 use crate::time::system::System;
 
@@ -312,11 +311,48 @@ impl<'a> Aft<'a> {
             // Sample j is the midpoint of its interval [t_j − dt/2, t_j + dt/2]; the period is
             // covered once. e^{A·dt} by scaling and squaring (the tires make ‖A‖·dt large at
             // low frequency).
-            let step = expm(&(&amat * dt));
+            let step = expm_pade7(&(&amat * dt));
             phi = &step * &phi;
         }
         phi.eigenvalues().unwrap_or_default()
     }
+}
+
+/// `e^A` by the [7/7] Padé approximant with scaling and squaring (Higham 2005: ‖A‖₁ ≤ 0.95
+/// after scaling gives a backward error at rounding level): four products and one LU solve
+/// before the squarings, against ≈ 18 products for the Taylor series of
+/// [`crate::linalg::expm`], which the Floquet multipliers call N times per point.
+fn expm_pade7(a: &Mat<f64>) -> Mat<f64> {
+    const B: [f64; 8] = [
+        17_297_280.0,
+        8_648_640.0,
+        1_995_840.0,
+        277_200.0,
+        25_200.0,
+        1_512.0,
+        56.0,
+        1.0,
+    ];
+    let n = a.nrows();
+    let norm1 = (0..n)
+        .map(|j| (0..n).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut s = 0i32;
+    while norm1 / 2f64.powi(s) > 0.95 {
+        s += 1;
+    }
+    let x = a * 2f64.powi(-s);
+    let id = Mat::<f64>::identity(n, n);
+    let x2 = &x * &x;
+    let x4 = &x2 * &x2;
+    let x6 = &x4 * &x2;
+    let u = &x * &(&x6 * B[7] + &x4 * B[5] + &x2 * B[3] + &id * B[1]);
+    let v = &x6 * B[6] + &x4 * B[4] + &x2 * B[2] + &id * B[0];
+    let mut r = (&v - &u).partial_piv_lu().solve(&(&v + &u));
+    for _ in 0..s {
+        r = &r * &r;
+    }
+    r
 }
 
 fn norm(v: &[f64]) -> f64 {
@@ -509,16 +545,35 @@ pub fn continuation(
         let mut ok = false;
         let mut its = 0;
         let mut pt = None;
+        // Chord corrector: the Jacobian of the last converged point (close to the predictor's)
+        // with the residual evaluated afresh each iteration; when the residual does not at least
+        // halve, the Jacobian is re-evaluated at every further iteration (Newton). The tangents,
+        // the Jacobian and the Floquet multipliers of the converged point are evaluated once.
+        let mut jx = current.jx.clone();
+        let mut jw = current.jw.clone();
+        let mut newton = false;
+        let mut last_res = f64::INFINITY;
         for _ in 0..params.max_iterations {
             its += 1;
-            let p = eval(&y, omega, &mut r)?;
+            let mut sys = aft.system(omega)?;
+            aft.residual(&mut sys, &y, omega, &mut r);
+            let res = norm(&r);
+            if !newton && res > 0.5 * last_res {
+                newton = true;
+            }
+            if newton {
+                let p = eval(&y, omega, &mut r)?;
+                jx = p.jx;
+                jw = p.jw;
+            }
+            last_res = res;
             // Bordered system [Jx Jω; tᵀ] [dx; dω] = [R; g] (g the arclength condition).
             let mut big = Mat::<f64>::zeros(m + 1, m + 1);
             for i in 0..m {
                 for l in 0..m {
-                    big[(i, l)] = p.jx[(i, l)];
+                    big[(i, l)] = jx[(i, l)];
                 }
-                big[(i, m)] = p.jw[i];
+                big[(i, m)] = jw[i];
             }
             let mut g = 0.0;
             for l in 0..m {
@@ -529,7 +584,6 @@ pub fn continuation(
             g += tangent[m] * (omega - w_pred) / wspan;
             let mut rhs = r.clone();
             rhs.push(g);
-            let res = norm(&r);
             let Some(d) = solve(&big, &rhs) else {
                 break;
             };
@@ -538,7 +592,7 @@ pub fn continuation(
                 || (res <= 1e-6 * rscale && dnorm <= 1e-12)
             {
                 ok = true;
-                pt = Some(p);
+                pt = Some(eval(&y, omega, &mut r)?);
                 break;
             }
             for l in 0..m {
@@ -592,7 +646,7 @@ pub fn continuation(
         tangent = tnew;
         record(&p, tangent[m], s_acc, &mut branch);
         current = p;
-        if its <= 3 && cosang > 0.999 {
+        if its <= 4 && cosang > 0.999 {
             ds = (ds * 1.5).min(params.max_step);
         }
         let w = current.omega;
@@ -656,6 +710,55 @@ pub fn continuation(
         }
     }
     Ok(branch)
+}
+
+#[cfg(test)]
+mod pade_tests {
+    use super::*;
+
+    /// The Padé exponential equals the Taylor one of `crate::linalg::expm` (a different
+    /// algorithm) on a stiff quarter-car-like `[[0, I], [K, C]]` at step lengths from 0.1 ms to
+    /// 50 ms (‖A·dt‖ from 0.1 to ≈ 600), and the closed form of a rotation.
+    #[test]
+    fn pade_exponential_equals_taylor_and_closed_form() {
+        let a = Mat::<f64>::from_fn(4, 4, |i, j| match (i, j) {
+            (0, 2) | (1, 3) => 1.0,
+            (2, 0) => -40.0,
+            (2, 1) => 40.0,
+            (3, 0) => 600.0,
+            (3, 1) => -11_000.0,
+            (2, 2) => -4.0,
+            (2, 3) => 4.0,
+            (3, 2) => 60.0,
+            (3, 3) => -60.0,
+            _ => 0.0,
+        });
+        for dt in [1e-4, 1e-3, 1e-2, 5e-2] {
+            let m = &a * dt;
+            let (p, t) = (expm_pade7(&m), crate::linalg::expm(&m));
+            let scale = (0..4)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .map(|ij| t[ij].abs())
+                .fold(0.0f64, f64::max);
+            for i in 0..4 {
+                for j in 0..4 {
+                    assert!(
+                        (p[(i, j)] - t[(i, j)]).abs() < 1e-11 * scale,
+                        "dt {dt}: {} vs {}",
+                        p[(i, j)],
+                        t[(i, j)]
+                    );
+                }
+            }
+        }
+        let w = 7.3;
+        let r = expm_pade7(&Mat::<f64>::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 1) => w,
+            (1, 0) => -w,
+            _ => 0.0,
+        }));
+        assert!((r[(0, 0)] - w.cos()).abs() < 1e-13 && (r[(0, 1)] - w.sin()).abs() < 1e-13);
+    }
 }
 
 /// The extreme value of the parabola through three points `(s, f)`.
