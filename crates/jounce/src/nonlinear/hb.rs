@@ -712,55 +712,6 @@ pub fn continuation(
     Ok(branch)
 }
 
-#[cfg(test)]
-mod pade_tests {
-    use super::*;
-
-    /// The Padé exponential equals the Taylor one of `crate::linalg::expm` (a different
-    /// algorithm) on a stiff quarter-car-like `[[0, I], [K, C]]` at step lengths from 0.1 ms to
-    /// 50 ms (‖A·dt‖ from 0.1 to ≈ 600), and the closed form of a rotation.
-    #[test]
-    fn pade_exponential_equals_taylor_and_closed_form() {
-        let a = Mat::<f64>::from_fn(4, 4, |i, j| match (i, j) {
-            (0, 2) | (1, 3) => 1.0,
-            (2, 0) => -40.0,
-            (2, 1) => 40.0,
-            (3, 0) => 600.0,
-            (3, 1) => -11_000.0,
-            (2, 2) => -4.0,
-            (2, 3) => 4.0,
-            (3, 2) => 60.0,
-            (3, 3) => -60.0,
-            _ => 0.0,
-        });
-        for dt in [1e-4, 1e-3, 1e-2, 5e-2] {
-            let m = &a * dt;
-            let (p, t) = (expm_pade7(&m), crate::linalg::expm(&m));
-            let scale = (0..4)
-                .flat_map(|i| (0..4).map(move |j| (i, j)))
-                .map(|ij| t[ij].abs())
-                .fold(0.0f64, f64::max);
-            for i in 0..4 {
-                for j in 0..4 {
-                    assert!(
-                        (p[(i, j)] - t[(i, j)]).abs() < 1e-11 * scale,
-                        "dt {dt}: {} vs {}",
-                        p[(i, j)],
-                        t[(i, j)]
-                    );
-                }
-            }
-        }
-        let w = 7.3;
-        let r = expm_pade7(&Mat::<f64>::from_fn(2, 2, |i, j| match (i, j) {
-            (0, 1) => w,
-            (1, 0) => -w,
-            _ => 0.0,
-        }));
-        assert!((r[(0, 0)] - w.cos()).abs() < 1e-13 && (r[(0, 1)] - w.sin()).abs() < 1e-13);
-    }
-}
-
 /// The extreme value of the parabola through three points `(s, f)`.
 fn parabola_vertex(p0: (f64, f64), p1: (f64, f64), p2: (f64, f64)) -> Option<f64> {
     let (x0, y0) = p0;
@@ -813,4 +764,53 @@ pub fn output_amplitudes(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod pade_tests {
+    use super::*;
+
+    /// The Padé exponential equals the Taylor one of `crate::linalg::expm` (a different
+    /// algorithm) on a stiff quarter-car-like `[[0, I], [K, C]]` at step lengths from 0.1 ms to
+    /// 50 ms (‖A·dt‖ from 0.1 to ≈ 600), and the closed form of a rotation.
+    #[test]
+    fn pade_exponential_equals_taylor_and_closed_form() {
+        let a = Mat::<f64>::from_fn(4, 4, |i, j| match (i, j) {
+            (0, 2) | (1, 3) => 1.0,
+            (2, 0) => -40.0,
+            (2, 1) => 40.0,
+            (3, 0) => 600.0,
+            (3, 1) => -11_000.0,
+            (2, 2) => -4.0,
+            (2, 3) => 4.0,
+            (3, 2) => 60.0,
+            (3, 3) => -60.0,
+            _ => 0.0,
+        });
+        for dt in [1e-4, 1e-3, 1e-2, 5e-2] {
+            let m = &a * dt;
+            let (p, t) = (expm_pade7(&m), crate::linalg::expm(&m));
+            let scale = (0..4)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .map(|ij| t[ij].abs())
+                .fold(0.0f64, f64::max);
+            for i in 0..4 {
+                for j in 0..4 {
+                    assert!(
+                        (p[(i, j)] - t[(i, j)]).abs() < 1e-11 * scale,
+                        "dt {dt}: {} vs {}",
+                        p[(i, j)],
+                        t[(i, j)]
+                    );
+                }
+            }
+        }
+        let w = 7.3;
+        let r = expm_pade7(&Mat::<f64>::from_fn(2, 2, |i, j| match (i, j) {
+            (0, 1) => w,
+            (1, 0) => -w,
+            _ => 0.0,
+        }));
+        assert!((r[(0, 0)] - w.cos()).abs() < 1e-13 && (r[(0, 1)] - w.sin()).abs() < 1e-13);
+    }
 }
