@@ -1,7 +1,9 @@
 //! Digital weighting filters: each analog second-order section of a [`Weighting`] mapped to the z
 //! domain by the bilinear transform, pre-warped at the section's own corner frequency so that
 //! corner is exact; run as a cascade of second-order sections (transposed direct form II),
-//! sample by sample, so memory does not grow with the record.
+//! sample by sample ([`WeightingFilter::process`]) or a block at a time, section by section over
+//! the block ([`WeightingFilter::process_block`], the same arithmetic in the same order), so
+//! memory does not grow with the record.
 
 use std::f64::consts::PI;
 
@@ -158,6 +160,25 @@ impl WeightingFilter {
         y
     }
 
+    /// Filter a block in place: each section runs over the whole block before the next (its two
+    /// state values stay in registers and the block in cache). Every sample sees the same
+    /// operations in the same order as through [`WeightingFilter::process`], so the output is
+    /// identical to filtering the samples one at a time.
+    pub fn process_block(&mut self, block: &mut [f64]) {
+        for (s, st) in self.sections.iter().zip(self.state.iter_mut()) {
+            let ([b0, b1, b2], [a1, a2]) = (s.b, s.a);
+            let (mut s0, mut s1) = (st[0], st[1]);
+            for y in block.iter_mut() {
+                let x = *y;
+                let out = b0 * x + s0;
+                s0 = b1 * x - a1 * out + s1;
+                s1 = b2 * x - a2 * out;
+                *y = out;
+            }
+            *st = [s0, s1];
+        }
+    }
+
     /// Complex response of the digital filter at `f` Hz.
     pub fn response(&self, f: f64) -> c64 {
         let w = 2.0 * PI * f / self.fs;
@@ -209,6 +230,29 @@ mod tests {
         assert!(ok400 && !ok350, "400 Hz: {w400}");
         let (w1k, ok1k) = worst_and_pass(1000.0);
         assert!(ok1k && w1k < 0.015, "1 kHz: {w1k}");
+    }
+
+    /// A block through the sections one after another equals the samples one at a time through
+    /// the cascade, bit for bit, across block boundaries of uneven sizes.
+    #[test]
+    fn a_block_equals_the_samples_one_at_a_time() {
+        for w in [Weighting::Wk, Weighting::Wd, Weighting::Wf] {
+            let mut one = WeightingFilter::new(w, 1000.0).unwrap();
+            let mut blk = one.clone();
+            let x: Vec<f64> = (0..10_000)
+                .map(|i| (i as f64 * 0.0371).sin() + ((i * 7919) % 101) as f64 / 50.0 - 1.0)
+                .collect();
+            let want: Vec<f64> = x.iter().map(|&v| one.process(v)).collect();
+            let mut got = x.clone();
+            let mut start = 0;
+            for len in [1, 4096, 333, 4096, 0, 10_000] {
+                let end = (start + len).min(got.len());
+                blk.process_block(&mut got[start..end]);
+                start = end;
+            }
+            assert_eq!(start, x.len());
+            assert_eq!(got, want, "{}", w.name());
+        }
     }
 
     #[test]

@@ -9,8 +9,6 @@
 //!
 //! A settling time may be skipped: those samples pass through the filter but are not counted.
 
-use std::collections::VecDeque;
-
 use serde::Serialize;
 
 use super::filter::WeightingFilter;
@@ -38,7 +36,10 @@ pub struct AxisMetrics {
     pub duration_s: f64,
 }
 
-/// Streaming accumulator: filter + metrics for one axis.
+/// Streaming accumulator: filter + metrics for one axis. Samples go in one at a time
+/// ([`Accumulator::push`]) or a block at a time ([`Accumulator::push_block`]: the filter runs
+/// section by section over the block, then the metrics over it); both do the same arithmetic in
+/// the same order, so the results are identical however the record is cut.
 #[derive(Debug, Clone)]
 pub struct Accumulator {
     filter: WeightingFilter,
@@ -49,14 +50,23 @@ pub struct Accumulator {
     sum2: f64,
     sum4: f64,
     peak: f64,
-    window: VecDeque<f64>,
+    /// The last `window_len` squared samples, a ring once full (`head` is the oldest).
+    window: Vec<f64>,
+    head: usize,
     window_len: usize,
     window_sum: f64,
-    mtvv: f64,
+    /// Largest window sum of a full window (MTVV² · window_len).
+    window_max: f64,
     exp_state: f64,
     exp_alpha: f64,
-    mtvv_exp: f64,
+    /// Largest exponential mean square.
+    exp_max: f64,
+    /// The weighted block of [`Accumulator::push_block`].
+    out: Vec<f64>,
 }
+
+/// The running window is re-summed every this many counted samples.
+const RESUM: usize = 1 << 20;
 
 impl Accumulator {
     /// A new accumulator; `tau` is the running-RMS time constant (s), `skip` the settling time (s).
@@ -72,13 +82,15 @@ impl Accumulator {
             sum2: 0.0,
             sum4: 0.0,
             peak: 0.0,
-            window: VecDeque::with_capacity((window_len + 1).min(1 << 16)),
+            window: Vec::with_capacity(window_len.min(1 << 16)),
+            head: 0,
             window_len,
             window_sum: 0.0,
-            mtvv: 0.0,
+            window_max: f64::NEG_INFINITY,
             exp_state: 0.0,
             exp_alpha: dt / tau,
-            mtvv_exp: 0.0,
+            exp_max: 0.0,
+            out: Vec::new(),
         }
     }
 
@@ -86,33 +98,65 @@ impl Accumulator {
     pub fn push(&mut self, a: f64) -> f64 {
         let y = self.filter.process(a);
         self.seen += 1;
-        if self.seen <= self.skip {
-            return y;
+        if self.seen > self.skip {
+            self.count(&[y]);
         }
-        let y2 = y * y;
-        self.n += 1;
-        self.sum2 += y2;
-        self.sum4 += y2 * y2;
-        self.peak = self.peak.max(y.abs());
-        // Linear running RMS over the last τ: exact running sum, re-summed periodically to keep
-        // round-off from accumulating over very long records.
-        self.window.push_back(y2);
-        self.window_sum += y2;
-        if self.window.len() > self.window_len {
-            self.window_sum -= self.window.pop_front().unwrap_or(0.0);
-        }
-        if self.n.is_multiple_of(1 << 20) {
-            self.window_sum = self.window.iter().sum();
-        }
-        if self.window.len() == self.window_len {
-            self.mtvv = self
-                .mtvv
-                .max((self.window_sum.max(0.0) / self.window_len as f64).sqrt());
-        }
-        // Exponential: dx/dt = (y² − x)/τ.
-        self.exp_state += self.exp_alpha * (y2 - self.exp_state);
-        self.mtvv_exp = self.mtvv_exp.max(self.exp_state.sqrt());
         y
+    }
+
+    /// Push a block of unweighted acceleration samples (m/s²); returns the weighted block.
+    pub fn push_block(&mut self, a: &[f64]) -> &[f64] {
+        let mut out = std::mem::take(&mut self.out);
+        out.clear();
+        out.extend_from_slice(a);
+        self.filter.process_block(&mut out);
+        let skipped = self.skip.saturating_sub(self.seen).min(out.len());
+        self.seen += out.len();
+        self.count(&out[skipped..]);
+        self.out = out;
+        &self.out
+    }
+
+    /// Count weighted samples into the metrics, in order.
+    fn count(&mut self, ys: &[f64]) {
+        let (mut n, mut sum2, mut sum4, mut peak) = (self.n, self.sum2, self.sum4, self.peak);
+        let (mut ws, mut wmax, mut head) = (self.window_sum, self.window_max, self.head);
+        let (mut ex, mut exmax, alpha) = (self.exp_state, self.exp_max, self.exp_alpha);
+        let wl = self.window_len;
+        for &y in ys {
+            let y2 = y * y;
+            n += 1;
+            sum2 += y2;
+            sum4 += y2 * y2;
+            peak = peak.max(y.abs());
+            // Linear running RMS over the last τ: exact running sum, re-summed periodically to
+            // keep round-off from accumulating over very long records.
+            ws += y2;
+            if self.window.len() < wl {
+                self.window.push(y2);
+            } else {
+                let old = std::mem::replace(&mut self.window[head], y2);
+                ws -= old;
+                head += 1;
+                if head == wl {
+                    head = 0;
+                }
+            }
+            if n.is_multiple_of(RESUM) {
+                let (newer, older) = self.window.split_at(head);
+                ws = older.iter().chain(newer).sum();
+            }
+            if self.window.len() == wl {
+                // √ is monotone: the largest sum gives the largest running RMS.
+                wmax = wmax.max(ws);
+            }
+            // Exponential: dx/dt = (y² − x)/τ.
+            ex += alpha * (y2 - ex);
+            exmax = exmax.max(ex);
+        }
+        (self.n, self.sum2, self.sum4, self.peak) = (n, sum2, sum4, peak);
+        (self.window_sum, self.window_max, self.head) = (ws, wmax, head);
+        (self.exp_state, self.exp_max) = (ex, exmax);
     }
 
     /// The current exponential running RMS, m/s².
@@ -125,14 +169,19 @@ impl Accumulator {
         let t = self.n as f64 * self.dt;
         let a_w = (self.sum2 / self.n.max(1) as f64).sqrt();
         let vdv = (self.sum4 * self.dt).powf(0.25);
+        let mtvv = if self.window_max > f64::NEG_INFINITY {
+            (self.window_max.max(0.0) / self.window_len as f64).sqrt()
+        } else {
+            0.0
+        };
         AxisMetrics {
             a_w,
             vdv,
-            mtvv: self.mtvv,
-            mtvv_exponential: self.mtvv_exp,
+            mtvv,
+            mtvv_exponential: self.exp_max.sqrt(),
             crest_factor: if a_w > 0.0 { self.peak / a_w } else { 0.0 },
             peak: self.peak,
-            mtvv_ratio: if a_w > 0.0 { self.mtvv / a_w } else { 0.0 },
+            mtvv_ratio: if a_w > 0.0 { mtvv / a_w } else { 0.0 },
             vdv_ratio: if a_w > 0.0 && t > 0.0 {
                 vdv / (a_w * t.powf(0.25))
             } else {
@@ -216,6 +265,64 @@ mod tests {
         let tc = crossed.unwrap();
         // The filter's own ring-down delays it slightly.
         assert!((tc - t10).abs() < 0.05, "{tc} vs {t10}");
+    }
+
+    /// Blocks of uneven sizes (with a settling time ending inside one, and past the periodic
+    /// re-summing of the window at 2²⁰ samples) give the metrics of one sample at a time to
+    /// 1e-12; the MTVV equals the largest 1 s window of the weighted signal summed directly.
+    #[test]
+    fn blocks_equal_samples_one_at_a_time() {
+        let fs = 1000.0;
+        let x: Vec<f64> = (0..1_100_000usize)
+            .map(|i| {
+                let t = i as f64 / fs;
+                (2.0 * PI * 5.0 * t).sin() * (1.0 + (0.05 * t).sin())
+                    + ((i * 7919) % 97) as f64 / 300.0
+            })
+            .collect();
+        for w in [Weighting::Wk, Weighting::Wd] {
+            let make = || Accumulator::new(WeightingFilter::new(w, fs).unwrap(), 1.0, 2.5);
+            let mut one = make();
+            let y: Vec<f64> = x.iter().map(|&v| one.push(v)).collect();
+            let mut blk = make();
+            let mut start = 0;
+            for len in [1000, 1700, 4096, 1, 333].iter().cycle() {
+                if start == x.len() {
+                    break;
+                }
+                let end = (start + len).min(x.len());
+                blk.push_block(&x[start..end]);
+                start = end;
+            }
+            let (a, b) = (one.finish(), blk.finish());
+            let rel = |p: f64, q: f64| (p - q).abs() / q.abs();
+            for (p, q) in [
+                (a.a_w, b.a_w),
+                (a.vdv, b.vdv),
+                (a.mtvv, b.mtvv),
+                (a.mtvv_exponential, b.mtvv_exponential),
+                (a.peak, b.peak),
+                (a.duration_s, b.duration_s),
+            ] {
+                assert!(rel(p, q) <= 1e-12, "{}: {p} vs {q}", w.name());
+            }
+            // The largest mean square over 1,000 counted samples, from prefix sums.
+            let counted = &y[2500..];
+            let mut c = vec![0.0];
+            for v in counted {
+                c.push(c.last().unwrap() + v * v);
+            }
+            let brute = (1000..c.len())
+                .map(|k| ((c[k] - c[k - 1000]) / 1000.0).sqrt())
+                .fold(0.0, f64::max);
+            assert!(
+                rel(b.mtvv, brute) < 1e-9,
+                "{}: {} vs {brute}",
+                w.name(),
+                b.mtvv
+            );
+            assert!((b.duration_s - (1_100_000 - 2500) as f64 / fs).abs() < 1e-9);
+        }
     }
 
     #[test]

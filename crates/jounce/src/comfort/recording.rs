@@ -5,6 +5,14 @@
 //! column (`time_s,seat.z.acc [m/s²]`, as `jounce simulate --out` writes, has two columns).
 //! Records are split by the `csv` crate (quoted header cells allowed), each field further on `;`
 //! and whitespace.
+//!
+//! Plain numeric lines (only digits, `.`, `e`, signs and commas, as many cells as columns) take a
+//! fast path: the reader splits its own buffer at line ends, parses large chunks of lines in
+//! two halves in parallel (feature `parallel`) and reads each number with Clinger's exact fast
+//! path (mantissa below 2⁵³, power of ten at most 22: one correctly rounded multiplication or
+//! division, the same bits as `str::parse`), falling back to `str::parse` for other numbers. Any
+//! other line — a header, quotes, semicolons, spaces, comments, a bad number — goes through the
+//! `csv` crate as before, with the same diagnostics and line numbers.
 
 use std::collections::VecDeque;
 use std::io::Read;
@@ -57,10 +65,200 @@ fn decimal_comma_cell(rec: &csv::StringRecord) -> Option<String> {
         .map(str::to_string)
 }
 
+#[cfg(feature = "parallel")]
+use rayon::join;
+
+/// Both closures, one after the other (without the `parallel` feature).
+#[cfg(not(feature = "parallel"))]
+fn join<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
+    (a(), b())
+}
+
+/// The bytes the fast path reads at a time (and about the largest block of rows it returns).
+const CHUNK: usize = 1 << 22;
+
+/// Rows of numbers, row after row (`width` values each), and the line of each row.
+#[derive(Debug, Clone, Default)]
+pub struct RowBlock {
+    /// Values per row.
+    pub width: usize,
+    /// The rows' values, row-major.
+    pub values: Vec<f64>,
+    /// The 1-based line of each row.
+    pub lines: Vec<usize>,
+}
+
+impl RowBlock {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.lines.len()
+    }
+
+    /// Whether there is no row.
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.values[i * self.width..(i + 1) * self.width]
+    }
+
+    fn clear(&mut self) {
+        self.values.clear();
+        self.lines.clear();
+    }
+}
+
+/// A number of the fast path: `[+-]digits[.digits][(e|E)[+-]digits]`, at least one mantissa
+/// digit; `None` for anything else (the line then goes the `csv` way).
+#[inline]
+fn fast_f64(cell: &[u8]) -> Option<f64> {
+    let mut i = 0;
+    let neg = match cell.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let (mut m, mut digits, mut exp10) = (0u64, 0usize, 0i64);
+    let mut exact = true;
+    while let Some(&c) = cell.get(i) {
+        if !c.is_ascii_digit() {
+            break;
+        }
+        if digits < 19 {
+            m = m * 10 + u64::from(c - b'0');
+        } else {
+            exact = false;
+        }
+        digits += 1;
+        i += 1;
+    }
+    if cell.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&c) = cell.get(i) {
+            if !c.is_ascii_digit() {
+                break;
+            }
+            if digits < 19 {
+                m = m * 10 + u64::from(c - b'0');
+                exp10 -= 1;
+            } else {
+                exact = false;
+            }
+            digits += 1;
+            i += 1;
+        }
+    }
+    if digits == 0 {
+        return None;
+    }
+    if matches!(cell.get(i), Some(b'e' | b'E')) {
+        i += 1;
+        let eneg = match cell.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let (mut e, mut ed) = (0i64, 0);
+        while let Some(&c) = cell.get(i) {
+            if !c.is_ascii_digit() {
+                break;
+            }
+            e = (e * 10 + i64::from(c - b'0')).min(1 << 20);
+            ed += 1;
+            i += 1;
+        }
+        if ed == 0 {
+            return None;
+        }
+        exp10 += if eneg { -e } else { e };
+    }
+    if i != cell.len() {
+        return None;
+    }
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let v = if exact && m < (1 << 53) && exp10.abs() <= 22 {
+        // Both operands exact: one IEEE operation, correctly rounded (Clinger 1990).
+        let p = POW10[exp10.unsigned_abs() as usize];
+        let v = m as f64;
+        if exp10 < 0 {
+            v / p
+        } else {
+            v * p
+        }
+    } else {
+        // The bytes are ASCII (checked above), so this is valid UTF-8.
+        let text = std::str::from_utf8(&cell[usize::from(neg)..]).ok()?;
+        text.parse::<f64>().ok()?
+    };
+    Some(if neg { -v } else { v })
+}
+
+/// A plain numeric line (`1.5,-2e-3,0.25`, an optional `\r`) of exactly `width` finite numbers,
+/// appended to `out`; `false` (and `out` unchanged) for any other line.
+#[inline]
+fn fast_row(line: &[u8], width: usize, out: &mut Vec<f64>) -> bool {
+    let line = line.strip_suffix(b"\r").unwrap_or(line);
+    let start = out.len();
+    for cell in line.split(|&c| c == b',') {
+        match fast_f64(cell) {
+            Some(v) if v.is_finite() => out.push(v),
+            _ => {
+                out.truncate(start);
+                return false;
+            }
+        }
+    }
+    if out.len() - start != width {
+        out.truncate(start);
+        return false;
+    }
+    true
+}
+
+/// Parse `text` (whole lines, the first being line `first_line`) by the fast path into `out`;
+/// `false` at the first line it does not take (`out` then holds a prefix: discard it).
+fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) -> bool {
+    let mut line = first_line;
+    for l in text.split_inclusive(|&c| c == b'\n') {
+        let l = l.strip_suffix(b"\n").unwrap_or(l);
+        if !fast_row(l, width, &mut out.values) {
+            return false;
+        }
+        out.lines.push(line);
+        line += 1;
+    }
+    true
+}
+
 /// A streamed recording: its column names and its rows of numbers.
 pub struct RecordingReader<R: Read> {
-    rdr: csv::Reader<Counting<R>>,
+    src: Counting<R>,
+    /// Bytes read and not yet consumed: `buf[pos..]`.
+    buf: Vec<u8>,
+    pos: usize,
+    eof: bool,
+    /// Lines consumed so far.
+    line: usize,
     rec: csv::StringRecord,
+    /// Records of the `csv` crate not yet handed out, with their lines.
+    recs: VecDeque<(usize, csv::StringRecord)>,
     /// Column names (from the header, or the axes when there is none).
     pub columns: Vec<String>,
     /// Whether the first line was a header.
@@ -68,10 +266,11 @@ pub struct RecordingReader<R: Read> {
     /// Rows read ahead (the first row of a headerless file, the two that give the sample rate).
     pending: VecDeque<(usize, Vec<f64>)>,
     row: Vec<f64>,
+    halves: [RowBlock; 2],
 }
 
-fn read_error(e: csv::Error) -> DataError {
-    let line = e.position().map(|p| p.line() as usize);
+fn read_error(e: csv::Error, first_line: usize) -> DataError {
+    let line = e.position().map(|p| first_line + p.line() as usize - 1);
     match e.into_kind() {
         csv::ErrorKind::Io(e) => DataError::at(None, format!("cannot read: {e}")),
         csv::ErrorKind::Utf8 { .. } => {
@@ -85,23 +284,28 @@ impl<R: Read> RecordingReader<R> {
     /// Start reading: the first line that is not blank or a comment is the header if any of its
     /// cells is not a number, else the first row (the columns are then `axes`).
     pub fn new(reader: R, axes: &[String]) -> Result<Self, DataError> {
-        let rdr = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .comment(Some(b'#'))
-            .buffer_capacity(1 << 16)
-            .from_reader(Counting {
+        let mut r = RecordingReader {
+            src: Counting {
                 inner: reader,
                 bytes: 0,
-            });
-        let mut r = RecordingReader {
-            rdr,
+            },
+            buf: Vec::new(),
+            pos: 0,
+            eof: false,
+            line: 0,
             rec: csv::StringRecord::new(),
+            recs: VecDeque::new(),
             columns: Vec::new(),
             has_header: false,
             pending: VecDeque::new(),
             row: Vec::new(),
+            halves: Default::default(),
         };
+        // A UTF-8 byte-order mark before the first line is not part of it.
+        r.fill(3)?;
+        if r.buf.starts_with(b"\xEF\xBB\xBF") {
+            r.pos = 3;
+        }
         let line = r
             .next_record()?
             .ok_or_else(|| DataError::at(None, "the recording is empty"))?;
@@ -125,24 +329,125 @@ impl<R: Read> RecordingReader<R> {
 
     /// Bytes taken from the input so far.
     pub fn bytes_read(&self) -> u64 {
-        self.rdr.get_ref().bytes
+        self.src.bytes
+    }
+
+    /// Read until at least `want` unconsumed bytes are buffered or the input ends.
+    fn fill(&mut self, want: usize) -> Result<(), DataError> {
+        if self.buf.len() - self.pos >= want || self.eof {
+            return Ok(());
+        }
+        if self.pos > 0 {
+            self.buf.drain(..self.pos);
+            self.pos = 0;
+        }
+        let mut chunk = [0u8; 1 << 16];
+        while self.buf.len() < want && !self.eof {
+            let n = loop {
+                match self.src.read(&mut chunk) {
+                    Ok(n) => break n,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                    Err(e) => return Err(DataError::at(None, format!("cannot read: {e}"))),
+                }
+            };
+            if n == 0 {
+                self.eof = true;
+            }
+            self.buf.extend_from_slice(&chunk[..n]);
+        }
+        Ok(())
+    }
+
+    /// The end (exclusive, after its `\n`) of the line that starts at `from`, both relative to
+    /// the unconsumed bytes `buf[pos..]` (reading more as needed); the end of the input for a
+    /// last line without `\n`; `None` at the end.
+    fn line_end(&mut self, from: usize) -> Result<Option<usize>, DataError> {
+        let mut searched = from;
+        loop {
+            let rest = &self.buf[self.pos..];
+            if let Some(k) = rest[searched..].iter().position(|&c| c == b'\n') {
+                return Ok(Some(searched + k + 1));
+            }
+            searched = rest.len();
+            if self.eof {
+                return Ok((rest.len() > from).then_some(rest.len()));
+            }
+            self.fill(rest.len() + (1 << 16))?;
+        }
+    }
+
+    /// The next records through the `csv` crate: a line, or several lines while a quote is open;
+    /// `false` at the end of the input.
+    fn next_group(&mut self) -> Result<bool, DataError> {
+        let Some(mut end) = self.line_end(0)? else {
+            return Ok(false);
+        };
+        let quotes = |b: &[u8]| b.iter().filter(|&&c| c == b'"').count();
+        let mut open = quotes(&self.buf[self.pos..self.pos + end]) % 2 == 1;
+        while open {
+            let Some(e) = self.line_end(end)? else {
+                break;
+            };
+            open ^= quotes(&self.buf[self.pos + end..self.pos + e]) % 2 == 1;
+            end = e;
+        }
+        let first_line = self.line + 1;
+        let text = &self.buf[self.pos..self.pos + end];
+        self.line += text.iter().filter(|&&c| c == b'\n').count();
+        let mut rdr = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .comment(Some(b'#'))
+            .from_reader(text);
+        let mut rec = csv::StringRecord::new();
+        while rdr
+            .read_record(&mut rec)
+            .map_err(|e| read_error(e, first_line))?
+        {
+            let line = first_line + rec.position().map_or(1, |p| p.line() as usize) - 1;
+            self.recs.push_back((line, rec.clone()));
+        }
+        self.pos += end;
+        Ok(true)
     }
 
     /// The next record that is not blank or a comment, and its 1-based line.
     fn next_record(&mut self) -> Result<Option<usize>, DataError> {
         loop {
-            if !self.rdr.read_record(&mut self.rec).map_err(read_error)? {
-                return Ok(None);
-            }
+            let Some((line, rec)) = self.recs.pop_front() else {
+                if !self.next_group()? {
+                    return Ok(None);
+                }
+                continue;
+            };
+            self.rec = rec;
             match cells(&self.rec).next() {
                 None => continue,
                 Some(c) if c.starts_with('#') => continue,
                 Some(_) => {}
             }
-            return Ok(Some(self.rec.position().map_or(0, |p| p.line() as usize)));
+            return Ok(Some(line));
         }
     }
 
+    /// The next row by the fast path if the next line takes it (into `self.row`).
+    fn next_fast_row(&mut self) -> Result<Option<usize>, DataError> {
+        if !self.recs.is_empty() {
+            return Ok(None);
+        }
+        let Some(end) = self.line_end(0)? else {
+            return Ok(None);
+        };
+        let l = &self.buf[self.pos..self.pos + end];
+        let l = l.strip_suffix(b"\n").unwrap_or(l);
+        self.row.clear();
+        if !fast_row(l, self.columns.len(), &mut self.row) {
+            return Ok(None);
+        }
+        self.pos += end;
+        self.line += 1;
+        Ok(Some(self.line))
+    }
     /// Parse the current record into `self.row`.
     fn parse(&mut self, line: usize) -> Result<(), DataError> {
         self.row.clear();
@@ -213,11 +518,11 @@ impl<R: Read> RecordingReader<R> {
     /// Read rows ahead until `n` are pending (fewer at the end of the input); the pending rows.
     pub fn read_ahead(&mut self, n: usize) -> Result<&VecDeque<(usize, Vec<f64>)>, DataError> {
         while self.pending.len() < n {
-            let Some(line) = self.next_record()? else {
+            let Some((line, row)) = self.next_row_unbuffered()? else {
                 break;
             };
-            self.parse(line)?;
-            self.pending.push_back((line, self.row.clone()));
+            let row = row.to_vec();
+            self.pending.push_back((line, row));
         }
         Ok(&self.pending)
     }
@@ -228,6 +533,13 @@ impl<R: Read> RecordingReader<R> {
             self.row = row;
             return Ok(Some((line, &self.row)));
         }
+        self.next_row_unbuffered()
+    }
+
+    fn next_row_unbuffered(&mut self) -> Result<Option<(usize, &[f64])>, DataError> {
+        if let Some(line) = self.next_fast_row()? {
+            return Ok(Some((line, &self.row)));
+        }
         match self.next_record()? {
             None => Ok(None),
             Some(line) => {
@@ -235,6 +547,72 @@ impl<R: Read> RecordingReader<R> {
                 Ok(Some((line, &self.row)))
             }
         }
+    }
+
+    /// The next rows, as many as the next chunk of input holds (about 4 MiB of text), into
+    /// `out` (cleared first); `out` is empty at the end of the input. Rows already read ahead
+    /// come first.
+    pub fn next_block(&mut self, out: &mut RowBlock) -> Result<(), DataError> {
+        out.clear();
+        let width = self.columns.len();
+        out.width = width;
+        while let Some((line, row)) = self.pending.pop_front() {
+            out.values.extend_from_slice(&row);
+            out.lines.push(line);
+        }
+        if self.recs.is_empty() && self.fast_chunk(out)? {
+            return Ok(());
+        }
+        // Line by line: the fast path where it applies, the `csv` crate elsewhere.
+        while out.len() < (1 << 16) {
+            let Some((line, row)) = self.next_row_unbuffered()? else {
+                break;
+            };
+            out.values.extend_from_slice(row);
+            out.lines.push(line);
+        }
+        Ok(())
+    }
+
+    /// The whole lines of the next chunk by the fast path, in two halves in parallel; `false`
+    /// (nothing consumed) if a line does not take it.
+    fn fast_chunk(&mut self, out: &mut RowBlock) -> Result<bool, DataError> {
+        self.fill(CHUNK)?;
+        let rest = &self.buf[self.pos..];
+        let len = match rest.iter().rposition(|&c| c == b'\n') {
+            Some(k) if !self.eof => k + 1,
+            _ if self.eof => rest.len(),
+            _ => return Ok(false),
+        };
+        if len == 0 {
+            return Ok(false);
+        }
+        let text = &rest[..len];
+        let mid = text[len / 2..]
+            .iter()
+            .position(|&c| c == b'\n')
+            .map_or(len, |k| len / 2 + k + 1);
+        let (a, b) = text.split_at(mid);
+        let width = self.columns.len();
+        let [h0, h1] = &mut self.halves;
+        h0.clear();
+        h1.clear();
+        let first = self.line + 1;
+        let lines_a = a.iter().filter(|&&c| c == b'\n').count();
+        let (ok0, ok1) = join(
+            || fast_lines(a, first, width, h0),
+            || fast_lines(b, first + lines_a, width, h1),
+        );
+        if !(ok0 && ok1) {
+            return Ok(false);
+        }
+        for h in [&*h0, &*h1] {
+            out.values.extend_from_slice(&h.values);
+            out.lines.extend_from_slice(&h.lines);
+        }
+        self.line += h0.len() + h1.len();
+        self.pos += len;
+        Ok(true)
     }
 }
 
@@ -288,6 +666,110 @@ mod tests {
             rows("# only\n\n", &["z"]).unwrap_err().to_string(),
             "the recording is empty"
         );
+    }
+
+    /// The fast number parser gives the bits of `str::parse` (Clinger's fast path is exact; the
+    /// rest falls back to it), and refuses what is not a plain number.
+    #[test]
+    fn fast_numbers_are_the_bits_of_str_parse() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut texts: Vec<String> = [
+            "0",
+            "-0",
+            "+1",
+            "1.",
+            ".5",
+            "-.5",
+            "1e5",
+            "1E-5",
+            "2.5e+3",
+            "123456789012345678901234",
+            "0.1",
+            "9007199254740993",
+            "1e22",
+            "1e23",
+            "4.9e-324",
+            "1.7976931348623157e308",
+            "0.000000000000000000000000001",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for _ in 0..20_000 {
+            let v = f64::from_bits(next() >> 2) * if next() % 2 == 0 { 1.0 } else { -1.0 };
+            let digits = (next() % 17) as usize;
+            texts.push(format!("{v:.digits$}"));
+            texts.push(format!("{:e}", v));
+            texts.push(format!("{}", (next() % 2_000_000) as f64 / 1e6 - 1.0));
+        }
+        for t in &texts {
+            let want: f64 = t.parse().unwrap();
+            let got = fast_f64(t.as_bytes()).unwrap_or_else(|| panic!("{t}"));
+            assert_eq!(got.to_bits(), want.to_bits(), "{t}");
+        }
+        for bad in [
+            "", "-", ".", "e5", "1e", "1.2.3", "1,5", " 1", "nan", "inf", "0x10", "1e+",
+        ] {
+            assert!(fast_f64(bad.as_bytes()).is_none(), "{bad:?}");
+        }
+    }
+
+    /// Chunks of plain lines (fast path, in parallel halves) and the `csv` path agree row for
+    /// row and line for line, with comments, CRLF, a BOM and a quoted header among them; an
+    /// error deep in a long file names its line.
+    #[test]
+    fn fast_chunks_keep_rows_and_lines() {
+        let n = 300_000;
+        let mut plain = String::from("\u{feff}\"time_s\",z\r\n# note\n");
+        let mut odd = String::from("time_s;z\n# note\n");
+        for i in 0..n {
+            plain += &format!("{},{}\r\n", i as f64 / 1e3, (i as f64 * 0.37).sin());
+            odd += &format!("{} {}\n", i as f64 / 1e3, (i as f64 * 0.37).sin());
+            if i == 200_000 {
+                plain += "\n";
+                odd += "\n";
+            }
+        }
+        let read = |text: &str| {
+            let mut r = RecordingReader::new(text.as_bytes(), &["z".to_string()]).unwrap();
+            let mut b = RowBlock::default();
+            let (mut vals, mut lines, mut blocks) = (Vec::new(), Vec::new(), 0);
+            loop {
+                r.next_block(&mut b).unwrap();
+                if b.is_empty() {
+                    break;
+                }
+                blocks += 1;
+                vals.extend_from_slice(&b.values);
+                lines.extend_from_slice(&b.lines);
+            }
+            assert_eq!(r.columns, ["time_s", "z"]);
+            (vals, lines, blocks)
+        };
+        let (v1, l1, _) = read(&plain);
+        let (v2, l2, _) = read(&odd);
+        assert_eq!(l1.len(), n);
+        assert_eq!(l1[0], 3);
+        assert_eq!(l1[200_001], 200_005, "the blank line is counted");
+        assert_eq!(l1, l2);
+        assert_eq!(v1, v2);
+        let bad = plain.replacen("250.5,", "250.5x,", 1);
+        let mut r = RecordingReader::new(bad.as_bytes(), &["z".to_string()]).unwrap();
+        let mut b = RowBlock::default();
+        let e = loop {
+            match r.next_block(&mut b) {
+                Err(e) => break e,
+                Ok(()) => assert!(!b.is_empty(), "no error"),
+            }
+        };
+        assert_eq!(e.line, Some(250_500 + 4), "{e}");
+        assert!(e.message.contains("`250.5x`"), "{e}");
     }
 
     #[test]

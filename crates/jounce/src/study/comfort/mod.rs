@@ -31,7 +31,18 @@ fn pairs_as_map<S: Serializer, K: Serialize, T: Serialize>(
 mod tests {
     use std::f64::consts::PI;
 
+    use super::model::speed_ranges;
     use super::*;
+    use crate::comfort::assessment::a8;
+    use crate::comfort::filter::WeightingFilter;
+    use crate::comfort::metrics::Accumulator;
+    use crate::comfort::weighting::{Weighting, THIRD_OCTAVE_NOMINAL};
+    use crate::error::Error;
+    use crate::frequency::sweep::sinusoidal_road;
+    use crate::frequency::{FrequencyResponse, TrackCoupling};
+    use crate::road::RoadPsd;
+    use crate::study::table::Tabular;
+    use crate::units::STANDARD_GRAVITY;
 
     /// A recording as CSV text: `time_s` and the axes, `f(axis, t)` per cell.
     fn recording(axes: &[&str], fs: f64, seconds: f64, f: impl Fn(usize, f64) -> f64) -> String {

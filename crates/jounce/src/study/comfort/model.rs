@@ -1,10 +1,10 @@
 //! Comfort of a model on a road: a sinusoidal road swept through speed, or a random road at each
 //! speed ([`ModelComfortRequest::run`]).
 
-
 use serde::Serialize;
 
-use crate::study::table::{Display, Meta, PlotHint, Table, Tabular};
+use super::pairs_as_map;
+use super::recording::axis_direction;
 use crate::comfort::iso2631_1985::{EXPOSURES, STATUS_1985};
 use crate::comfort::model::{psd_comfort, sine_sweep, PsdComfort, SinePoint};
 use crate::comfort::weighting::Weighting;
@@ -15,8 +15,7 @@ use crate::model::Model;
 use crate::road::synth::TrackModel;
 use crate::road::RoadPsd;
 use crate::spectral::random::{random_response, RandomRoad};
-use super::pairs_as_map;
-use super::recording::axis_direction;
+use crate::study::table::{Display, Meta, PlotHint, Table, Tabular};
 
 /// The road of a model comfort study.
 #[derive(Debug, Clone, PartialEq)]
@@ -167,7 +166,7 @@ pub fn parse_speeds(text: &str, points: usize) -> Result<Vec<f64>> {
 }
 
 /// Speed ranges (km/h) of consecutive speeds where `pred` holds, as `"a–b km/h"`.
-fn speed_ranges(v: &[f64], pred: impl Fn(usize) -> bool) -> Vec<String> {
+pub(super) fn speed_ranges(v: &[f64], pred: impl Fn(usize) -> bool) -> Vec<String> {
     let mut out = Vec::new();
     let mut start: Option<usize> = None;
     for i in 0..=v.len() {

@@ -4,7 +4,7 @@ use std::io::Read;
 
 use serde::{Serialize, Serializer};
 
-use crate::study::table::{Display, Meta, PlotHint, Table, Tabular};
+use super::pairs_as_map;
 use crate::comfort::assessment::{
     a8, comfort_reactions, directive_a8, directive_vdv, msdv, zone, zone_vdv, DirectiveStatus, Zone,
 };
@@ -12,13 +12,13 @@ use crate::comfort::filter::WeightingFilter;
 use crate::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES, STATUS_1985};
 use crate::comfort::metrics::{vector_sum, Accumulator, AxisMetrics};
 use crate::comfort::model::{psd_comfort, Band};
-use crate::comfort::recording::RecordingReader;
+use crate::comfort::recording::{RecordingReader, RowBlock};
 use crate::comfort::weighting::Weighting;
 use crate::error::{DataError, Error, Result};
 use crate::spectral::welch::StreamingWelch;
 use crate::study::limits;
+use crate::study::table::{Display, Meta, PlotHint, Table, Tabular};
 use crate::units::STANDARD_GRAVITY;
-use super::pairs_as_map;
 
 /// Unit of the samples of a recording.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -261,14 +261,8 @@ fn axes_by_name<S: Serializer>(v: &[AxisComfort], s: S) -> std::result::Result<S
     s.collect_map(v.iter().map(|a| (&a.axis, a)))
 }
 
-/// Evaluate a recording (see [`crate::comfort::recording`] for the accepted text) streamed
-/// row by row: memory does not grow with its length. `progress` is called every 65,536 rows with
-/// the bytes read so far.
-pub fn evaluate_recording(
-    reader: impl Read,
-    req: &RecordingRequest,
-    progress: &mut dyn FnMut(u64),
-) -> Result<RecordingComfort> {
+/// Check the request's own fields (before any data is read).
+fn validate(req: &RecordingRequest) -> Result<()> {
     if req.tau.is_nan() || req.tau <= 0.0 {
         return Err(Error::invalid("tau", "must be positive"));
     }
@@ -283,6 +277,216 @@ pub fn evaluate_recording(
     if let Some(fs) = req.fs {
         limits::positive("fs", fs)?;
     }
+    Ok(())
+}
+
+/// The streaming evaluation of a recording at a known sample rate: blocks of samples per axis
+/// in ([`RecordingStream::push`]), the [`RecordingComfort`] out ([`RecordingStream::finish`]).
+/// Memory does not grow with the recording. [`evaluate_recording`] feeds it from text; a front
+/// end can feed it from any other source (the CLI's Parquet reader, by row groups).
+pub struct RecordingStream {
+    req: RecordingRequest,
+    fs: f64,
+    weightings: Vec<Weighting>,
+    accs: Vec<Accumulator>,
+    welches: Vec<StreamingWelch>,
+    z_axis: Option<usize>,
+    wf: Option<Accumulator>,
+    scale: f64,
+    samples: usize,
+    largest: Vec<f64>,
+    cols: Vec<Vec<f64>>,
+}
+
+impl RecordingStream {
+    /// A stream for `req` (its `fs` is ignored: `fs` is the sample rate, Hz).
+    pub fn new(req: &RecordingRequest, fs: f64) -> Result<Self> {
+        validate(req)?;
+        if !(fs > 0.0 && fs.is_finite()) {
+            return Err(Error::invalid("fs", "must be positive"));
+        }
+        // Sizes known now: the 16 s Welch segment per axis (window, buffer, spectrum: about 40 bytes
+        // a sample) and the running-RMS window (8 bytes a sample at most, grown as rows arrive).
+        let segment = (16.0 * fs).max(1.0);
+        limits::count(
+            "fs",
+            &format!(
+                "bytes for the 16 s spectral segments of {} axes at {fs} Hz",
+                req.axes.len()
+            ),
+            40.0 * segment * req.axes.len() as f64,
+            limits::MAX_BYTES,
+            "give the true sample rate, or resample the recording (ISO 2631 needs no more than a few kHz)",
+        )?;
+        limits::count(
+            "tau",
+            &format!(
+                "bytes for the running-RMS window of {} s at {fs} Hz",
+                req.tau
+            ),
+            8.0 * (req.tau * fs) * (req.axes.len() + 1) as f64,
+            limits::MAX_BYTES,
+            "use the standard 1 s (ISO 2631-1) or a time constant shorter than the recording",
+        )?;
+        let filter =
+            |w: Weighting| WeightingFilter::new(w, fs).map_err(|e| DataError::at(None, e.0));
+        let weightings: Vec<Weighting> = req
+            .axes
+            .iter()
+            .map(|ax| req.weighting.unwrap_or_else(|| Weighting::for_axis(ax)))
+            .collect();
+        let accs: Vec<Accumulator> = weightings
+            .iter()
+            .map(|w| Ok(Accumulator::new(filter(*w)?, req.tau, req.skip)))
+            .collect::<Result<_, DataError>>()?;
+        // One-third-octave spectra: a streaming Welch estimate per axis (16 s segments, so the 1 Hz
+        // band holds several bins), and Wf on z for the motion-sickness dose.
+        let nper = (segment as usize).next_power_of_two();
+        let welches: Vec<StreamingWelch> = req
+            .axes
+            .iter()
+            .map(|_| StreamingWelch::new(fs, nper))
+            .collect();
+        let z_axis = req.axes.iter().position(|x| is_vertical(x));
+        let wf = match z_axis {
+            Some(_) => Some(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip)),
+            None => None,
+        };
+        Ok(RecordingStream {
+            req: req.clone(),
+            fs,
+            weightings,
+            accs,
+            welches,
+            z_axis,
+            wf,
+            scale: req.unit.to_si(),
+            samples: 0,
+            largest: vec![0.0; req.axes.len()],
+            cols: vec![Vec::new(); req.axes.len()],
+        })
+    }
+
+    /// The sample rate, Hz.
+    pub fn fs(&self) -> f64 {
+        self.fs
+    }
+
+    /// Samples so far (per axis).
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// A block of samples, in the request's unit, one slice per axis in the order of the
+    /// request's axes (all of the same length; `Err` naming `axes` otherwise).
+    pub fn push(&mut self, axes: &[&[f64]]) -> Result<()> {
+        let n = axes.first().map_or(0, |a| a.len());
+        if axes.len() != self.accs.len() || axes.iter().any(|a| a.len() != n) {
+            return Err(Error::invalid(
+                "axes",
+                format!(
+                    "a block needs {} columns of one length (got {})",
+                    self.accs.len(),
+                    axes.len()
+                ),
+            ));
+        }
+        let scale = self.scale;
+        for ((col, x), big) in self.cols.iter_mut().zip(axes).zip(self.largest.iter_mut()) {
+            col.clear();
+            col.extend(x.iter().map(|v| v * scale));
+            *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
+        }
+        self.push_scaled();
+        self.samples += n;
+        Ok(())
+    }
+
+    /// `self.cols` (in m/s²) through every axis, the axes and the z axis' Wf on threads with
+    /// `parallel`.
+    fn push_scaled(&mut self) {
+        let (accs, welches, cols) = (&mut self.accs, &mut self.welches, &self.cols);
+        let mut axes_work = || for_each_axis(accs, welches, cols);
+        match (self.wf.as_mut(), self.z_axis) {
+            (Some(w), Some(zi)) => {
+                let z = &cols[zi];
+                join(axes_work, || {
+                    w.push_block(z);
+                });
+            }
+            _ => axes_work(),
+        }
+    }
+
+    /// The metrics and the assessment of the samples pushed.
+    pub fn finish(self) -> Result<RecordingComfort> {
+        let RecordingStream {
+            req,
+            fs,
+            weightings,
+            accs,
+            welches,
+            wf,
+            samples,
+            largest,
+            ..
+        } = self;
+        let req = &req;
+        if samples == 0 {
+            return Err(DataError::at(None, "the recording has no data rows").into());
+        }
+        let duration = samples as f64 / fs;
+        if req.skip > 0.0 && (req.skip * fs).round() >= samples as f64 {
+            return Err(Error::invalid_with_help(
+                "skip",
+                format!(
+                    "{} s skips the whole recording ({samples} samples, {duration} s)",
+                    req.skip
+                ),
+                "skip less than the recording's duration",
+            ));
+        }
+        let axes: Vec<AxisComfort> = req
+            .axes
+            .iter()
+            .zip(&accs)
+            .zip(&weightings)
+            .map(|((ax, acc), w)| AxisComfort {
+                axis: ax.clone(),
+                weighting: *w,
+                metrics: acc.finish(),
+            })
+            .collect();
+        for (a, big) in axes.iter().zip(&largest) {
+            let m = &a.metrics;
+            limits::finite_result(
+                &format!("axis `{}` (a_w, VDV or MTVV)", a.axis),
+                &[m.a_w, m.vdv, m.mtvv, m.mtvv_exponential, m.peak],
+                &format!(
+                    "a sample is too large for the weighting filter in double precision (largest |a| = {big:e} m/s²): check the recording's values and their unit (m/s² or g)"
+                ),
+            )?;
+        }
+        Ok(assess(
+            fs,
+            samples,
+            axes,
+            &welches,
+            wf.as_ref(),
+            req.exposure,
+        ))
+    }
+}
+
+/// Evaluate a recording (see [`crate::comfort::recording`] for the accepted text) streamed
+/// a block of rows at a time: memory does not grow with its length. `progress` is called every
+/// 65,536 rows or so with the bytes read so far.
+pub fn evaluate_recording(
+    reader: impl Read,
+    req: &RecordingRequest,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RecordingComfort> {
+    validate(req)?;
     let mut rd = RecordingReader::new(reader, &req.axes)?;
     let columns = rd.columns.clone();
     let time_col = columns
@@ -320,139 +524,88 @@ pub fn evaluate_recording(
     if !(fs > 0.0 && fs.is_finite()) {
         return Err(Error::invalid("fs", "must be positive"));
     }
-    // Sizes known now: the 16 s Welch segment per axis (window, buffer, spectrum: about 40 bytes
-    // a sample) and the running-RMS window (8 bytes a sample at most, grown as rows arrive).
-    let segment = (16.0 * fs).max(1.0);
-    limits::count(
-        "fs",
-        &format!(
-            "bytes for the 16 s spectral segments of {} axes at {fs} Hz",
-            req.axes.len()
-        ),
-        40.0 * segment * req.axes.len() as f64,
-        limits::MAX_BYTES,
-        "give the true sample rate, or resample the recording (ISO 2631 needs no more than a few kHz)",
-    )?;
-    limits::count(
-        "tau",
-        &format!(
-            "bytes for the running-RMS window of {} s at {fs} Hz",
-            req.tau
-        ),
-        8.0 * (req.tau * fs) * (req.axes.len() + 1) as f64,
-        limits::MAX_BYTES,
-        "use the standard 1 s (ISO 2631-1) or a time constant shorter than the recording",
-    )?;
-    let filter = |w: Weighting| WeightingFilter::new(w, fs).map_err(|e| DataError::at(None, e.0));
-    let weightings: Vec<Weighting> = req
-        .axes
-        .iter()
-        .map(|ax| req.weighting.unwrap_or_else(|| Weighting::for_axis(ax)))
-        .collect();
-    let mut accs: Vec<Accumulator> = weightings
-        .iter()
-        .map(|w| Ok(Accumulator::new(filter(*w)?, req.tau, req.skip)))
-        .collect::<Result<_, DataError>>()?;
-    // One-third-octave spectra: a streaming Welch estimate per axis (16 s segments, so the 1 Hz
-    // band holds several bins), and Wf on z for the motion-sickness dose.
-    let nper = (segment as usize).next_power_of_two();
-    let mut welches: Vec<StreamingWelch> = req
-        .axes
-        .iter()
-        .map(|_| StreamingWelch::new(fs, nper))
-        .collect();
-    let z_axis = req.axes.iter().position(|x| is_vertical(x));
-    let mut wf = match z_axis {
-        Some(_) => Some(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip)),
-        None => None,
-    };
-    let scale = req.unit.to_si();
+    let mut stream = RecordingStream::new(req, fs)?;
     let dt = 1.0 / fs;
     let check_time = time_col.filter(|_| req.fs.is_none());
     let mut last_t: Option<f64> = None;
-    let mut samples = 0usize;
-    let mut largest = vec![0.0f64; req.axes.len()];
-    while let Some((line, row)) = rd.next_row()? {
+    let mut block = RowBlock::default();
+    loop {
+        rd.next_block(&mut block)?;
+        if block.is_empty() {
+            break;
+        }
         if let Some(tc) = check_time {
-            let t = row[tc];
-            if let Some(prev) = last_t {
-                if ((t - prev) - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9 * t.abs() {
-                    return Err(DataError::at(
-                        Some(line),
-                        format!(
-                            "uneven time column: step {} s where {} s is expected",
-                            t - prev,
-                            dt
-                        ),
-                    )
-                    .with_help("resample the recording or give `fs` to ignore the time column")
-                    .into());
+            for (i, &line) in block.lines.iter().enumerate() {
+                let t = block.row(i)[tc];
+                if let Some(prev) = last_t {
+                    if ((t - prev) - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9 * t.abs() {
+                        return Err(DataError::at(
+                            Some(line),
+                            format!(
+                                "uneven time column: step {} s where {} s is expected",
+                                t - prev,
+                                dt
+                            ),
+                        )
+                        .with_help("resample the recording or give `fs` to ignore the time column")
+                        .into());
+                    }
                 }
+                last_t = Some(t);
             }
-            last_t = Some(t);
         }
-        for (((acc, wl), &c), big) in accs
+        let scale = stream.scale;
+        for ((col, &c), big) in stream
+            .cols
             .iter_mut()
-            .zip(welches.iter_mut())
             .zip(&axis_cols)
-            .zip(largest.iter_mut())
+            .zip(stream.largest.iter_mut())
         {
-            let v = row[c] * scale;
-            *big = big.max(v.abs());
-            acc.push(v);
-            wl.push(v);
+            col.clear();
+            col.extend(block.values.chunks_exact(block.width).map(|r| r[c] * scale));
+            *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
         }
-        if let (Some(w), Some(zi)) = (wf.as_mut(), z_axis) {
-            w.push(row[axis_cols[zi]] * scale);
-        }
-        samples += 1;
-        if samples.is_multiple_of(65_536) {
+        stream.push_scaled();
+        let before = stream.samples;
+        stream.samples += block.len();
+        if stream.samples / 65_536 > before / 65_536 {
             progress(rd.bytes_read());
         }
     }
-    if samples == 0 {
-        return Err(DataError::at(None, "the recording has no data rows").into());
+    stream.finish()
+}
+
+#[cfg(feature = "parallel")]
+use rayon::join;
+
+/// Both closures, one after the other (without the `parallel` feature).
+#[cfg(not(feature = "parallel"))]
+fn join<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
+    (a(), b())
+}
+
+/// A block of samples per axis into its accumulator and its spectrum, the axes on threads with
+/// `parallel`.
+fn for_each_axis(accs: &mut [Accumulator], welches: &mut [StreamingWelch], cols: &[Vec<f64>]) {
+    let work = |((acc, wl), col): ((&mut Accumulator, &mut StreamingWelch), &Vec<f64>)| {
+        acc.push_block(col);
+        for &v in col {
+            wl.push(v);
+        }
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        accs.par_iter_mut()
+            .zip(welches.par_iter_mut())
+            .zip(cols.par_iter())
+            .for_each(work);
     }
-    let duration = samples as f64 / fs;
-    if req.skip > 0.0 && (req.skip * fs).round() >= samples as f64 {
-        return Err(Error::invalid_with_help(
-            "skip",
-            format!(
-                "{} s skips the whole recording ({samples} samples, {duration} s)",
-                req.skip
-            ),
-            "skip less than the recording's duration",
-        ));
-    }
-    let axes: Vec<AxisComfort> = req
-        .axes
-        .iter()
-        .zip(&accs)
-        .zip(&weightings)
-        .map(|((ax, acc), w)| AxisComfort {
-            axis: ax.clone(),
-            weighting: *w,
-            metrics: acc.finish(),
-        })
-        .collect();
-    for (a, big) in axes.iter().zip(&largest) {
-        let m = &a.metrics;
-        limits::finite_result(
-            &format!("axis `{}` (a_w, VDV or MTVV)", a.axis),
-            &[m.a_w, m.vdv, m.mtvv, m.mtvv_exponential, m.peak],
-            &format!(
-                "a sample is too large for the weighting filter in double precision (largest |a| = {big:e} m/s²): check the recording's values and their unit (m/s² or g)"
-            ),
-        )?;
-    }
-    Ok(assess(
-        fs,
-        samples,
-        axes,
-        &welches,
-        wf.as_ref(),
-        req.exposure,
-    ))
+    #[cfg(not(feature = "parallel"))]
+    accs.iter_mut()
+        .zip(welches.iter_mut())
+        .zip(cols)
+        .for_each(work);
 }
 
 /// The vector sums, the dominant axis and the health and comfort guidance of per-axis metrics.

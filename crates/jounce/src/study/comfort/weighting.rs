@@ -1,12 +1,11 @@
 //! A weighting's analog curve and its digital filter ([`WeightingRequest::run`]).
 
-
 use serde::Serialize;
 
-use crate::study::table::{Display, PlotHint, Table, Tabular};
 use crate::comfort::filter::WeightingFilter;
 use crate::comfort::weighting::{Params, Weighting, THIRD_OCTAVE_NOMINAL};
 use crate::error::{Error, Result};
+use crate::study::table::{Display, PlotHint, Table, Tabular};
 
 /// A weighting's curve at some frequencies, optionally with its digital filter.
 #[derive(Debug, Clone, PartialEq)]
