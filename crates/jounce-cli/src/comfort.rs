@@ -23,7 +23,7 @@ use crate::{write, Output};
 
 #[derive(Args)]
 pub struct ComfortArgs {
-    /// CSV recording: a header naming the columns (`time_s` optional, one column per axis), or
+    /// CSV recording (or Parquet, `FILE.parquet`, with the `parquet` feature): a header naming the columns (`time_s` optional, one column per axis), or
     /// no header with the axes in the order of --axes; separators comma, semicolon, space or tab.
     /// With --channel: a model file or preset instead.
     pub file: PathBuf,
@@ -109,16 +109,24 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         exposure: quantity_opt(a.exposure.as_deref(), Dimension::Time, "exposure")?,
         posture: a.posture.parse().map_err(|e| fail(e, &name))?,
     };
-    let f = File::open(&a.file)
-        .map_err(|e| CliError::new(format!("{name}: error: cannot open: {e}")))?;
-    // Progress over the bytes read, for long files on a terminal.
-    let size = f.metadata().map(|m| m.len()).unwrap_or(0);
-    let template =
-        "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})";
-    let r = write::with_progress(size > 50_000_000, size, template, |set| {
-        evaluate_recording(f, &req, &mut |bytes| set(bytes))
-    });
-    let r = r.map_err(|e| fail(e, &name))?;
+    let is_parquet = a
+        .file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    let r = if is_parquet {
+        crate::parquet_in::evaluate(&a.file, &req, &|e| fail(e, &name))?
+    } else {
+        let f = File::open(&a.file)
+            .map_err(|e| CliError::new(format!("{name}: error: cannot open: {e}")))?;
+        // Progress over the bytes read, for long files on a terminal.
+        let size = f.metadata().map(|m| m.len()).unwrap_or(0);
+        let template =
+            "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})";
+        let r = write::with_progress(size > 50_000_000, size, template, |set| {
+            evaluate_recording(f, &req, &mut |bytes| set(bytes))
+        });
+        r.map_err(|e| fail(e, &name))?
+    };
     if let Some(p) = &a.plot {
         plot_bands(p, &name, &r)?;
     }

@@ -7,6 +7,7 @@ mod frf;
 mod io;
 mod laws;
 mod nonlinear;
+mod parquet_in;
 mod parquet_out;
 mod plot;
 mod report;

@@ -196,3 +196,114 @@ fn model_comfort_on_sinusoidal_and_random_roads() {
     ]);
     assert!(!ok && err.contains("acceleration channel"), "{err}");
 }
+
+/// A Parquet recording (written here by the `parquet` crate: `time_s`, x, y, z as DOUBLE in
+/// three row groups) gives the metrics of the same numbers as CSV, and a 4 Hz sine on z its
+/// closed-form a_w = Wk(4 Hz)·A/√2.
+#[cfg(feature = "parquet")]
+#[test]
+fn parquet_recording_equals_the_csv() {
+    use std::sync::Arc;
+
+    use parquet::basic::{Repetition, Type as Physical};
+    use parquet::data_type::DoubleType;
+    use parquet::file::properties::WriterProperties;
+    use parquet::file::writer::SerializedFileWriter;
+    use parquet::schema::types::Type;
+
+    let n = 30_000;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 / 1000.0).collect();
+    let cols: Vec<Vec<f64>> = vec![
+        t.clone(),
+        t.iter().map(|t| 0.3 * (2.0 * PI * 1.1 * t).sin()).collect(),
+        t.iter().map(|t| 0.2 * (2.0 * PI * 6.3 * t).cos()).collect(),
+        t.iter().map(|t| (2.0 * PI * 4.0 * t).sin()).collect(),
+    ];
+    let names = ["time_s", "x", "y", "z"];
+    let csv = tmp("rec.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&csv).unwrap());
+    writeln!(f, "time_s,x,y,z").unwrap();
+    for i in 0..n {
+        writeln!(
+            f,
+            "{},{},{},{}",
+            cols[0][i], cols[1][i], cols[2][i], cols[3][i]
+        )
+        .unwrap();
+    }
+    drop(f);
+    let pq = tmp("rec.parquet");
+    let fields = names
+        .iter()
+        .map(|n| {
+            Arc::new(
+                Type::primitive_type_builder(n, Physical::DOUBLE)
+                    .with_repetition(Repetition::REQUIRED)
+                    .build()
+                    .unwrap(),
+            )
+        })
+        .collect();
+    let schema = Arc::new(
+        Type::group_type_builder("rec")
+            .with_fields(fields)
+            .build()
+            .unwrap(),
+    );
+    let props = Arc::new(WriterProperties::builder().build());
+    let mut w =
+        SerializedFileWriter::new(std::fs::File::create(&pq).unwrap(), schema, props).unwrap();
+    for (a, b) in [(0, 10_000), (10_000, 25_000), (25_000, n)] {
+        let mut g = w.next_row_group().unwrap();
+        let mut k = 0;
+        while let Some(mut c) = g.next_column().unwrap() {
+            c.typed::<DoubleType>()
+                .write_batch(&cols[k][a..b], None, None)
+                .unwrap();
+            c.close().unwrap();
+            k += 1;
+        }
+        g.close().unwrap();
+    }
+    w.close().unwrap();
+    let run = |p: &std::path::Path| {
+        json(&[
+            "comfort",
+            p.to_str().unwrap(),
+            "--axes",
+            "x,y,z",
+            "--format",
+            "json",
+        ])
+    };
+    let (a, b) = (run(&csv), run(&pq));
+    assert!((b["fs_hz"].as_f64().unwrap() - 1000.0).abs() < 1e-6);
+    assert_eq!(b["samples"], n);
+    for ax in ["x", "y", "z"] {
+        for m in ["a_w", "vdv", "mtvv", "crest_factor"] {
+            let (p, q) = (
+                a["axes"][ax][m].as_f64().unwrap(),
+                b["axes"][ax][m].as_f64().unwrap(),
+            );
+            assert!((p - q).abs() <= 1e-12 * q.abs(), "{ax} {m}: {p} vs {q}");
+        }
+    }
+    let a_w = b["axes"]["z"]["a_w"].as_f64().unwrap();
+    assert!((a_w / (0.967 / 2f64.sqrt()) - 1.0).abs() < 3e-3, "{a_w}");
+    // A missing axis names the columns.
+    let (ok, _, err) = jounce(&["comfort", pq.to_str().unwrap(), "--axes", "q"]);
+    assert!(
+        !ok && err.contains("no column `q`") && err.contains("time_s, x, y, z"),
+        "{err}"
+    );
+}
+
+/// Without the feature a Parquet recording is refused with the rebuild to do.
+#[cfg(not(feature = "parquet"))]
+#[test]
+fn parquet_recording_without_the_feature_says_how_to_get_it() {
+    let p = tmp("none.parquet");
+    std::fs::write(&p, b"PAR1").unwrap();
+    let (ok, _, err) = jounce(&["comfort", p.to_str().unwrap()]);
+    assert!(!ok && err.contains("--features parquet"), "{err}");
+}
