@@ -8,6 +8,7 @@
 
 pub mod comfort;
 pub mod duffing;
+pub mod excite;
 pub mod frf;
 pub mod hb;
 pub mod limits;
