@@ -24,12 +24,12 @@ pub fn ujoint_max_ratio(theta: f64) -> f64 {
 }
 
 /// Output-yoke angle of a joint at angle `theta` for driving-yoke angle `phi`:
-/// `tan φ_o = tan φ / cos θ`, continuous in `phi`.
+/// `tan φ_o = cos θ · tan φ` (whose derivative is the ratio of eq. 5-6), continuous in `phi`.
 pub fn ujoint_output_angle(theta: f64, phi: f64) -> f64 {
     // atan2 gives the branch of φ's half-turn; add back whole turns.
     let turns = (phi / (2.0 * PI)).floor();
     let base = phi - turns * 2.0 * PI;
-    let out = base.sin().atan2(base.cos() * theta.cos());
+    let out = (base.sin() * theta.cos()).atan2(base.cos());
     let out = if out < 0.0 { out + 2.0 * PI } else { out };
     // Keep within half a turn of the input (the output never leads by more than a few degrees).
     let out = if out - base > PI {

@@ -364,9 +364,9 @@ impl<'a> Keys<'a> {
         let (kind, rest) = s.split_once(':').unwrap_or((s, ""));
         let mut pairs = Vec::new();
         for part in rest.split(',').filter(|p| !p.trim().is_empty()) {
-            let (k, v) = part.split_once('=').ok_or_else(|| {
-                bad(kind, format!("`{part}` in `{s}` is not KEY=VALUE"))
-            })?;
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| bad(kind, format!("`{part}` in `{s}` is not KEY=VALUE")))?;
             if pairs.iter().any(|(p, _)| *p == k.trim()) {
                 return Err(bad(k.trim(), format!("given twice in `{s}`")));
             }
@@ -390,10 +390,7 @@ impl<'a> Keys<'a> {
 
     fn finish(self) -> Result<()> {
         match self.pairs.iter().zip(&self.used).find(|(_, u)| !**u) {
-            Some(((k, _), _)) => Err(bad(
-                k,
-                format!("`{}` has no key `{k}`", self.kind),
-            )),
+            Some(((k, _), _)) => Err(bad(k, format!("`{}` has no key `{k}`", self.kind))),
             None => Ok(()),
         }
     }
@@ -418,7 +415,9 @@ impl FromStr for Source {
         let source = match k.kind {
             "tire" => {
                 let corner = k.need("corner")?.to_string();
-                let ords = k.get("orders").map_or(Ok(vec![1, 2, 3, 4]), |v| orders("orders", v))?;
+                let ords = k
+                    .get("orders")
+                    .map_or(Ok(vec![1, 2, 3, 4]), |v| orders("orders", v))?;
                 let decay = match k.get("decay") {
                     Some(v) => non_negative("decay", number("decay", v)?)?,
                     None => tire::DEFAULT_DECAY,
@@ -460,7 +459,10 @@ impl FromStr for Source {
                     None => 0.0,
                 };
                 if me == 0.0 && couple == 0.0 {
-                    return Err(bad("me", "`imbalance` needs `me=` (static) or `couple=` (dynamic)"));
+                    return Err(bad(
+                        "me",
+                        "`imbalance` needs `me=` (static) or `couple=` (dynamic)",
+                    ));
                 }
                 Source::Imbalance(Imbalance {
                     wheel,
@@ -493,7 +495,9 @@ impl FromStr for Source {
                     phased: k.get("phased").map_or(Ok(true), |v| yes_no("phased", v))?,
                     ratio: positive("ratio", number("ratio", k.need("ratio")?)?)?,
                     inertia: match k.get("inertia") {
-                        Some(v) => non_negative("inertia", quantity("inertia", v, Dimension::Inertia)?)?,
+                        Some(v) => {
+                            non_negative("inertia", quantity("inertia", v, Dimension::Inertia)?)?
+                        }
                         None => 0.1,
                     },
                     torque: match k.get("torque") {
@@ -518,7 +522,10 @@ impl FromStr for Source {
                 };
                 let rpm = match (k.get("rpm"), k.get("gear")) {
                     (Some(_), Some(_)) => {
-                        return Err(bad("rpm", "give `rpm=` or `gear=` (with `ratio=`), not both"))
+                        return Err(bad(
+                            "rpm",
+                            "give `rpm=` or `gear=` (with `ratio=`), not both",
+                        ))
                     }
                     (Some(v), None) => match v.split_once("..") {
                         Some((a, b)) => EngineSpeed::RunUp(
@@ -532,14 +539,19 @@ impl FromStr for Source {
                         final_drive: positive("ratio", number("ratio", k.need("ratio")?)?)?,
                     },
                     (None, None) => {
-                        return Err(bad("rpm", "`engine` needs `rpm=` (fixed or A..B) or `gear=` and `ratio=`"))
+                        return Err(bad(
+                            "rpm",
+                            "`engine` needs `rpm=` (fixed or A..B) or `gear=` and `ratio=`",
+                        ))
                     }
                 };
                 Source::Engine(Engine {
                     cylinders: cylinders as u32,
                     strokes,
                     rpm,
-                    harmonics: k.get("harmonics").map_or(Ok(vec![1]), |v| orders("harmonics", v))?,
+                    harmonics: k
+                        .get("harmonics")
+                        .map_or(Ok(vec![1]), |v| orders("harmonics", v))?,
                     torque: match k.get("torque") {
                         Some(v) => non_negative("torque", torque("torque", v)?)?,
                         None => 50.0,
@@ -557,7 +569,9 @@ impl FromStr for Source {
             other => {
                 return Err(bad(
                     "kind",
-                    format!("unknown source `{other}`: use tire, imbalance, shaft, ujoint or engine"),
+                    format!(
+                        "unknown source `{other}`: use tire, imbalance, shaft, ujoint or engine"
+                    ),
                 ))
             }
         };
@@ -586,11 +600,24 @@ fn wheel_body(model: &Model, name: &str, key: &str) -> Result<usize> {
     }
     Err(Error::invalid_with_help(
         format!("source.{key}"),
-        format!("model `{}` has no wheel body or road contact `{name}`", model.name()),
+        format!(
+            "model `{}` has no wheel body or road contact `{name}`",
+            model.name()
+        ),
         format!(
             "bodies: {}; contacts: {}",
-            model.bodies().iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", "),
-            model.contacts().iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+            model
+                .bodies()
+                .iter()
+                .map(|b| b.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            model
+                .contacts()
+                .iter()
+                .map(|c| c.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     ))
 }
@@ -616,7 +643,12 @@ fn body_or_err(model: &Model, name: &str, key: &str) -> Result<usize> {
             format!("model `{}` has no body `{name}`", model.name()),
             format!(
                 "bodies: {}",
-                model.bodies().iter().map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ")
+                model
+                    .bodies()
+                    .iter()
+                    .map(|b| b.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         )
     })
@@ -635,7 +667,14 @@ fn phasor(amplitude: f64, phase: f64) -> c64 {
 }
 
 /// A moment about `axis` on body `b`, or an error if the body has no such rotation.
-fn moment_load(model: &Model, b: usize, axis: usize, key: &str, what: String, amp: c64) -> Result<Load> {
+fn moment_load(
+    model: &Model,
+    b: usize,
+    axis: usize,
+    key: &str,
+    what: String,
+    amp: c64,
+) -> Result<Load> {
     let g = rotation_gradient(&model.bodies()[b], unit(axis), model.n_dofs());
     if g.iter().all(|x| *x == 0.0) {
         return Err(Error::invalid_with_help(
@@ -657,7 +696,14 @@ fn moment_load(model: &Model, b: usize, axis: usize, key: &str, what: String, am
 }
 
 /// A force along `axis` at the CG of body `b`; `None` when the body cannot move along it.
-fn force_load(model: &Model, b: usize, pos: [f64; 3], axis: usize, what: String, amp: c64) -> Option<Load> {
+fn force_load(
+    model: &Model,
+    b: usize,
+    pos: [f64; 3],
+    axis: usize,
+    what: String,
+    amp: c64,
+) -> Option<Load> {
     let g = point_gradient(&model.bodies()[b], pos, unit(axis), model.n_dofs());
     (amp.norm() > 0.0 && g.iter().any(|x| *x != 0.0)).then_some(Load {
         what,
@@ -718,7 +764,14 @@ impl Source {
                     ]
                     .into_iter()
                     .filter_map(|(ax, a, p, w)| {
-                        force_load(model, b, body.cg, ax, format!("{w} force at {}", body.name), phasor(a, p))
+                        force_load(
+                            model,
+                            b,
+                            body.cg,
+                            ax,
+                            format!("{w} force at {}", body.name),
+                            phasor(a, p),
+                        )
                     })
                     .collect();
                     hs.push(Harmonic {
@@ -747,7 +800,14 @@ impl Source {
                 ]
                 .into_iter()
                 .filter_map(|(ax, a, ph, what)| {
-                    force_load(model, b, body.cg, ax, format!("{what} at {}", body.name), phasor(a, ph))
+                    force_load(
+                        model,
+                        b,
+                        body.cg,
+                        ax,
+                        format!("{what} at {}", body.name),
+                        phasor(a, ph),
+                    )
                 })
                 .collect();
                 for (ax, ph) in [(0, p), (2, p - PI / 2.0)] {
@@ -777,7 +837,14 @@ impl Source {
                 let loads = [(2, s.phase, "z"), (1, s.phase - PI / 2.0, "y")]
                     .into_iter()
                     .filter_map(|(ax, ph, w)| {
-                        force_load(model, fp.body, fp.position, ax, format!("shaft imbalance force {w}"), phasor(f, ph))
+                        force_load(
+                            model,
+                            fp.body,
+                            fp.position,
+                            ax,
+                            format!("shaft imbalance force {w}"),
+                            phasor(f, ph),
+                        )
                     })
                     .collect();
                 vec![Harmonic {
@@ -815,7 +882,11 @@ impl Source {
                         Some(a2) => {
                             let s2 = 0.5 * driveline::secondary_couple_peak(u.torque, a2);
                             let s1 = 0.5 * driveline::secondary_couple_peak(u.torque, u.angle);
-                            if u.phased { (s1 - s2).abs() } else { s1 + s2 }
+                            if u.phased {
+                                (s1 - s2).abs()
+                            } else {
+                                s1 + s2
+                            }
                         }
                     };
                     loads.push(moment_load(

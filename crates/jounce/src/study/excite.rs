@@ -34,8 +34,8 @@ use super::table::{Display, Meta, PlotHint, Table, Tabular};
 use crate::error::{Error, Result};
 use crate::excitation::{Harmonic, Operating, Source};
 use crate::frequency::{c64, Excitation, FrequencyResponse, Method, Response};
-use crate::study::limits;
 use crate::model::Model;
+use crate::study::limits;
 
 /// The phase relation between sources (corners).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -199,7 +199,10 @@ impl ExciteRequest {
         if self.speed_to < self.speed_from {
             return Err(Error::invalid_with_help(
                 "speed_to",
-                format!("the speed range {}..{} m/s runs backwards", self.speed_from, self.speed_to),
+                format!(
+                    "the speed range {}..{} m/s runs backwards",
+                    self.speed_from, self.speed_to
+                ),
                 "give the lower speed first",
             ));
         }
@@ -210,7 +213,12 @@ impl ExciteRequest {
         let n_harm_guess = self.sources.len() * 8;
         limits::count(
             "speeds",
-            &format!("speeds × sources × outputs ({} × {} × {})", self.speeds, self.sources.len(), outputs.len()),
+            &format!(
+                "speeds × sources × outputs ({} × {} × {})",
+                self.speeds,
+                self.sources.len(),
+                outputs.len()
+            ),
             (self.speeds * n_harm_guess * outputs.len().max(1)) as f64,
             limits::MAX_POINTS as f64,
             "use fewer speeds, sources or outputs",
@@ -248,7 +256,11 @@ impl ExciteRequest {
         for (i, &v) in speeds.iter().enumerate() {
             let op = Operating {
                 speed_mps: v,
-                progress: if n == 1 { 0.0 } else { i as f64 / (n - 1) as f64 },
+                progress: if n == 1 {
+                    0.0
+                } else {
+                    i as f64 / (n - 1) as f64
+                },
             };
             let hs = sources
                 .iter()
@@ -403,7 +415,13 @@ pub fn total_rms(items: &[(f64, c64)]) -> f64 {
     }
     groups
         .iter()
-        .map(|(f, z)| if *f == 0.0 { z.norm_sqr() } else { z.norm_sqr() / 2.0 })
+        .map(|(f, z)| {
+            if *f == 0.0 {
+                z.norm_sqr()
+            } else {
+                z.norm_sqr() / 2.0
+            }
+        })
         .sum::<f64>()
         .sqrt()
 }
@@ -461,7 +479,13 @@ impl Tabular for ExciteResult {
             .real("speed_mps", "speed", "m/s", Display::Significant(5), speed)
             .real("speed_kmh", "speed", "km/h", Display::Significant(5), kmh)
             .text("order", "order", label)
-            .real("frequency_hz", "frequency", "Hz", Display::Significant(5), freq);
+            .real(
+                "frequency_hz",
+                "frequency",
+                "Hz",
+                Display::Significant(5),
+                freq,
+            );
         let n_out = self.orders.first().map_or(0, |t| t.outputs.len());
         for o in 0..n_out {
             let c0 = &self.orders[0].outputs[o];
@@ -495,7 +519,13 @@ impl Tabular for ExciteResult {
             "excite-total",
             format!("{}: RMS of all orders together per speed", self.model),
         ))
-        .real("speed_mps", "speed", "m/s", Display::Significant(5), self.speed_mps.clone())
+        .real(
+            "speed_mps",
+            "speed",
+            "m/s",
+            Display::Significant(5),
+            self.speed_mps.clone(),
+        )
         .real(
             "speed_kmh",
             "speed",
@@ -506,7 +536,13 @@ impl Tabular for ExciteResult {
         let mut y = Vec::new();
         for c in &self.total {
             let name = format!("{}:rms [{}]", c.name, c.unit);
-            total = total.real(&name, &format!("{} RMS", c.name), &c.unit, Display::Sci(3), c.rms.clone());
+            total = total.real(
+                &name,
+                &format!("{} RMS", c.name),
+                &c.unit,
+                Display::Sci(3),
+                c.rms.clone(),
+            );
             y.push(name);
         }
         let total = total.with_plot(PlotHint {
@@ -515,27 +551,30 @@ impl Tabular for ExciteResult {
             log_x: false,
             log_y: true,
         });
-        let modes = meta(Table::new("excite-modes", format!("{}: modes (Campbell lines)", self.model)))
-            .integer("mode", "mode", (1..=self.modes.len() as i64).collect())
-            .real(
-                "frequency_hz",
-                "frequency",
-                "Hz",
-                Display::Significant(4),
-                self.modes.iter().map(|m| m.frequency_hz).collect(),
-            )
-            .optional(
-                "damping_ratio",
-                "damping ratio",
-                "",
-                Display::Significant(3),
-                self.modes.iter().map(|m| m.damping_ratio).collect(),
-            )
-            .text(
-                "dominant_dof",
-                "dominant DOF",
-                self.modes.iter().map(|m| m.dominant_dof.clone()).collect(),
-            );
+        let modes = meta(Table::new(
+            "excite-modes",
+            format!("{}: modes (Campbell lines)", self.model),
+        ))
+        .integer("mode", "mode", (1..=self.modes.len() as i64).collect())
+        .real(
+            "frequency_hz",
+            "frequency",
+            "Hz",
+            Display::Significant(4),
+            self.modes.iter().map(|m| m.frequency_hz).collect(),
+        )
+        .optional(
+            "damping_ratio",
+            "damping ratio",
+            "",
+            Display::Significant(3),
+            self.modes.iter().map(|m| m.damping_ratio).collect(),
+        )
+        .text(
+            "dominant_dof",
+            "dominant DOF",
+            self.modes.iter().map(|m| m.dominant_dof.clone()).collect(),
+        );
         vec![main, total, modes]
     }
 }
