@@ -2,6 +2,7 @@
 
 mod comfort;
 mod commands;
+mod excite;
 mod family;
 mod frf;
 mod io;
@@ -77,6 +78,8 @@ enum Command {
     Modes(commands::ModesArgs),
     /// List the output channels of a model with their units.
     Channels(ModelArgs),
+    /// Order tracking of on-board sources (tire/wheel, driveline, engine) across a speed range.
+    Excite(Box<excite::ExciteArgs>),
     /// Frequency response of channels to the road, one contact or a force (modal superposition).
     Frf(Box<frf::FrfArgs>),
     /// Steady-state response to a sinusoidal road swept through speed (f = V/λ), with statistics.
@@ -124,6 +127,7 @@ fn run(cli: Cli) -> Result<(), io::CliError> {
         Command::Check { model } => commands::check(&model),
         Command::Modes(a) => commands::modes(&a),
         Command::Channels(a) => commands::channels(&a),
+        Command::Excite(args) => excite::run(&args),
         Command::Frf(args) => frf::run(&args),
         Command::SweepSpeed(args) => frf::sweep(&args),
         Command::Road(cmd) => road::run(&cmd),
