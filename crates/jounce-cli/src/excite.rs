@@ -73,7 +73,7 @@ pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| {
             s.parse::<Source>()
-                .map_err(|e| CliError::new(format!("--source {s}: {}", fail(&e, arg).0)))
+                .map_err(|e| CliError::new(format!("--source {s}: {}", fail(&e.into(), arg).0)))
         })
         .collect::<Result<Vec<_>, _>>()?;
     let request = ExciteRequest {

@@ -410,8 +410,7 @@ fn engine_firing_follows_rpm_and_bad_specs_name_their_key() {
                 let _ = s;
             }
             Ok(_) => panic!("{spec} was accepted"),
-            Err(jounce::Error::Invalid { field: f, .. }) => assert_eq!(f, field, "{spec}"),
-            Err(e) => panic!("{spec}: {e}"),
+            Err(e) => assert_eq!(e.field, field, "{spec}"),
         }
     }
     // A tire on a body that does not exist names the field and lists the bodies.
@@ -427,5 +426,6 @@ fn engine_firing_follows_rpm_and_bad_specs_name_their_key() {
         )
         .unwrap_err();
     assert!(e.to_string().contains("source.corner"), "{e}");
-    assert!(e.help().unwrap().contains("wheel"));
+    assert!(e.help.as_deref().unwrap().contains("wheel"));
 }
+

@@ -9,10 +9,13 @@ use std::str::FromStr;
 use faer::c64;
 
 use super::{driveline, engine, speed, tire};
-use crate::error::{Error, Result};
+use crate::diagnostic::InvalidInput;
 use crate::model::channels::{point_gradient, rotation_gradient};
 use crate::model::{Endpoint, Model};
 use crate::units::{parse_quantity, Dimension};
+
+/// Errors of this layer: the bad field (`source.KEY`), what is wrong and how to fix it.
+type Result<T> = std::result::Result<T, InvalidInput>;
 
 /// One real generalized-force shape with its complex amplitude: the force on the DOFs is
 /// `Re(amplitude · e^{jωt}) · generalized`.
@@ -206,8 +209,8 @@ shaft:on=B[.P],me=50g·cm,ratio=3.55[,radius=][,phase=]; \
 ujoint:angle=8deg,ratio=3.55[,angle2=8deg][,phased=yes|no][,inertia=0.1kg·m²][,torque=200N·m][,on=body][,axis=x|y|z]; \
 engine:cylinders=4[,strokes=4][,rpm=800|rpm=800..6000|gear=1,ratio=3.55][,torque=50N·m][,harmonics=1..3][,decay=0.5][,on=powertrain][,axis=x|y]";
 
-fn bad(key: &str, msg: impl Into<String>) -> Error {
-    Error::invalid_with_help(format!("source.{key}"), msg, HELP)
+fn bad(key: &str, msg: impl Into<String>) -> InvalidInput {
+    InvalidInput::new(format!("source.{key}"), msg).with_help(HELP)
 }
 
 fn quantity(key: &str, v: &str, dim: Dimension) -> Result<f64> {
@@ -408,7 +411,7 @@ impl<'a> Keys<'a> {
 }
 
 impl FromStr for Source {
-    type Err = Error;
+    type Err = InvalidInput;
 
     fn from_str(s: &str) -> Result<Source> {
         let mut k = Keys::parse(s.trim())?;
@@ -598,28 +601,28 @@ fn wheel_body(model: &Model, name: &str, key: &str) -> Result<usize> {
             }
         }
     }
-    Err(Error::invalid_with_help(
+    Err(InvalidInput::new(
         format!("source.{key}"),
         format!(
             "model `{}` has no wheel body or road contact `{name}`",
             model.name()
         ),
-        format!(
-            "bodies: {}; contacts: {}",
-            model
-                .bodies()
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            model
-                .contacts()
-                .iter()
-                .map(|c| c.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    ))
+    )
+    .with_help(format!(
+        "bodies: {}; contacts: {}",
+        model
+            .bodies()
+            .iter()
+            .map(|b| b.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        model
+            .contacts()
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )))
 }
 
 /// Stiffness of the tire element(s) between a road contact and `body`, N/m.
@@ -638,19 +641,19 @@ fn tire_stiffness(model: &Model, body: usize) -> f64 {
 
 fn body_or_err(model: &Model, name: &str, key: &str) -> Result<usize> {
     model.body_index(name).ok_or_else(|| {
-        Error::invalid_with_help(
+        InvalidInput::new(
             format!("source.{key}"),
             format!("model `{}` has no body `{name}`", model.name()),
-            format!(
-                "bodies: {}",
-                model
-                    .bodies()
-                    .iter()
-                    .map(|b| b.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
         )
+        .with_help(format!(
+            "bodies: {}",
+            model
+                .bodies()
+                .iter()
+                .map(|b| b.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
     })
 }
 
@@ -677,15 +680,15 @@ fn moment_load(
 ) -> Result<Load> {
     let g = rotation_gradient(&model.bodies()[b], unit(axis), model.n_dofs());
     if g.iter().all(|x| *x == 0.0) {
-        return Err(Error::invalid_with_help(
+        return Err(InvalidInput::new(
             format!("source.{key}"),
             format!(
                 "body `{}` has no rotation about {} for this moment to act on",
                 model.bodies()[b].name,
                 AXES[axis]
             ),
-            "choose another body with on= or another axis with axis=",
-        ));
+        )
+        .with_help("choose another body with on= or another axis with axis="));
     }
     Ok(Load {
         what,
@@ -946,11 +949,8 @@ impl Source {
             }
         };
         if out.iter().all(|h| h.loads.is_empty()) {
-            return Err(Error::invalid_with_help(
-                "source",
-                format!("`{n}` puts no force on any DOF of model `{}`", model.name()),
-                "the body has none of the DOFs the source acts along (tire radial: z; imbalance: z or x)",
-            ));
+            return Err(InvalidInput::new("source",
+                format!("`{n}` puts no force on any DOF of model `{}`", model.name())).with_help("the body has none of the DOFs the source acts along (tire radial: z; imbalance: z or x)"));
         }
         Ok(out)
     }

@@ -265,7 +265,7 @@ impl ExciteRequest {
             let hs = sources
                 .iter()
                 .map(|s| s.harmonics(model, op))
-                .collect::<Result<Vec<_>>>()?;
+                .collect::<std::result::Result<Vec<_>, _>>()?;
             per_speed.push(hs);
         }
         let fr = FrequencyResponse::new(model)?;
