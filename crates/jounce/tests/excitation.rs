@@ -428,4 +428,3 @@ fn engine_firing_follows_rpm_and_bad_specs_name_their_key() {
     assert!(e.to_string().contains("source.corner"), "{e}");
     assert!(e.help.as_deref().unwrap().contains("wheel"));
 }
-
