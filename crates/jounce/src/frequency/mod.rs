@@ -441,9 +441,9 @@ impl<'m> FrequencyResponse<'m> {
         let outs: Vec<OutputModal> = outputs
             .iter()
             .map(|ch| OutputModal {
-                p: project(&ch.form.q),
-                pv: project(&ch.form.qd),
-                pa: project(&ch.form.qdd),
+                p: project(&ch.form.q.to_dense()),
+                pv: project(&ch.form.qd.to_dense()),
+                pa: project(&ch.form.qdd.to_dense()),
                 feed: terms
                     .iter()
                     .map(|t| {

@@ -35,8 +35,15 @@ pub(crate) fn output_rows(outputs: &[&Channel]) -> Vec<Vec<(usize, f64, f64, f64
         .iter()
         .map(|ch| {
             let f = &ch.form;
-            (0..f.q.len())
-                .filter(|&i| f.q[i] != 0.0 || f.qd[i] != 0.0 || f.qdd[i] != 0.0)
+            let mut dofs: Vec<usize> =
+                f.q.nonzeros()
+                    .chain(f.qd.nonzeros())
+                    .chain(f.qdd.nonzeros())
+                    .map(|(i, _)| i)
+                    .collect();
+            dofs.sort_unstable();
+            dofs.dedup();
+            dofs.into_iter()
                 .map(|i| (i, f.q[i], f.qd[i], f.qdd[i]))
                 .collect()
         })

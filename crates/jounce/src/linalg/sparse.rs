@@ -266,3 +266,87 @@ impl SparsePencil {
         }
     }
 }
+
+/// Cholesky of a real symmetric matrix given by its lower-triangle entries `(row, col, value)`,
+/// `row ≥ col`, duplicates summed (the element-by-element assembly of `Σₑ kₑ·gₑ·gₑᵀ`): faer's
+/// sparse Cholesky with its fill-reducing ordering, O(n) for a chain instead of the dense n³/3.
+/// `None` if the matrix is not positive definite (or an entry is out of range).
+pub struct SparseLlt(faer::sparse::linalg::solvers::Llt<usize, f64>);
+
+impl SparseLlt {
+    /// Factorise the `n × n` matrix of `lower` (entries on and below the diagonal).
+    pub fn new(n: usize, lower: &[(usize, usize, f64)]) -> Option<SparseLlt> {
+        use faer::sparse::{SparseColMat, Triplet};
+        let mut t: Vec<Triplet<usize, usize, f64>> = lower
+            .iter()
+            .filter(|&&(i, j, _)| i >= j && i < n)
+            .map(|&(i, j, v)| Triplet::new(i, j, v))
+            .collect();
+        // The diagonal always, so a DOF without stiffness is a failed factorisation (not
+        // structurally singular) and every column exists.
+        t.extend((0..n).map(|i| Triplet::new(i, i, 0.0)));
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).ok()?;
+        a.sp_cholesky(faer::Side::Lower).ok().map(SparseLlt)
+    }
+
+    /// Solve `A x = b` in place.
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = b.len();
+        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        self.0.solve_in_place_with_conj(Conj::No, rhs);
+    }
+}
+
+#[cfg(test)]
+mod llt_tests {
+    /// A tridiagonal SPD matrix (the stiffness of a fixed–free chain of unit springs): the
+    /// solution of `A x = e_last` is `x_i = i + 1` (closed form: the flexibility of the chain).
+    #[test]
+    fn sparse_cholesky_solves_a_chain() {
+        let n = 50;
+        let mut lower = Vec::new();
+        for i in 0..n {
+            // Spring i joins DOF i−1 (or ground) to DOF i.
+            lower.push((i, i, 1.0));
+            if i > 0 {
+                lower.push((i - 1, i - 1, 1.0));
+                lower.push((i, i - 1, -1.0));
+            }
+        }
+        let llt = super::SparseLlt::new(n, &lower).expect("positive definite");
+        let mut b = vec![0.0; n];
+        b[n - 1] = 1.0;
+        llt.solve_in_place(&mut b);
+        for (i, x) in b.iter().enumerate() {
+            assert!((x - (i + 1) as f64).abs() < 1e-12 * n as f64, "{i}: {x}");
+        }
+        // A free chain (no ground spring) is singular: refused.
+        let free: Vec<_> = lower.into_iter().skip(1).collect();
+        assert!(super::SparseLlt::new(n, &free).is_none());
+    }
+}
+
+/// Whether `A − τ·I` is positive definite, for a symmetric `A` (its lower triangle is read):
+/// faer's sparse Cholesky when `A` is large and sparse (from 64 rows and at most a quarter of
+/// the entries non-zero: O(n) for a chain), the dense Cholesky otherwise.
+pub fn shifted_is_positive_definite(a: &Mat<f64>, tau: f64) -> bool {
+    let n = a.nrows();
+    let shift = |i: usize, j: usize| a[(i, j)] - if i == j { tau } else { 0.0 };
+    if n >= 64 {
+        let mut lower = Vec::new();
+        for j in 0..n {
+            for i in j..n {
+                let v = shift(i, j);
+                if v != 0.0 {
+                    lower.push((i, j, v));
+                }
+            }
+        }
+        if (2 * lower.len()) as f64 <= 0.25 * (n * n) as f64 {
+            return SparseLlt::new(n, &lower).is_some();
+        }
+    }
+    Mat::<f64>::from_fn(n, n, shift)
+        .llt(faer::Side::Lower)
+        .is_ok()
+}

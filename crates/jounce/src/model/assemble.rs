@@ -1457,8 +1457,7 @@ fn check_rigid_body_modes(model: &Model, spec: &VehicleSpec) -> Result<Vec<Strin
         .fold(0.0, f64::max);
     let rounding = 64.0 * n as f64 * f64::EPSILON * (frobenius + gershgorin);
     let tau = rounding.max(1e-8 * gershgorin);
-    let shifted = Mat::<f64>::from_fn(n, n, |i, j| scaled[(i, j)] - if i == j { tau } else { 0.0 });
-    if shifted.llt(faer::Side::Lower).is_ok() {
+    if crate::linalg::sparse::shifted_is_positive_definite(&scaled, tau) {
         return Ok(Vec::new());
     }
     let modes = undamped(&Mat::<f64>::identity(n, n), &scaled).map_err(|e| {

@@ -20,7 +20,7 @@ use faer::Mat;
 use serde::Serialize;
 
 pub use builder::ModelBuilder;
-pub use channels::{Channel, LinearForm, Quantity};
+pub use channels::{Channel, Coeffs, LinearForm, Quantity};
 pub use spec::{Dof, ElementKind, Track, VehicleSpec};
 
 use crate::diagnostic::ModelError;

@@ -98,15 +98,12 @@ impl StateSpace {
         let nc = f.w.len();
         let mut c = vec![0.0; 2 * n];
         let mut d = vec![0.0; 2 * nc];
-        c[..n].copy_from_slice(&f.q);
-        c[n..].copy_from_slice(&f.qd);
-        d[..nc].copy_from_slice(&f.w);
-        d[nc..].copy_from_slice(&f.wd);
+        f.q.write_dense(&mut c[..n]);
+        f.qd.write_dense(&mut c[n..]);
+        f.w.write_dense(&mut d[..nc]);
+        f.wd.write_dense(&mut d[nc..]);
         // q̈ = −M⁻¹K q − M⁻¹C q̇ + M⁻¹Kᵤ w + M⁻¹Cᵤ ẇ
-        for (i, &a) in f.qdd.iter().enumerate() {
-            if a == 0.0 {
-                continue;
-            }
+        for (i, a) in f.qdd.nonzeros() {
             for j in 0..n {
                 c[j] -= a * self.minv_k[(i, j)];
                 c[n + j] -= a * self.minv_c[(i, j)];

@@ -64,13 +64,38 @@ pub fn static_state(model: &Model) -> Result<StaticState, NoEquilibrium> {
     model.require_equilibrium().cloned()
 }
 
+/// Models with at least this many DOFs solve the tangent stiffness with the sparse Cholesky
+/// (`linalg::sparse::SparseLlt`: O(n) for a chain); below, the dense Cholesky is faster.
+pub(crate) const SPARSE_MIN_DOFS: usize = 64;
+
+/// An element's non-zero DOF-gradient entries `(dof, g)`: the few DOFs its ends move.
+fn gradient_entries(e: &Element) -> Vec<(usize, f64)> {
+    e.dof_gradient
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| **g != 0.0)
+        .map(|(i, g)| (i, *g))
+        .collect()
+}
+
+/// `g·q` over the non-zero entries (the compression with the road at rest).
+fn compression(g: &[(usize, f64)], q: &[f64]) -> f64 {
+    g.iter().map(|&(i, gi)| gi * q[i]).sum()
+}
+
 /// `r(q)` into `r`; returns max |r|.
-fn residual(elements: &[Element], fg: &[f64], q: &[f64], r: &mut [f64]) -> f64 {
+fn residual(
+    elements: &[Element],
+    grads: &[Vec<(usize, f64)>],
+    fg: &[f64],
+    q: &[f64],
+    r: &mut [f64],
+) -> f64 {
     r.copy_from_slice(fg);
-    for e in elements {
-        let f = e.law.force(e.compression(q, &[]), 0.0);
-        for (ri, gi) in r.iter_mut().zip(&e.dof_gradient) {
-            *ri -= gi * f;
+    for (e, g) in elements.iter().zip(grads) {
+        let f = e.law.force(compression(g, q), 0.0);
+        for &(i, gi) in g {
+            r[i] -= gi * f;
         }
     }
     r.iter().fold(0.0, |m, x| m.max(x.abs()))
@@ -81,20 +106,22 @@ fn residual(elements: &[Element], fg: &[f64], q: &[f64], r: &mut [f64]) -> f64 {
 /// displacements, so a stiff element turns the rounding of `q` into force), with a margin; or
 /// below a relative 1e-9 of the largest load. An absolute tolerance refused equilibria of stiff
 /// models (a 1e13 N/m suspension balances to 1e-5 N of a 4.5 kN load, which is rounding).
-fn balanced(elements: &[Element], fg: &[f64], q: &[f64], r: &[f64], scale: f64) -> bool {
+fn balanced(
+    elements: &[Element],
+    grads: &[Vec<(usize, f64)>],
+    fg: &[f64],
+    q: &[f64],
+    r: &[f64],
+    scale: f64,
+) -> bool {
     let mut bound: Vec<f64> = fg.iter().map(|f| f.abs()).collect();
-    for e in elements {
-        let d = e.compression(q, &[]);
+    for (e, g) in elements.iter().zip(grads) {
+        let d = compression(g, q);
         let (f, k, _) = e.law.tangent(d, 0.0);
-        let spread: f64 = e
-            .dof_gradient
-            .iter()
-            .zip(q)
-            .map(|(g, x)| (g * x).abs())
-            .sum();
+        let spread: f64 = g.iter().map(|&(i, gi)| (gi * q[i]).abs()).sum();
         let term = f.abs() + k.abs() * spread;
-        for (b, g) in bound.iter_mut().zip(&e.dof_gradient) {
-            *b += g.abs() * term;
+        for &(i, gi) in g {
+            bound[i] += gi.abs() * term;
         }
     }
     r.iter()
@@ -102,9 +129,66 @@ fn balanced(elements: &[Element], fg: &[f64], q: &[f64], r: &[f64], scale: f64) 
         .all(|(ri, b)| ri.abs() <= 1e-9 * scale.max(1.0) || ri.abs() <= 1e3 * f64::EPSILON * b)
 }
 
-/// Newton's method on `r(q) = 0` from `q = 0`.
+/// The Newton step `J⁻¹ r` with the tangent stiffness `J = Σₑ kₑ·gₑ·gₑᵀ` at `q`, assembled from
+/// the elements' few non-zero gradient entries; dense Cholesky or sparse Cholesky. `None`: not
+/// positive definite.
+fn newton_step(
+    elements: &[Element],
+    grads: &[Vec<(usize, f64)>],
+    q: &[f64],
+    r: &[f64],
+    sparse: bool,
+) -> Option<Vec<f64>> {
+    let n = q.len();
+    let tangents = elements
+        .iter()
+        .zip(grads)
+        .map(|(e, g)| (e.law.tangent(compression(g, q), 0.0).1, g))
+        .filter(|(k, _)| *k != 0.0);
+    if sparse {
+        let mut lower = Vec::new();
+        for (k, g) in tangents {
+            for &(a, ga) in g {
+                for &(b, gb) in g {
+                    if a >= b {
+                        lower.push((a, b, k * ga * gb));
+                    }
+                }
+            }
+        }
+        let llt = crate::linalg::sparse::SparseLlt::new(n, &lower)?;
+        let mut step = r.to_vec();
+        llt.solve_in_place(&mut step);
+        return Some(step);
+    }
+    let mut j = Mat::<f64>::zeros(n, n);
+    for (k, g) in tangents {
+        for &(a, ga) in g {
+            for &(b, gb) in g {
+                j[(a, b)] += k * ga * gb;
+            }
+        }
+    }
+    let llt = j.llt(Side::Lower).ok()?;
+    let rhs = Mat::<f64>::from_fn(n, 1, |i, _| r[i]);
+    let step = llt.solve(&rhs);
+    Some((0..n).map(|i| step[(i, 0)]).collect())
+}
+
+/// Newton's method on `r(q) = 0` from `q = 0`; the tangent solved sparse from
+/// [`SPARSE_MIN_DOFS`] DOFs.
 pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoEquilibrium> {
+    solve_with(elements, fg, fg.len() >= SPARSE_MIN_DOFS)
+}
+
+/// [`solve`] with the tangent solved by the sparse (`true`) or dense Cholesky.
+pub(crate) fn solve_with(
+    elements: &[Element],
+    fg: &[f64],
+    sparse: bool,
+) -> Result<StaticState, NoEquilibrium> {
     let n = fg.len();
+    let grads: Vec<Vec<(usize, f64)>> = elements.iter().map(gradient_entries).collect();
     let scale = fg.iter().fold(0.0f64, |m, x| m.max(x.abs()))
         + elements.iter().map(|e| e.law.preload.abs()).sum::<f64>();
     let tol = 1e-13 * scale.max(1.0);
@@ -112,41 +196,23 @@ pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoE
     let mut r = vec![0.0; n];
     let mut trial = vec![0.0; n];
     let mut r_trial = vec![0.0; n];
-    let mut norm = residual(elements, fg, &q, &mut r);
+    let mut norm = residual(elements, &grads, fg, &q, &mut r);
     let mut iterations = 0;
     while norm > tol && iterations < 200 {
         iterations += 1;
-        let mut j = Mat::<f64>::zeros(n, n);
-        for e in elements {
-            let k = e.law.tangent(e.compression(&q, &[]), 0.0).1;
-            if k == 0.0 {
-                continue;
-            }
-            let g = &e.dof_gradient;
-            for a in 0..n {
-                if g[a] == 0.0 {
-                    continue;
-                }
-                for b in 0..n {
-                    j[(a, b)] += k * g[a] * g[b];
-                }
-            }
-        }
-        let Ok(llt) = j.llt(Side::Lower) else {
+        let Some(step) = newton_step(elements, &grads, &q, &r, sparse) else {
             return Err(NoEquilibrium(
                 "the tangent stiffness is singular (a rigid-body mode, or every element holding a \
                  body has lifted off or has no stiffness)"
                     .into(),
             ));
         };
-        let rhs = Mat::<f64>::from_fn(n, 1, |i, _| r[i]);
-        let step = llt.solve(&rhs);
         let mut alpha = 1.0;
         let improved = loop {
             for i in 0..n {
-                trial[i] = q[i] + alpha * step[(i, 0)];
+                trial[i] = q[i] + alpha * step[i];
             }
-            let nt = residual(elements, fg, &trial, &mut r_trial);
+            let nt = residual(elements, &grads, fg, &trial, &mut r_trial);
             if nt < norm {
                 q.copy_from_slice(&trial);
                 r.copy_from_slice(&r_trial);
@@ -163,14 +229,14 @@ pub(crate) fn solve(elements: &[Element], fg: &[f64]) -> Result<StaticState, NoE
             break;
         }
     }
-    if !balanced(elements, fg, &q, &r, scale) {
+    if !balanced(elements, &grads, fg, &q, &r, scale) {
         return Err(NoEquilibrium(format!(
             "Newton's method stopped with a force imbalance of {norm:.3e} N after {iterations} \
              iterations (a spring too soft to carry its load, or stops and lift-off that leave no \
              equilibrium)"
         )));
     }
-    let element_deflection: Vec<f64> = elements.iter().map(|e| e.compression(&q, &[])).collect();
+    let element_deflection: Vec<f64> = grads.iter().map(|g| compression(g, &q)).collect();
     let element_force = elements
         .iter()
         .zip(&element_deflection)
@@ -204,6 +270,73 @@ mod tests {
         assert!((s.element_force[tire] - w).abs() < 1e-6 * w);
         assert!((s.element_force[susp] - 454.5 * m.gravity).abs() < 1e-6 * w);
         assert!((s.element_deflection[tire] - w / 176e3).abs() < 1e-9);
+    }
+
+    /// The sparse Cholesky path gives the dense path's equilibrium to 1e-12 (relative to the
+    /// largest displacement): on a 50-DOF chain (linear laws: one Newton step solves it) and on
+    /// the nonlinear full car (progressive springs, bump stops: several Newton steps).
+    #[test]
+    fn sparse_statics_equal_dense_statics() {
+        let chain = crate::model::builder::test_chain(50, 300.0);
+        let car = presets::load("full-car-7dof-nonlinear").unwrap().unwrap();
+        for m in [&chain, &car] {
+            let fg = super::gravity_force(m);
+            let dense = super::solve_with(&m.elements, &fg, false).unwrap();
+            let sparse = super::solve_with(&m.elements, &fg, true).unwrap();
+            let big = dense
+                .displacement
+                .iter()
+                .fold(0.0f64, |a, x| a.max(x.abs()));
+            assert!(big > 1e-3, "a real sag: {big}");
+            for (a, b) in dense.displacement.iter().zip(&sparse.displacement) {
+                assert!((a - b).abs() <= 1e-12 * big, "{}: {a} vs {b}", m.name);
+            }
+            for (a, b) in dense.element_force.iter().zip(&sparse.element_force) {
+                let w = dense
+                    .element_force
+                    .iter()
+                    .fold(0.0f64, |a, x| a.max(x.abs()));
+                assert!((a - b).abs() <= 1e-12 * w, "{}: {a} vs {b}", m.name);
+            }
+        }
+        // Closed form for the chain: the tire carries the whole weight, spring i the weight of
+        // the bodies above it.
+        let s = super::static_state(&chain).unwrap();
+        let weights: Vec<f64> = chain
+            .bodies
+            .iter()
+            .map(|b| b.mass * chain.gravity)
+            .collect();
+        let total: f64 = weights.iter().sum();
+        let tire = chain.element_index("tire").unwrap();
+        assert!((s.element_force[tire] - total).abs() < 1e-9 * total);
+        let s10 = chain.element_index("s10").unwrap();
+        let above: f64 = weights[10..].iter().sum();
+        assert!((s.element_force[s10] - above).abs() < 1e-9 * total);
+    }
+
+    /// A 2,000-DOF chain takes the sparse path (the dense one would be a 2,000² Cholesky) and
+    /// still balances every spring's load exactly.
+    #[test]
+    fn large_chain_statics_are_sparse_and_exact() {
+        let chain = crate::model::builder::test_chain(2000, 300.0);
+        let s = super::static_state(&chain).unwrap();
+        let w: Vec<f64> = chain
+            .bodies
+            .iter()
+            .map(|b| b.mass * chain.gravity)
+            .collect();
+        let total: f64 = w.iter().sum();
+        let mut above = total;
+        for (i, e) in chain.elements.iter().enumerate() {
+            // Element i carries the bodies i.. (the tire is element 0, spring i joins i−1, i).
+            assert!(
+                (s.element_force[i] - above).abs() < 1e-9 * total,
+                "{}",
+                e.name
+            );
+            above -= w[i];
+        }
     }
 
     /// No element carries the load: refused, not balanced by the rounding rule.

@@ -101,9 +101,9 @@ fn sprung_channel(model: &Model, corner: &Corner, acc: bool) -> Result<Channel, 
     let g = point_gradient(&model.bodies[body], pos, [0.0, 0.0, 1.0], model.n_dofs());
     let mut form = LinearForm::zeros(model.n_dofs(), model.contacts.len());
     if acc {
-        form.qdd = g;
+        form.qdd = g.into();
     } else {
-        form.q = g;
+        form.q = g.into();
     }
     Ok(Channel {
         name: format!(
@@ -167,7 +167,7 @@ pub fn resolve(model: &Model, gain: RideGain) -> Result<Vec<ResolvedGain>, GainE
                     )));
                 }
                 let mut ch = by_name(&format!("{}.force", tire.name));
-                let scale = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x /= w);
+                let scale = |v: &mut crate::model::Coeffs| v.map_values(|x| x / w);
                 scale(&mut ch.form.q);
                 scale(&mut ch.form.qd);
                 scale(&mut ch.form.qdd);

@@ -2,8 +2,12 @@
 //! accelerations, the road or an element law.
 
 use super::super::integrators::SimError;
-use super::super::system::sparse;
-use crate::model::{Model, Quantity};
+use crate::model::{Coeffs, Model, Quantity};
+
+/// The stored coefficients of a form row.
+fn nonzeros(c: &Coeffs) -> Vec<(usize, f64)> {
+    c.nonzeros().collect()
+}
 
 /// One recorded channel compiled against the state (also the nonlinear sweeps' outputs).
 #[derive(Debug, Clone)]
@@ -130,7 +134,7 @@ pub(crate) fn probes(
         let f = &ch.form;
         let c0 = -f.q.iter().zip(qs).map(|(a, b)| a * b).sum::<f64>();
         let n = f.q.len();
-        let (sq, sqd) = (sparse(&f.q), sparse(&f.qd));
+        let (sq, sqd) = (nonzeros(&f.q), nonzeros(&f.qd));
         let rest_zero = f.qdd.iter().chain(&f.w).chain(&f.wd).all(|v| *v == 0.0);
         if rest_zero {
             match (sq.as_slice(), sqd.as_slice()) {
@@ -155,9 +159,9 @@ pub(crate) fn probes(
             c0,
             q: sq,
             qd: sqd,
-            qdd: sparse(&f.qdd),
-            w: sparse(&f.w),
-            wd: sparse(&f.wd),
+            qdd: nonzeros(&f.qdd),
+            w: nonzeros(&f.w),
+            wd: nonzeros(&f.wd),
         });
     }
     Ok((out, units))
