@@ -485,13 +485,14 @@ mod tests {
         );
     }
 
-    /// The channel forms of a 2,000-DOF chain take O(N) memory: 6 body channels × 1 coefficient
+    /// The channel forms of a chain take O(N) memory (400 DOFs here, to keep the unoptimised
+    /// test build quick; the bound is per body and element): 3 body channels × 1 coefficient
     /// per body, and an element's deflection, rate and force hold at most its two DOFs (and the
     /// tire's contact) per row: at most 2 + 2 + 6 = 10 per spring (12 with a road term). The
     /// dense forms held 5 × 2,000 per channel (≈ 1.2·10⁸ for the model).
     #[test]
     fn channel_forms_of_a_large_chain_are_linear_in_n() {
-        let n = 2000;
+        let n = 400;
         let m = crate::model::builder::test_chain(n, 300.0);
         let stored: usize = m.channels.iter().map(|c| c.form.nnz()).sum();
         let bodies = 3 * n; // z, z.vel, z.acc: one coefficient each
