@@ -7,7 +7,9 @@ use serde_json::json;
 
 use crate::print_json;
 
-/// The W5 signal: a sum of sines plus uniform noise, generated on the fly (no storage).
+/// The W5 signal: a sum of sines plus uniform noise, generated on the fly (no storage). The
+/// definition that [`w5_block`] computes faster (its test compares the two).
+#[cfg_attr(not(test), allow(dead_code))]
 pub fn w5_sample(axis: usize, i: usize, fs: f64, noise: &mut u64) -> f64 {
     let t = i as f64 / fs;
     // xorshift64: cheap, deterministic noise in [−0.5, 0.5).

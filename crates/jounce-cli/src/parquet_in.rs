@@ -19,7 +19,7 @@ pub fn evaluate(
     use jounce::study::comfort::RecordingStream;
     use parquet::basic::Type as Physical;
     use parquet::column::reader::ColumnReader;
-    use parquet::file::reader::{FileReader, RowGroupReader, SerializedFileReader};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
 
     let name = path.display().to_string();
     let err = |m: String| CliError::new(format!("{name}: error: {m}"));

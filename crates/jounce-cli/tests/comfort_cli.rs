@@ -224,12 +224,8 @@ fn parquet_recording_equals_the_csv() {
     let mut f = std::io::BufWriter::new(std::fs::File::create(&csv).unwrap());
     writeln!(f, "time_s,x,y,z").unwrap();
     for i in 0..n {
-        writeln!(
-            f,
-            "{},{},{},{}",
-            cols[0][i], cols[1][i], cols[2][i], cols[3][i]
-        )
-        .unwrap();
+        let row: Vec<String> = cols.iter().map(|c| c[i].to_string()).collect();
+        writeln!(f, "{}", row.join(",")).unwrap();
     }
     drop(f);
     let pq = tmp("rec.parquet");

@@ -235,14 +235,12 @@ fn fast_row(line: &[u8], width: usize, out: &mut Vec<f64>) -> bool {
 /// Parse `text` (whole lines, the first being line `first_line`) by the fast path into `out`;
 /// `false` at the first line it does not take (`out` then holds a prefix: discard it).
 fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) -> bool {
-    let mut line = first_line;
-    for l in text.split_inclusive(|&c| c == b'\n') {
+    for (k, l) in text.split_inclusive(|&c| c == b'\n').enumerate() {
         let l = l.strip_suffix(b"\n").unwrap_or(l);
         if !fast_row(l, width, &mut out.values) {
             return false;
         }
-        out.lines.push(line);
-        line += 1;
+        out.lines.push(first_line + k);
     }
     true
 }

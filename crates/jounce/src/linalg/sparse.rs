@@ -297,6 +297,31 @@ impl SparseLlt {
     }
 }
 
+/// Whether `A − τ·I` is positive definite, for a symmetric `A` (its lower triangle is read):
+/// faer's sparse Cholesky when `A` is large and sparse (from 64 rows and at most a quarter of
+/// the entries non-zero: O(n) for a chain), the dense Cholesky otherwise.
+pub fn shifted_is_positive_definite(a: &Mat<f64>, tau: f64) -> bool {
+    let n = a.nrows();
+    let shift = |i: usize, j: usize| a[(i, j)] - if i == j { tau } else { 0.0 };
+    if n >= 64 {
+        let mut lower = Vec::new();
+        for j in 0..n {
+            for i in j..n {
+                let v = shift(i, j);
+                if v != 0.0 {
+                    lower.push((i, j, v));
+                }
+            }
+        }
+        if (2 * lower.len()) as f64 <= 0.25 * (n * n) as f64 {
+            return SparseLlt::new(n, &lower).is_some();
+        }
+    }
+    Mat::<f64>::from_fn(n, n, shift)
+        .llt(faer::Side::Lower)
+        .is_ok()
+}
+
 #[cfg(test)]
 mod llt_tests {
     /// A tridiagonal SPD matrix (the stiffness of a fixed–free chain of unit springs): the
@@ -324,29 +349,4 @@ mod llt_tests {
         let free: Vec<_> = lower.into_iter().skip(1).collect();
         assert!(super::SparseLlt::new(n, &free).is_none());
     }
-}
-
-/// Whether `A − τ·I` is positive definite, for a symmetric `A` (its lower triangle is read):
-/// faer's sparse Cholesky when `A` is large and sparse (from 64 rows and at most a quarter of
-/// the entries non-zero: O(n) for a chain), the dense Cholesky otherwise.
-pub fn shifted_is_positive_definite(a: &Mat<f64>, tau: f64) -> bool {
-    let n = a.nrows();
-    let shift = |i: usize, j: usize| a[(i, j)] - if i == j { tau } else { 0.0 };
-    if n >= 64 {
-        let mut lower = Vec::new();
-        for j in 0..n {
-            for i in j..n {
-                let v = shift(i, j);
-                if v != 0.0 {
-                    lower.push((i, j, v));
-                }
-            }
-        }
-        if (2 * lower.len()) as f64 <= 0.25 * (n * n) as f64 {
-            return SparseLlt::new(n, &lower).is_some();
-        }
-    }
-    Mat::<f64>::from_fn(n, n, shift)
-        .llt(faer::Side::Lower)
-        .is_ok()
 }

@@ -1,7 +1,7 @@
 //! Comfort of a recording (ISO 2631-1, streamed) and of a model on a road (sine sweep or random road vs speed), and the weighting curves.
 //!
 //! - [`evaluate_recording`]: a [`RecordingRequest`] and the text of a recording (any
-//!   [`Read`]) → [`RecordingComfort`]: per-axis a_w, VDV, MTVV, crest factor; the vector sum,
+//!   [`Read`](std::io::Read)) → [`RecordingComfort`]: per-axis a_w, VDV, MTVV, crest factor; the vector sum,
 //!   A(8), Directive 2002/44/EC status, caution zones, comfort reactions, motion-sickness dose and
 //!   the one-third-octave band spectrum. Memory does not grow with the recording.
 //! - [`ModelComfortRequest::run`]: acceleration channels of a model on a sinusoidal road swept
