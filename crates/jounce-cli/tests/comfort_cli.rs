@@ -97,15 +97,18 @@ fn comfort_json_interface_on_a_sine() {
 
 #[test]
 fn memory_does_not_grow_with_the_recording() {
-    let small = sine_file("short.csv", 20);
-    let long = sine_file("long.csv", 400);
+    // Both past the reader's fixed chunk buffers (two halves of 4 MiB parsed in parallel): the
+    // 400 s file is ≈ 10 MB of text, the 1,600 s one ≈ 40 MB.
+    let small = sine_file("short.csv", 400);
+    let long = sine_file("long.csv", 1600);
     let rss = |p: &std::path::Path| {
         json(&["comfort", p.to_str().unwrap(), "--format", "json"])["peak_rss_kib"]
             .as_f64()
             .unwrap()
     };
     let (a, b) = (rss(&small), rss(&long));
-    // 20× the samples (≈ 9 MB of text) may not cost more than 2 MB of extra memory.
+    // 4× the samples (30 MB more text) may not cost more than 2 MB of extra memory (measured:
+    // 25.87 MB against 25.93 MB; the old test's 20 s file stayed inside the first chunk, 11 MB).
     assert!(b - a < 2048.0, "{a} KiB vs {b} KiB");
 }
 
