@@ -16,7 +16,7 @@ pub fn evaluate(
     req: &RecordingRequest,
     fail: &dyn Fn(jounce::Error) -> CliError,
 ) -> Result<RecordingComfort, CliError> {
-    use jounce::study::comfort::RecordingStream;
+    use jounce::study::comfort::{rate_from_time, time_column, RecordingStream, UniformTime};
     use parquet::basic::Type as Physical;
     use parquet::column::reader::ColumnReader;
     use parquet::file::reader::{FileReader, SerializedFileReader};
@@ -40,7 +40,7 @@ pub fn evaluate(
             ))
         })?);
     }
-    let time_col = ["time_s", "t_s", "time"].iter().find_map(|c| find(c));
+    let time_col = time_column(&names);
     let time_needed = req.fs.is_none();
     if time_needed && time_col.is_none() {
         return Err(err(
@@ -68,7 +68,8 @@ pub fn evaluate(
         .map(|fs| RecordingStream::new(req, fs))
         .transpose()
         .map_err(fail)?;
-    let (mut last_t, mut row0) = (None::<f64>, 0usize);
+    let mut row0 = 0usize;
+    let mut uniform: Option<UniformTime> = None;
     let mut def = Vec::<i16>::new();
     for g in 0..reader.num_row_groups() {
         let rg = reader
@@ -135,24 +136,19 @@ pub fn evaluate(
                 if t.len() < 2 {
                     return Err(err("fewer than two samples in the first row group".into()));
                 }
-                let dt = t[1] - t[0];
-                if dt.is_nan() || dt <= 0.0 {
-                    return Err(err("row 2: time does not increase".into()));
-                }
-                stream = Some(RecordingStream::new(req, 1.0 / dt).map_err(fail)?);
+                let fs = rate_from_time(t[0], t[1])
+                    .ok_or_else(|| err("row 2: time does not increase".into()))?;
+                stream = Some(RecordingStream::new(req, fs).map_err(fail)?);
             }
-            let dt = 1.0 / stream.as_ref().map_or(1.0, |s| s.fs());
+            let check = uniform
+                .get_or_insert_with(|| UniformTime::new(stream.as_ref().map_or(1.0, |s| s.fs())));
             for (i, &ti) in t.iter().enumerate() {
-                if let Some(prev) = last_t {
-                    if ((ti - prev) - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9 * ti.abs() {
-                        return Err(err(format!(
-                            "row {}: uneven time column: step {} s where {dt} s is expected\n  = help: resample the recording or give --fs to ignore the time column",
-                            row0 + i + 1,
-                            ti - prev
-                        )));
-                    }
-                }
-                last_t = Some(ti);
+                check.next(ti).map_err(|m| {
+                    err(format!(
+                        "row {}: {m}\n  = help: resample the recording or give --fs to ignore the time column",
+                        row0 + i + 1
+                    ))
+                })?;
             }
         }
         let Some(s) = stream.as_mut() else {

@@ -478,6 +478,60 @@ impl RecordingStream {
     }
 }
 
+/// The names a recording's time column (seconds) may have.
+pub const TIME_COLUMNS: [&str; 3] = ["time_s", "t_s", "time"];
+
+/// The time column among a recording's `columns`: the first one named as in [`TIME_COLUMNS`].
+pub fn time_column<S: AsRef<str>>(columns: &[S]) -> Option<usize> {
+    columns
+        .iter()
+        .position(|c| TIME_COLUMNS.contains(&c.as_ref()))
+}
+
+/// The sample rate of a time column from its first two samples; `None` when time does not
+/// increase (or is NaN).
+pub fn rate_from_time(t0: f64, t1: f64) -> Option<f64> {
+    let dt = t1 - t0;
+    (dt > 0.0).then(|| 1.0 / dt)
+}
+
+/// Checks that a time column keeps the step `1/fs`, within the rounding of a time written in
+/// decimals; every front end that reads a recording with a time column feeds it (CSV here,
+/// Parquet in the CLI).
+#[derive(Debug, Clone)]
+pub struct UniformTime {
+    dt: f64,
+    last: Option<f64>,
+}
+
+impl UniformTime {
+    /// How to mend an uneven time column (the field of the rate is `fs`).
+    pub const HELP: &'static str = "resample the recording or give `fs` to ignore the time column";
+
+    /// A check of steps `1/fs`.
+    pub fn new(fs: f64) -> Self {
+        UniformTime {
+            dt: 1.0 / fs,
+            last: None,
+        }
+    }
+
+    /// The next time sample; the message (without its place) when its step is not `1/fs`.
+    pub fn next(&mut self, t: f64) -> std::result::Result<(), String> {
+        if let Some(prev) = self.last {
+            let dt = self.dt;
+            if ((t - prev) - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9 * t.abs() {
+                return Err(format!(
+                    "uneven time column: step {} s where {dt} s is expected",
+                    t - prev
+                ));
+            }
+        }
+        self.last = Some(t);
+        Ok(())
+    }
+}
+
 /// Evaluate a recording (see [`crate::comfort::recording`] for the accepted text) streamed
 /// a block of rows at a time: memory does not grow with its length. `progress` is called every
 /// 65,536 rows or so with the bytes read so far.
@@ -489,9 +543,7 @@ pub fn evaluate_recording(
     validate(req)?;
     let mut rd = RecordingReader::new(reader, &req.axes)?;
     let columns = rd.columns.clone();
-    let time_col = columns
-        .iter()
-        .position(|c| c == "time_s" || c == "t_s" || c == "time");
+    let time_col = time_column(&columns);
     let axis_cols: Vec<usize> = req
         .axes
         .iter()
@@ -509,11 +561,8 @@ pub fn evaluate_recording(
             if rows.len() < 2 {
                 return Err(DataError::at(None, "fewer than two samples").into());
             }
-            let dt = rows[1].1[tc] - rows[0].1[tc];
-            if dt.is_nan() || dt <= 0.0 {
-                return Err(DataError::at(Some(rows[1].0), "time does not increase").into());
-            }
-            1.0 / dt
+            rate_from_time(rows[0].1[tc], rows[1].1[tc])
+                .ok_or_else(|| DataError::at(Some(rows[1].0), "time does not increase"))?
         }
         (None, None) => {
             return Err(DataError::at(None, "no sample rate")
@@ -525,9 +574,8 @@ pub fn evaluate_recording(
         return Err(Error::invalid("fs", "must be positive"));
     }
     let mut stream = RecordingStream::new(req, fs)?;
-    let dt = 1.0 / fs;
     let check_time = time_col.filter(|_| req.fs.is_none());
-    let mut last_t: Option<f64> = None;
+    let mut uniform = UniformTime::new(fs);
     let mut block = RowBlock::default();
     loop {
         rd.next_block(&mut block)?;
@@ -536,22 +584,9 @@ pub fn evaluate_recording(
         }
         if let Some(tc) = check_time {
             for (i, &line) in block.lines.iter().enumerate() {
-                let t = block.row(i)[tc];
-                if let Some(prev) = last_t {
-                    if ((t - prev) - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9 * t.abs() {
-                        return Err(DataError::at(
-                            Some(line),
-                            format!(
-                                "uneven time column: step {} s where {} s is expected",
-                                t - prev,
-                                dt
-                            ),
-                        )
-                        .with_help("resample the recording or give `fs` to ignore the time column")
-                        .into());
-                    }
-                }
-                last_t = Some(t);
+                uniform
+                    .next(block.row(i)[tc])
+                    .map_err(|m| DataError::at(Some(line), m).with_help(UniformTime::HELP))?;
             }
         }
         let scale = stream.scale;
