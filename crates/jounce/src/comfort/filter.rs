@@ -1,9 +1,9 @@
 //! Digital weighting filters: each analog second-order section of a [`Weighting`] mapped to the z
 //! domain by the bilinear transform, pre-warped at the section's own corner frequency so that
 //! corner is exact; run as a cascade of second-order sections (transposed direct form II),
-//! sample by sample ([`WeightingFilter::process`]) or a block at a time, section by section over
-//! the block ([`WeightingFilter::process_block`], the same arithmetic in the same order), so
-//! memory does not grow with the record.
+//! sample by sample ([`WeightingFilter::process`]) or a block at a time with the cascade's
+//! coefficients and states in registers ([`WeightingFilter::process_block`], the same arithmetic
+//! in the same order), so memory does not grow with the record.
 
 use std::f64::consts::PI;
 
@@ -160,23 +160,47 @@ impl WeightingFilter {
         y
     }
 
-    /// Filter a block in place: each section runs over the whole block before the next (its two
-    /// state values stay in registers and the block in cache). Every sample sees the same
-    /// operations in the same order as through [`WeightingFilter::process`], so the output is
-    /// identical to filtering the samples one at a time.
+    /// Filter a block in place. The whole cascade runs sample by sample with its coefficients
+    /// and states in registers (for up to six sections, every weighting of ISO 8041), so the
+    /// sections' recurrences overlap in the pipeline instead of each waiting on its own
+    /// multiply–add chain one after another. Every sample sees the same operations in the same
+    /// order as through [`WeightingFilter::process`], so the output is identical to filtering
+    /// the samples one at a time.
     pub fn process_block(&mut self, block: &mut [f64]) {
-        for (s, st) in self.sections.iter().zip(self.state.iter_mut()) {
-            let ([b0, b1, b2], [a1, a2]) = (s.b, s.a);
-            let (mut s0, mut s1) = (st[0], st[1]);
-            for y in block.iter_mut() {
-                let x = *y;
-                let out = b0 * x + s0;
-                s0 = b1 * x - a1 * out + s1;
-                s1 = b2 * x - a2 * out;
-                *y = out;
-            }
-            *st = [s0, s1];
+        match self.sections.len() {
+            0 => {}
+            1 => self.cascade::<1>(block),
+            2 => self.cascade::<2>(block),
+            3 => self.cascade::<3>(block),
+            4 => self.cascade::<4>(block),
+            5 => self.cascade::<5>(block),
+            6 => self.cascade::<6>(block),
+            _ => block.iter_mut().for_each(|y| *y = self.process(*y)),
         }
+    }
+
+    /// [`WeightingFilter::process_block`] for a cascade of `N` sections.
+    #[inline]
+    fn cascade<const N: usize>(&mut self, block: &mut [f64]) {
+        let mut c = [[0.0; 5]; N];
+        let mut st = [[0.0; 2]; N];
+        for k in 0..N {
+            let s = &self.sections[k];
+            c[k] = [s.b[0], s.b[1], s.b[2], s.a[0], s.a[1]];
+            st[k] = self.state[k];
+        }
+        for y in block.iter_mut() {
+            let mut x = *y;
+            for k in 0..N {
+                let [b0, b1, b2, a1, a2] = c[k];
+                let out = b0 * x + st[k][0];
+                st[k][0] = b1 * x - a1 * out + st[k][1];
+                st[k][1] = b2 * x - a2 * out;
+                x = out;
+            }
+            *y = x;
+        }
+        self.state[..N].copy_from_slice(&st);
     }
 
     /// Complex response of the digital filter at `f` Hz.
@@ -232,8 +256,8 @@ mod tests {
         assert!(ok1k && w1k < 0.015, "1 kHz: {w1k}");
     }
 
-    /// A block through the sections one after another equals the samples one at a time through
-    /// the cascade, bit for bit, across block boundaries of uneven sizes.
+    /// A block through the cascade equals the samples one at a time through it, bit for bit,
+    /// across block boundaries of uneven sizes.
     #[test]
     fn a_block_equals_the_samples_one_at_a_time() {
         for w in [Weighting::Wk, Weighting::Wd, Weighting::Wf] {

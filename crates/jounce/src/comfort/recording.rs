@@ -8,9 +8,9 @@
 //!
 //! Plain numeric lines (only digits, `.`, `e`, signs and commas, as many cells as columns) take a
 //! fast path: the reader splits its own buffer at line ends, parses large chunks of lines in
-//! two halves in parallel (feature `parallel`) and reads each number with Clinger's exact fast
-//! path (mantissa below 2⁵³, power of ten at most 22: one correctly rounded multiplication or
-//! division, the same bits as `str::parse`), falling back to `str::parse` for other numbers. Any
+//! two halves in parallel (feature `parallel`) in one pass over the bytes, each number read by
+//! `fast-float2` (Eisel–Lemire with an exact fallback: correctly rounded, the same bits as
+//! `str::parse`). Any
 //! other line — a header, quotes, semicolons, spaces, comments, a bad number — goes through the
 //! `csv` crate as before, with the same diagnostics and line numbers.
 
@@ -110,137 +110,206 @@ impl RowBlock {
     }
 }
 
-/// A number of the fast path: `[+-]digits[.digits][(e|E)[+-]digits]`, at least one mantissa
-/// digit; `None` for anything else (the line then goes the `csv` way).
-#[inline]
+/// One number of the fast path: the whole `cell` a finite decimal number (`[+-]digits[.digits]
+/// [(e|E)[+-]digits]`, read by [`fast_next`], correctly rounded: the bits of `str::parse`);
+/// `None` for anything else. (The reader parses cells in place with [`fast_next`]; this whole-cell
+/// form is what its tests check against `str::parse`.)
+#[cfg(test)]
 fn fast_f64(cell: &[u8]) -> Option<f64> {
-    let mut i = 0;
-    let neg = match cell.first() {
-        Some(b'-') => {
-            i = 1;
-            true
-        }
-        Some(b'+') => {
-            i = 1;
-            false
-        }
-        _ => false,
+    let mut p = 0;
+    fast_next(cell, &mut p).filter(|_| p == cell.len())
+}
+
+/// Whether a number's text starts (after its sign) with a letter: `inf`, `nan`, which
+/// `fast-float2` reads and a recording must not hold.
+#[inline]
+fn starts_alpha(cell: &[u8]) -> bool {
+    let t = match cell.first() {
+        Some(b'+' | b'-') => &cell[1..],
+        _ => cell,
     };
-    let (mut m, mut digits, mut exp10) = (0u64, 0usize, 0i64);
-    let mut exact = true;
-    while let Some(&c) = cell.get(i) {
-        if !c.is_ascii_digit() {
+    t.first().is_some_and(|c| c.is_ascii_alphabetic())
+}
+
+/// The next number of a fast-path line at `text[*p..]`, `*p` moved past it: finite, starting
+/// with a digit, a sign or a point (never `inf`/`nan`), as [`fast_f64`] reads it. The common
+/// shape of a logger's column, `[-]digits.digits` of at most 19 digits, is read here (below);
+/// any other (exponents, long mantissas) by `fast-float2`.
+#[inline]
+fn fast_next(text: &[u8], p: &mut usize) -> Option<f64> {
+    let rest = &text[*p..];
+    if let Some((v, used)) = plain_decimal(rest) {
+        *p += used;
+        return Some(v);
+    }
+    match rest.first() {
+        Some(c) if c.is_ascii_digit() || matches!(c, b'-' | b'+' | b'.') => {}
+        _ => return None,
+    }
+    let (v, used) = fast_float2::parse_partial::<f64, _>(rest).ok()?;
+    if !v.is_finite() || starts_alpha(rest) {
+        return None;
+    }
+    *p += used;
+    Some(v)
+}
+
+/// Exact powers of ten (every one below 2⁵³·2²² is a double).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Whether the eight bytes of `v` (little-endian) are all ASCII digits.
+#[inline]
+fn eight_digits(v: u64) -> bool {
+    let high = v & 0xF0F0_F0F0_F0F0_F0F0;
+    let carry = (v.wrapping_add(0x0606_0606_0606_0606) & 0xF0F0_F0F0_F0F0_F0F0) >> 4;
+    (high | carry) == 0x3333_3333_3333_3333
+}
+
+/// The value of eight ASCII digits (little-endian, the first digit in the lowest byte): pairs,
+/// then quads, then the eight, three multiplications in all.
+#[inline]
+fn eight_digits_value(v: u64) -> u64 {
+    let v = v - 0x3030_3030_3030_3030;
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    let pairs = v & 0x0000_00FF_0000_00FF;
+    let quads = (v >> 16) & 0x0000_00FF_0000_00FF;
+    (pairs
+        .wrapping_mul(100 + (1_000_000 << 32))
+        .wrapping_add(quads.wrapping_mul(1 + (10_000 << 32))))
+        >> 32
+}
+
+/// `[-]digits[.digits]` at the start of `s` with at most 19 digits, a mantissa below 2⁵³ and no
+/// exponent following: the value (Clinger's exact case: one correctly rounded division by an
+/// exact power of ten, the bits of `str::parse`) and the bytes used; `None` for anything else.
+#[inline]
+fn plain_decimal(s: &[u8]) -> Option<(f64, usize)> {
+    let neg = s.first() == Some(&b'-');
+    let mut i = usize::from(neg);
+    let (mut m, start) = (0u64, i);
+    while let Some(&c) = s.get(i) {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 || i - start == 19 {
             break;
         }
-        if digits < 19 {
-            m = m * 10 + u64::from(c - b'0');
-        } else {
-            exact = false;
-        }
-        digits += 1;
+        m = m * 10 + u64::from(d);
         i += 1;
     }
-    if cell.get(i) == Some(&b'.') {
-        i += 1;
-        while let Some(&c) = cell.get(i) {
-            if !c.is_ascii_digit() {
-                break;
-            }
-            if digits < 19 {
-                m = m * 10 + u64::from(c - b'0');
-                exp10 -= 1;
-            } else {
-                exact = false;
-            }
-            digits += 1;
-            i += 1;
-        }
-    }
-    if digits == 0 {
+    let whole = i - start;
+    if whole == 0 {
         return None;
     }
-    if matches!(cell.get(i), Some(b'e' | b'E')) {
+    let mut frac = 0;
+    if s.get(i) == Some(&b'.') {
         i += 1;
-        let eneg = match cell.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
+        while whole + frac + 8 <= 19 {
+            match s.get(i..i + 8) {
+                Some(b) => {
+                    let v = u64::from_le_bytes(b.try_into().ok()?);
+                    if !eight_digits(v) {
+                        break;
+                    }
+                    m = m * 100_000_000 + eight_digits_value(v);
+                    i += 8;
+                    frac += 8;
+                }
+                None => break,
             }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
-        let (mut e, mut ed) = (0i64, 0);
-        while let Some(&c) = cell.get(i) {
-            if !c.is_ascii_digit() {
+        }
+        while let Some(&c) = s.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
                 break;
             }
-            e = (e * 10 + i64::from(c - b'0')).min(1 << 20);
-            ed += 1;
+            if whole + frac == 19 {
+                return None;
+            }
+            m = m * 10 + u64::from(d);
             i += 1;
+            frac += 1;
         }
-        if ed == 0 {
+        if frac == 0 {
             return None;
         }
-        exp10 += if eneg { -e } else { e };
     }
-    if i != cell.len() {
+    if matches!(s.get(i), Some(b'e' | b'E' | b'.' | b'0'..=b'9')) || m >= 1 << 53 {
         return None;
     }
-    const POW10: [f64; 23] = [
-        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-    ];
-    let v = if exact && m < (1 << 53) && exp10.abs() <= 22 {
-        // Both operands exact: one IEEE operation, correctly rounded (Clinger 1990).
-        let p = POW10[exp10.unsigned_abs() as usize];
-        let v = m as f64;
-        if exp10 < 0 {
-            v / p
-        } else {
-            v * p
-        }
+    let v = if frac == 0 {
+        m as f64
     } else {
-        // The bytes are ASCII (checked above), so this is valid UTF-8.
-        let text = std::str::from_utf8(&cell[usize::from(neg)..]).ok()?;
-        text.parse::<f64>().ok()?
+        m as f64 / POW10[frac]
     };
-    Some(if neg { -v } else { v })
+    Some((if neg { -v } else { v }, i))
+}
+
+/// The end of a line at `text[p..]`: the position after `\n` (or `\r\n`), or `text.len()` at
+/// the end; `None` if anything else follows the last number.
+#[inline]
+fn line_break(text: &[u8], p: usize) -> Option<usize> {
+    match text.get(p) {
+        None => Some(p),
+        Some(b'\n') => Some(p + 1),
+        Some(b'\r') => match text.get(p + 1) {
+            None => Some(p + 1),
+            Some(b'\n') => Some(p + 2),
+            _ => None,
+        },
+        _ => None,
+    }
 }
 
 /// A plain numeric line (`1.5,-2e-3,0.25`, an optional `\r`) of exactly `width` finite numbers,
 /// appended to `out`; `false` (and `out` unchanged) for any other line.
 #[inline]
 fn fast_row(line: &[u8], width: usize, out: &mut Vec<f64>) -> bool {
-    let line = line.strip_suffix(b"\r").unwrap_or(line);
     let start = out.len();
-    for cell in line.split(|&c| c == b',') {
-        match fast_f64(cell) {
-            Some(v) if v.is_finite() => out.push(v),
-            _ => {
-                out.truncate(start);
+    let mut p = 0;
+    let ok = fast_cells(line, &mut p, width, out) && line_break(line, p) == Some(line.len());
+    if !ok {
+        out.truncate(start);
+    }
+    ok
+}
+
+/// `width` comma-separated numbers from `text[*p..]` into `out`, `*p` left after the last one;
+/// `false` if the text there is anything else.
+#[inline]
+fn fast_cells(text: &[u8], p: &mut usize, width: usize, out: &mut Vec<f64>) -> bool {
+    for j in 0..width {
+        if j > 0 {
+            if text.get(*p) != Some(&b',') {
                 return false;
             }
+            *p += 1;
         }
-    }
-    if out.len() - start != width {
-        out.truncate(start);
-        return false;
+        match fast_next(text, p) {
+            Some(v) => out.push(v),
+            None => return false,
+        }
     }
     true
 }
 
-/// Parse `text` (whole lines, the first being line `first_line`) by the fast path into `out`;
-/// `false` at the first line it does not take (`out` then holds a prefix: discard it).
+/// Parse `text` (whole lines, the first being line `first_line`) by the fast path into `out`,
+/// in one pass over the bytes; `false` at the first line it does not take (`out` then holds a
+/// prefix: discard it).
 fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) -> bool {
-    for (k, l) in text.split_inclusive(|&c| c == b'\n').enumerate() {
-        let l = l.strip_suffix(b"\n").unwrap_or(l);
-        if !fast_row(l, width, &mut out.values) {
+    let mut p = 0;
+    let mut line = first_line;
+    while p < text.len() {
+        if !fast_cells(text, &mut p, width, &mut out.values) {
             return false;
         }
-        out.lines.push(first_line + k);
+        match line_break(text, p) {
+            Some(next) => p = next,
+            None => return false,
+        }
+        out.lines.push(line);
+        line += 1;
     }
     true
 }
@@ -339,20 +408,21 @@ impl<R: Read> RecordingReader<R> {
             self.buf.drain(..self.pos);
             self.pos = 0;
         }
-        let mut chunk = [0u8; 1 << 16];
-        while self.buf.len() < want && !self.eof {
-            let n = loop {
-                match self.src.read(&mut chunk) {
-                    Ok(n) => break n,
-                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                    Err(e) => return Err(DataError::at(None, format!("cannot read: {e}"))),
+        // Read straight into the buffer's tail (no copy through a staging array).
+        let mut filled = self.buf.len();
+        self.buf.resize(filled.max(want), 0);
+        while filled < want && !self.eof {
+            match self.src.read(&mut self.buf[filled..]) {
+                Ok(0) => self.eof = true,
+                Ok(n) => filled += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    self.buf.truncate(filled);
+                    return Err(DataError::at(None, format!("cannot read: {e}")));
                 }
-            };
-            if n == 0 {
-                self.eof = true;
             }
-            self.buf.extend_from_slice(&chunk[..n]);
         }
+        self.buf.truncate(filled);
         Ok(())
     }
 
@@ -666,8 +736,8 @@ mod tests {
         );
     }
 
-    /// The fast number parser gives the bits of `str::parse` (Clinger's fast path is exact; the
-    /// rest falls back to it), and refuses what is not a plain number.
+    /// The fast number parser gives the bits of `str::parse` (both are correctly rounded), and
+    /// refuses what is not a plain finite number.
     #[test]
     fn fast_numbers_are_the_bits_of_str_parse() {
         let mut state = 0x2545_F491_4F6C_DD1Du64;
@@ -695,6 +765,13 @@ mod tests {
             "4.9e-324",
             "1.7976931348623157e308",
             "0.000000000000000000000000001",
+            "-0.000000000",
+            "0.12345678",
+            "12345678.12345678901",
+            "1234567890123456789",
+            "12345678901234567890",
+            "9007199254740992.5",
+            "0.00000000000000000000001",
         ]
         .iter()
         .map(|s| s.to_string())
@@ -705,6 +782,16 @@ mod tests {
             texts.push(format!("{v:.digits$}"));
             texts.push(format!("{:e}", v));
             texts.push(format!("{}", (next() % 2_000_000) as f64 / 1e6 - 1.0));
+            // A logger's fixed decimals (the digit-groups path): 1 to 19 digits in all.
+            let x = (next() % 4_000_000_000) as f64 / 1e6 - 2000.0;
+            let d = (next() % 16) as usize;
+            texts.push(format!("{x:.d$}"));
+            texts.push(format!("{:.9}", x / 1e3));
+            texts.push(format!(
+                "{}.{:016}",
+                next() % 1000,
+                next() % 10_000_000_000_000_000
+            ));
         }
         for t in &texts {
             let want: f64 = t.parse().unwrap();
@@ -712,7 +799,8 @@ mod tests {
             assert_eq!(got.to_bits(), want.to_bits(), "{t}");
         }
         for bad in [
-            "", "-", ".", "e5", "1e", "1.2.3", "1,5", " 1", "nan", "inf", "0x10", "1e+",
+            "", "-", ".", "e5", "1e", "1.2.3", "1,5", " 1", "nan", "inf", "0x10", "1e+", "-inf",
+            "+NaN", "infinity", "1e400", "2e5x", "1 ",
         ] {
             assert!(fast_f64(bad.as_bytes()).is_none(), "{bad:?}");
         }

@@ -243,33 +243,49 @@ impl StreamingWelch {
     pub fn push(&mut self, x: f64) {
         self.buf.push(x);
         if self.buf.len() == self.nperseg {
-            let fft = match &self.fft {
-                Some(f) => f.clone(),
-                None => {
-                    self.window = hann(self.nperseg);
-                    self.s2 = self.window.iter().map(|v| v * v).sum();
-                    let f = RealFftPlanner::<f64>::new().plan_fft_forward(self.nperseg);
-                    self.scratch_in = f.make_input_vec();
-                    self.scratch_out = f.make_output_vec();
-                    self.acc = vec![0.0; self.nperseg / 2 + 1];
-                    self.fft = Some(f.clone());
-                    f
-                }
-            };
-            let mean = self.buf.iter().sum::<f64>() / self.nperseg as f64;
-            for ((d, s), w) in self.scratch_in.iter_mut().zip(&self.buf).zip(&self.window) {
-                *d = (s - mean) * w;
-            }
-            fft.process(&mut self.scratch_in, &mut self.scratch_out)
-                .expect("sizes from the plan");
-            for (a, z) in self.acc.iter_mut().zip(&self.scratch_out) {
-                *a += z.norm_sqr();
-            }
-            self.segments += 1;
-            // Keep the second half for the 50 % overlap.
-            let half = self.nperseg / 2;
-            self.buf.drain(..half);
+            self.segment();
         }
+    }
+
+    /// Add a block of samples (the same as [`StreamingWelch::push`] on each, in order).
+    pub fn push_block(&mut self, mut xs: &[f64]) {
+        while !xs.is_empty() {
+            let take = (self.nperseg - self.buf.len()).min(xs.len());
+            self.buf.extend_from_slice(&xs[..take]);
+            xs = &xs[take..];
+            if self.buf.len() == self.nperseg {
+                self.segment();
+            }
+        }
+    }
+
+    /// The full buffer as one segment into the average; its second half kept (50 % overlap).
+    fn segment(&mut self) {
+        let fft = match &self.fft {
+            Some(f) => f.clone(),
+            None => {
+                self.window = hann(self.nperseg);
+                self.s2 = self.window.iter().map(|v| v * v).sum();
+                let f = RealFftPlanner::<f64>::new().plan_fft_forward(self.nperseg);
+                self.scratch_in = f.make_input_vec();
+                self.scratch_out = f.make_output_vec();
+                self.acc = vec![0.0; self.nperseg / 2 + 1];
+                self.fft = Some(f.clone());
+                f
+            }
+        };
+        let mean = self.buf.iter().sum::<f64>() / self.nperseg as f64;
+        for ((d, s), w) in self.scratch_in.iter_mut().zip(&self.buf).zip(&self.window) {
+            *d = (s - mean) * w;
+        }
+        fft.process(&mut self.scratch_in, &mut self.scratch_out)
+            .expect("sizes from the plan");
+        for (a, z) in self.acc.iter_mut().zip(&self.scratch_out) {
+            *a += z.norm_sqr();
+        }
+        self.segments += 1;
+        let half = self.nperseg / 2;
+        self.buf.drain(..half);
     }
 
     /// `(frequencies, one-sided PSD)` so far (empty before the first full segment).
@@ -318,5 +334,25 @@ mod streaming_tests {
         for (a, b) in p.iter().zip(&batch.psd) {
             assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-12));
         }
+    }
+
+    /// Blocks of any sizes (shorter and longer than a segment) give the bits of sample-by-sample
+    /// pushes.
+    #[test]
+    fn blocks_equal_samples() {
+        let x: Vec<f64> = (0..9_000).map(|i| (i as f64 * 0.11).cos()).collect();
+        let mut one = StreamingWelch::new(100.0, 512);
+        x.iter().for_each(|v| one.push(*v));
+        let mut blocks = StreamingWelch::new(100.0, 512);
+        let mut rest = &x[..];
+        for n in [1, 100, 511, 2_000, 37].iter().cycle() {
+            if rest.is_empty() {
+                break;
+            }
+            let (a, b) = rest.split_at((*n).min(rest.len()));
+            blocks.push_block(a);
+            rest = b;
+        }
+        assert_eq!(one.finish(), blocks.finish());
     }
 }

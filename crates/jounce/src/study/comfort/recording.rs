@@ -536,7 +536,7 @@ impl UniformTime {
 /// a block of rows at a time: memory does not grow with its length. `progress` is called every
 /// 65,536 rows or so with the bytes read so far.
 pub fn evaluate_recording(
-    reader: impl Read,
+    reader: impl Read + Send,
     req: &RecordingRequest,
     progress: &mut dyn FnMut(u64),
 ) -> Result<RecordingComfort> {
@@ -576,12 +576,11 @@ pub fn evaluate_recording(
     let mut stream = RecordingStream::new(req, fs)?;
     let check_time = time_col.filter(|_| req.fs.is_none());
     let mut uniform = UniformTime::new(fs);
-    let mut block = RowBlock::default();
-    loop {
-        rd.next_block(&mut block)?;
-        if block.is_empty() {
-            break;
-        }
+    // The next block is read and parsed while the current one is filtered (on two threads with
+    // `parallel`): reading and filtering overlap instead of taking turns.
+    let (mut block, mut next) = (RowBlock::default(), RowBlock::default());
+    rd.next_block(&mut block)?;
+    while !block.is_empty() {
         if let Some(tc) = check_time {
             for (i, &line) in block.lines.iter().enumerate() {
                 uniform
@@ -600,12 +599,14 @@ pub fn evaluate_recording(
             col.extend(block.values.chunks_exact(block.width).map(|r| r[c] * scale));
             *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
         }
-        stream.push_scaled();
+        let (read, ()) = join(|| rd.next_block(&mut next), || stream.push_scaled());
         let before = stream.samples;
         stream.samples += block.len();
         if stream.samples / 65_536 > before / 65_536 {
             progress(rd.bytes_read());
         }
+        read?;
+        std::mem::swap(&mut block, &mut next);
     }
     stream.finish()
 }
@@ -624,9 +625,7 @@ fn join<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
 fn for_each_axis(accs: &mut [Accumulator], welches: &mut [StreamingWelch], cols: &[Vec<f64>]) {
     let work = |((acc, wl), col): ((&mut Accumulator, &mut StreamingWelch), &Vec<f64>)| {
         acc.push_block(col);
-        for &v in col {
-            wl.push(v);
-        }
+        wl.push_block(col);
     };
     #[cfg(feature = "parallel")]
     {
