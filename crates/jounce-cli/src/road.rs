@@ -75,7 +75,7 @@ pub struct SynthArgs {
     /// Random seed (same seed, same profile on every machine).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// identical, independent, or coherent:a=METRES (coherence exp(−n·a)).
+    /// identical, independent, coherent:a=METRES (coherence exp(−n·a)) or width:t=METRES (coherence by wavenumber × track width).
     #[arg(long, default_value = "independent")]
     pub tracks: String,
     /// Lowest and highest spatial frequency, cycles/m.
@@ -112,7 +112,7 @@ pub struct PsdArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// `--tracks`: identical, independent or coherent:a=METRES ([`TrackModel`]'s `FromStr`).
+/// `--tracks`: identical, independent, coherent:a=METRES or width:t=METRES ([`TrackModel`]'s `FromStr`).
 pub fn parse_tracks(s: &str) -> Result<TrackModel, CliError> {
     s.parse()
         .map_err(|e| CliError::new(format!("error: --tracks: {e}")))
@@ -279,7 +279,7 @@ pub struct RandomArgs {
     /// Speed, e.g. 80km/h.
     #[arg(long)]
     pub speed: String,
-    /// identical, independent, or coherent:a=METRES.
+    /// identical, independent, coherent:a=METRES or width:t=METRES.
     #[arg(long, default_value = "independent")]
     pub tracks: String,
     /// Output channel (repeatable). Default: every DOF acceleration.

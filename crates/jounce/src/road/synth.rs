@@ -10,7 +10,8 @@
 //!
 //! Two tracks: identical, independent, or partly coherent with `γ(n) = exp(−n·a)`: the right
 //! track's harmonic is `γ·(left harmonic) + √(1−γ²)·(independent harmonic)`, which keeps its PSD
-//! equal to the left's and gives coherence γ(n) between them.
+//! equal to the left's and gives coherence γ(n) between them. The same construction serves the
+//! track-width model [`TrackModel::Width`], whose coherence depends on `n·T` (S2's roll input).
 
 use std::f64::consts::PI;
 
@@ -34,7 +35,27 @@ pub enum TrackModel {
         /// Decay length a, m (0 = identical).
         a: f64,
     },
+    /// Coherence that depends on wavenumber times track width (S2's roll input): with
+    /// `u = (n·T/half)^power`, `γ(n) = 1/(1 + 2u)`, i.e. the normalized roll-to-bounce PSD ratio
+    /// `G_φ·(T/2)²/G_z = (1 − γ)/(1 + γ) = u/(1 + u)` rises from 0 (long waves, the tracks move
+    /// together) through ½ at `n·T = half` to 1 (short waves, independent tracks). The defaults
+    /// `half = 0.25`, `power = 3` reproduce S2's two statements on a 1.5 m track (roll amplitude
+    /// ≈ 10 % of the vertical at 0.011 cycle/ft, about equal at 0.1 cycle/ft); see
+    /// `docs/excitation.md`.
+    Width {
+        /// Track width T, m (> 0).
+        track: f64,
+        /// The value of `n·T` (n in cycles/m, T in m) at which the roll PSD ratio is ½ (> 0).
+        half: f64,
+        /// Exponent of `n·T` (> 0).
+        power: f64,
+    },
 }
+
+/// Default `half` of [`TrackModel::Width`].
+pub const WIDTH_HALF: f64 = 0.25;
+/// Default `power` of [`TrackModel::Width`].
+pub const WIDTH_POWER: f64 = 3.0;
 
 impl TrackModel {
     /// Coherence between the tracks at `n` cycles/m.
@@ -43,7 +64,19 @@ impl TrackModel {
             TrackModel::Identical => 1.0,
             TrackModel::Independent => 0.0,
             TrackModel::Exponential { a } => (-n * a).exp(),
+            TrackModel::Width { track, half, power } => {
+                1.0 / (1.0 + 2.0 * (n.abs() * track / half).powf(power))
+            }
         }
+    }
+
+    /// Normalized roll input at `n` cycles/m: the ratio `G_φ·(T/2)²/G_z` of the roll PSD
+    /// (roll `φ = (z_L − z_R)/T`) scaled by the half track to the bounce PSD (`z = (z_L + z_R)/2`)
+    /// for two tracks of equal PSD and coherence γ: `(1 − γ)/(1 + γ)`. Its square root is the
+    /// amplitude ratio S2 speaks of.
+    pub fn roll_ratio(self, n: f64) -> f64 {
+        let g = self.coherence(n);
+        (1.0 - g) / (1.0 + g)
     }
 }
 
@@ -55,16 +88,18 @@ pub struct TrackModelError(pub String);
 impl std::str::FromStr for TrackModel {
     type Err = TrackModelError;
 
-    /// `identical`, `independent` or `coherent:a=LENGTH` (coherence `exp(−n·a)`, a ≥ 0, with a
-    /// length unit: `coherent:a=0.5m`).
+    /// `identical`, `independent`, `coherent:a=LENGTH` (coherence `exp(−n·a)`, a ≥ 0, with a
+    /// length unit: `coherent:a=0.5m`) or `width:t=LENGTH[,half=0.25][,power=3]` (the
+    /// track-width model [`TrackModel::Width`]: `width:t=1.5m`).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "identical" => Ok(TrackModel::Identical),
             "independent" => Ok(TrackModel::Independent),
+            _ if s.starts_with("width:") => parse_width(&s["width:".len()..]),
             _ => {
                 let v = s.strip_prefix("coherent:a=").ok_or_else(|| {
                     TrackModelError(format!(
-                        "`{s}`: use identical, independent or coherent:a=METRES"
+                        "`{s}`: use identical, independent, coherent:a=METRES or width:t=METRES"
                     ))
                 })?;
                 let a = crate::units::parse_quantity(v, crate::units::Dimension::Length)
@@ -78,6 +113,50 @@ impl std::str::FromStr for TrackModel {
     }
 }
 
+/// `t=LENGTH[,half=X][,power=X]` of the track-width model.
+fn parse_width(body: &str) -> Result<TrackModel, TrackModelError> {
+    let (mut track, mut half, mut power) = (None, WIDTH_HALF, WIDTH_POWER);
+    for item in body.split(',').filter(|i| !i.trim().is_empty()) {
+        let (k, v) = item.split_once('=').ok_or_else(|| {
+            TrackModelError(format!(
+                "width: `{item}` is not KEY=VALUE; keys: t (track width, with a unit), half, power"
+            ))
+        })?;
+        let (k, v) = (k.trim(), v.trim());
+        let number = |name: &str| -> Result<f64, TrackModelError> {
+            match v.parse::<f64>() {
+                Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+                _ => Err(TrackModelError(format!(
+                    "width.{name}: `{v}` must be a positive number"
+                ))),
+            }
+        };
+        match k {
+            "t" | "track" => {
+                let t = crate::units::parse_quantity(v, crate::units::Dimension::Length)
+                    .map_err(|e| TrackModelError(format!("width.t: {e}")))?;
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(TrackModelError(format!(
+                        "width.t: the track width must be > 0, got `{v}`"
+                    )));
+                }
+                track = Some(t);
+            }
+            "half" => half = number("half")?,
+            "power" => power = number("power")?,
+            _ => {
+                return Err(TrackModelError(format!(
+                    "width: unknown key `{k}`; keys: t (track width, with a unit), half, power"
+                )))
+            }
+        }
+    }
+    let track = track.ok_or_else(|| {
+        TrackModelError("width: the track width t= is required (e.g. width:t=1.5m)".into())
+    })?;
+    Ok(TrackModel::Width { track, half, power })
+}
+
 impl std::fmt::Display for TrackModel {
     /// The form [`TrackModel`]'s `FromStr` reads (`coherent:a=0.5m`).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -85,6 +164,9 @@ impl std::fmt::Display for TrackModel {
             TrackModel::Identical => f.write_str("identical"),
             TrackModel::Independent => f.write_str("independent"),
             TrackModel::Exponential { a } => write!(f, "coherent:a={a}m"),
+            TrackModel::Width { track, half, power } => {
+                write!(f, "width:t={track}m,half={half},power={power}")
+            }
         }
     }
 }

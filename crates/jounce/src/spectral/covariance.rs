@@ -78,7 +78,9 @@ pub fn white_velocity_variance(
                 terms.push((j, 0, 0.5));
                 terms.push((j, 1, 0.5));
             }
-            (TrackModel::Exponential { .. }, true, _) => return Err(CovarianceError::Coherence),
+            (TrackModel::Exponential { .. } | TrackModel::Width { .. }, true, _) => {
+                return Err(CovarianceError::Coherence)
+            }
         }
     }
     let front = model
