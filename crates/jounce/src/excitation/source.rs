@@ -179,6 +179,9 @@ pub struct Engine {
     pub decay: f64,
     /// Body that takes the torque (the powertrain).
     pub on: String,
+    /// Body that takes the reaction, the opposite torque (the car body the powertrain is
+    /// mounted on; empty: none, the torque alone).
+    pub reaction: String,
     /// Axis: 0 = x (roll of a north–south engine), 1 = y (a transverse engine).
     pub axis: usize,
     /// Rolling radius, m (for `gear=`).
@@ -207,7 +210,7 @@ const HELP: &str = "sources: tire:corner=C[,orders=1..4][,radial=100N|radial=100
 imbalance:wheel=B,me=20g·cm[,couple=500g·cm²][,radius=][,phase=]; \
 shaft:on=B[.P],me=50g·cm,ratio=3.55[,radius=][,phase=]; \
 ujoint:angle=8deg,ratio=3.55[,angle2=8deg][,phased=yes|no][,inertia=0.1kg·m²][,torque=200N·m][,on=body][,axis=x|y|z]; \
-engine:cylinders=4[,strokes=4][,rpm=800|rpm=800..6000|gear=1,ratio=3.55][,torque=50N·m][,harmonics=1..3][,decay=0.5][,on=powertrain][,axis=x|y]";
+engine:cylinders=4[,strokes=4][,rpm=800|rpm=800..6000|gear=1,ratio=3.55][,torque=50N·m][,harmonics=1..3][,decay=0.5][,on=powertrain][,reaction=body][,axis=x|y]";
 
 fn bad(key: &str, msg: impl Into<String>) -> InvalidInput {
     InvalidInput::new(format!("source.{key}"), msg).with_help(HELP)
@@ -564,6 +567,7 @@ impl FromStr for Source {
                         None => 0.5,
                     },
                     on: k.get("on").unwrap_or("").to_string(),
+                    reaction: k.get("reaction").unwrap_or("").to_string(),
                     axis: k.get("axis").map_or(Ok(0), |v| axis("axis", v))?,
                     radius: k.radius()?,
                     phase: k.phase()?,
@@ -927,22 +931,52 @@ impl Source {
                     }
                 };
                 let ff = engine::firing_hz(e.cylinders, e.strokes, rpm);
+                // The reaction: the same torque, opposite, on the body that carries the mounts.
+                let reaction = if e.reaction.is_empty() {
+                    None
+                } else {
+                    let r = body_or_err(model, &e.reaction, "reaction")?;
+                    if r == b {
+                        return Err(bad(
+                            "reaction",
+                            format!("`{}` is the body the torque acts on", e.reaction),
+                        ));
+                    }
+                    let g = moment_load(
+                        model,
+                        r,
+                        e.axis,
+                        "reaction",
+                        String::new(),
+                        c64::new(0.0, 0.0),
+                    )?;
+                    Some(g.generalized)
+                };
                 let mut hs = Vec::new();
                 for &k in &e.harmonics {
                     let a = engine::harmonic_amplitude(e.torque, e.decay, k);
+                    let mut load = moment_load(
+                        model,
+                        b,
+                        e.axis,
+                        "on",
+                        match &reaction {
+                            None => format!("firing torque on {on}"),
+                            Some(_) => format!("firing torque on {on}, reaction on {}", e.reaction),
+                        },
+                        phasor(a, k as f64 * e.phase),
+                    )?;
+                    if let Some(g) = &reaction {
+                        for (x, y) in load.generalized.iter_mut().zip(g) {
+                            *x -= y;
+                        }
+                    }
                     hs.push(Harmonic {
                         label: format!("{n} firing ×{k}"),
                         order: k as f64,
                         reference: "firing",
                         frequency_hz: k as f64 * ff,
-                        loads: vec![moment_load(
-                            model,
-                            b,
-                            e.axis,
-                            "on",
-                            format!("firing torque on {on}"),
-                            phasor(a, k as f64 * e.phase),
-                        )?],
+                        loads: vec![load],
                     });
                 }
                 hs
