@@ -9,8 +9,11 @@
 //! - logarithmic axes span the meaningful data (a lone 1e-16 at 0 km/h does not stretch the axis
 //!   over ten decades) and are labelled at decades in engineering notation (`10e-9`, `1e-6`);
 //! - an optional phase panel under the magnitudes, unwrapped.
+//!
+//! Besides the line plots: the Campbell diagram of an order-tracking result ([`Campbell`]).
 
 mod axis;
+mod campbell;
 
 use std::path::Path;
 use std::sync::Once;
@@ -22,6 +25,7 @@ use plotters::style::FontStyle;
 
 use axis::Axis;
 pub use axis::{log_range, tick_label, ticks, Ticks};
+pub use campbell::{campbell_png_file, campbell_svg, Campbell, ModeMark, Ray, MAX_RADIUS};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
