@@ -32,10 +32,13 @@ use serde::Serialize;
 use super::frf::Form;
 use super::table::{Display, Meta, PlotHint, Table, Tabular};
 use crate::error::{Error, Result};
+use crate::excitation::pulses::Pulse;
 use crate::excitation::{Harmonic, Operating, Source};
 use crate::frequency::{c64, Excitation, FrequencyResponse, Method, Response};
 use crate::model::Model;
 use crate::study::limits;
+use crate::study::simulate::{NamedEvent, SimulateRequest, SimulateRun};
+use crate::time::inputs::ForceInput;
 
 /// The phase relation between sources (corners).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -233,19 +236,7 @@ impl ExciteRequest {
                 })
                 .collect()
         };
-        let sources: Vec<Source> = match self.phasing {
-            Phasing::WorstCase => self.sources.clone(),
-            Phasing::Random(seed) => {
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                self.sources
-                    .iter()
-                    .map(|s| {
-                        let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-                        s.clone().with_phase(2.0 * PI * u)
-                    })
-                    .collect()
-            }
-        };
+        let sources = self.phased_sources();
         let source_phase_deg = sources
             .iter()
             .map(|s| (s.name(), phase_of(s).to_degrees()))
@@ -385,6 +376,119 @@ impl ExciteRequest {
                 Method::Direct => "direct".into(),
                 _ => "modal".into(),
             },
+        })
+    }
+}
+
+impl ExciteRequest {
+    /// The sources with their phases as [`Self::phasing`] sets them.
+    fn phased_sources(&self) -> Vec<Source> {
+        match self.phasing {
+            Phasing::WorstCase => self.sources.clone(),
+            Phasing::Random(seed) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                self.sources
+                    .iter()
+                    .map(|s| {
+                        let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+                        s.clone().with_phase(2.0 * PI * u)
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// The sources at one operating point as time-domain force inputs: every load of every
+    /// harmonic becomes a [`ForceInput`] with the harmonic pulse `|A|·cos(2πft + arg A)` (the
+    /// phasor the order tracking uses), running from before t = 0 so that it is a plain
+    /// cosine from the start. `speed_mps` is the vehicle speed; a run-up (`rpm=A..B`) is taken
+    /// at `progress` (0 = its start, 1 = its end).
+    pub fn forces_at(
+        &self,
+        model: &Model,
+        speed_mps: f64,
+        progress: f64,
+    ) -> Result<Vec<ForceInput>> {
+        limits::non_negative("speed", speed_mps)?;
+        if !(0.0..=1.0).contains(&progress) {
+            return Err(Error::invalid("progress", "must lie in 0…1"));
+        }
+        let op = Operating {
+            speed_mps,
+            progress,
+        };
+        let mut out = Vec::new();
+        for s in self.phased_sources() {
+            for h in s.harmonics(model, op)? {
+                let f = h.frequency_hz;
+                for l in h.loads {
+                    if l.amplitude.norm() == 0.0 || f <= 0.0 {
+                        continue;
+                    }
+                    // F·sin(ω(t − at)) = F·cos(ωt + φ) for ω·at = −(φ + π/2) (mod 2π); at in
+                    // (−T, 0] so the pulse is on for every t ≥ 0.
+                    let phi = l.amplitude.im.atan2(l.amplitude.re);
+                    let at = -(phi + PI / 2.0).rem_euclid(2.0 * PI) / (2.0 * PI * f);
+                    out.push(ForceInput {
+                        label: format!("{}: {}", h.label, l.what),
+                        generalized: l.generalized,
+                        pulse: Pulse::Harmonic {
+                            force: l.amplitude.norm(),
+                            frequency: f,
+                            at,
+                        },
+                    });
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// A time-domain simulation with the sources running at one vehicle speed (a run-up taken
+    /// at `progress`), added to whatever inputs `sim` has (a road, forces), and ISO 2631 comfort
+    /// of the recorded accelerations when `sim.comfort` asks for it. The run starts at rest in
+    /// the static equilibrium: leave the start-up out of the metrics with `skip`.
+    pub fn simulate(
+        &self,
+        model: &Model,
+        speed_mps: f64,
+        progress: f64,
+        sim: &SimulateRequest,
+        progress_of_run: &mut dyn FnMut(f64),
+    ) -> Result<SimulateRun> {
+        if self.sources.is_empty() {
+            return Err(Error::invalid_with_help(
+                "sources",
+                "no source given",
+                "add at least one, e.g. imbalance:wheel=wheel,me=20g·cm",
+            ));
+        }
+        sim.validate()?;
+        super::require_static_start(model)?;
+        let spec = sim.sim_spec(model)?;
+        let mut inputs = sim.inputs(model)?;
+        inputs
+            .forces
+            .extend(self.forces_at(model, speed_mps, progress)?);
+        let record = crate::time::simulate::simulate(model, &inputs, &spec, progress_of_run)?;
+        let comfort = match &sim.comfort {
+            Some(c) => super::simulate::comfort_of(&record, c)?,
+            None => Vec::new(),
+        };
+        let events = record
+            .events
+            .iter()
+            .map(|e| NamedEvent {
+                time: e.time,
+                element: model.elements.get(e.element).map(|x| x.name.clone()),
+                kind: e.kind,
+            })
+            .collect();
+        Ok(SimulateRun {
+            variant: format!("sources at {speed_mps} m/s"),
+            record,
+            comfort,
+            events,
         })
     }
 }

@@ -461,7 +461,7 @@ impl SimulateRequest {
 const NONLINEAR_NOTE: &str = "nonlinear laws evaluated in the time domain; channels are deviations from the static equilibrium";
 
 /// ISO 2631-1 metrics of the acceleration channels of a run (sample rate 1/output interval).
-fn comfort_of(r: &SimResult, opts: &ComfortOptions) -> Result<Vec<ChannelComfort>> {
+pub(crate) fn comfort_of(r: &SimResult, opts: &ComfortOptions) -> Result<Vec<ChannelComfort>> {
     let fs = 1.0 / (r.time.get(1).copied().unwrap_or(1.0) - r.time[0]);
     let mut out = Vec::new();
     for (c, name) in r.names.iter().enumerate() {
