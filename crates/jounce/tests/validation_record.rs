@@ -1704,6 +1704,14 @@ const EXPLAINED: &[(&str, &[(&str, &str)])] = &[
             ),
         ],
     ),
+    (
+        "## On-board excitation and the road's roll input (S2)",
+        &[
+            (INPUT, "0.011, 1.5, 0.1, 600, 100, 10, 0.15"),
+            (PRINTED, "10, 20"),
+            (CLOSED_FORM, "1"),
+        ],
+    ),
 ];
 
 /// Why a number of the record needs no check here (see [`EXPLAINED`]).
@@ -1834,4 +1842,94 @@ fn the_record_check_catches_drift() {
         "`validation_record::w3_recrod`",
     );
     assert!(p.iter().any(|m| m.contains("w3_recrod")), "{p:?}");
+}
+
+/// The S2 excitation section: roll-input ratios, the mount roll transmissibility, the shake
+/// absorber and the tire-force gain at wheel hop, as jounce computes them.
+#[test]
+fn s2_excitation_record() {
+    use jounce::excitation::powertrain::Powertrain;
+    use jounce::road::synth::TrackModel;
+    use jounce::study::excite::ExciteRequest;
+    use jounce::study::frf::Form;
+    // Roll input: amplitude ratio √((1 − γ)/(1 + γ)) at 0.011 and 0.1 cycle/ft, T = 1.5 m.
+    let t: TrackModel = "width:t=1.5m".parse().unwrap();
+    quoted(
+        "roll/vertical at 0.011 cycle/ft",
+        t.roll_ratio(0.011 / 0.3048).sqrt(),
+        "0.100",
+    );
+    quoted(
+        "roll/vertical at 0.1 cycle/ft",
+        t.roll_ratio(0.1 / 0.3048).sqrt(),
+        "0.940",
+    );
+    // Mount roll at 10 Hz under 20 Hz firing, rigid support, undamped.
+    let car = preset("quarter-car");
+    let p: Powertrain = "on=ground,mass=150kg,ixx=8kg·m²,froll=10Hz,fz=14Hz,zeta=0"
+        .parse()
+        .unwrap();
+    let m = p.mount(&car).unwrap();
+    let r = ExciteRequest {
+        sources: vec!["engine:cylinders=4,rpm=600,torque=50N·m,on=powertrain"
+            .parse()
+            .unwrap()],
+        speed_from: 10.0,
+        speed_to: 10.0,
+        speeds: 1,
+        outputs: vec![
+            "powertrain_mount_l.force".into(),
+            "powertrain_mount_r.force".into(),
+        ],
+        ..ExciteRequest::default()
+    }
+    .run(&m)
+    .unwrap();
+    let o = &r.orders[0].outputs;
+    let moment = (c64::new(o[0].re[0], o[0].im[0]) - c64::new(o[1].re[0], o[1].im[0])) * p.lever();
+    quoted("transmitted / firing torque", moment.norm() / 50.0, "0.333");
+    // The shake car, rigid and with the powertrain on mounts: cabin acceleration peak.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/shake-car.toml"
+    ))
+    .unwrap();
+    let rigid = Model::from_toml(&text).unwrap();
+    let mounted = "on=front,mass=65kg,ixx=0,fz=10Hz,zeta=0.15"
+        .parse::<Powertrain>()
+        .unwrap()
+        .mount(&rigid)
+        .unwrap();
+    let radius = 0.3;
+    let peak = |m: &Model, corner: &str, out: &str, f0: f64, f1: f64| -> (f64, f64) {
+        let r = ExciteRequest {
+            sources: vec![
+                format!("tire:corner={corner},orders=1,radial=100N,radius=0.3m")
+                    .parse()
+                    .unwrap(),
+            ],
+            speed_from: 2.0 * PI * radius * f0,
+            speed_to: 2.0 * PI * radius * f1,
+            speeds: 4001,
+            outputs: vec![out.into()],
+            form: Form::Acceleration,
+            ..ExciteRequest::default()
+        }
+        .run(m)
+        .unwrap();
+        let a = &r.orders[0].outputs[0].magnitude;
+        let i = argmax(a);
+        (r.orders[0].frequency_hz[i], a[i])
+    };
+    let (f_rigid, a_rigid) = peak(&rigid, "wheel", "cabin.z", 6.0, 14.0);
+    let (f_mounted, a_mounted) = peak(&mounted, "wheel", "cabin.z", 6.0, 14.0);
+    quoted("rigid shake peak", a_rigid, "3.40");
+    quoted("rigid shake frequency", f_rigid, "10.79");
+    quoted("mounted shake peak", a_mounted, "0.565");
+    quoted("mounted shake frequency", f_mounted, "8.70");
+    quoted("reduction", 100.0 * (1.0 - a_mounted / a_rigid), "83");
+    // Tire force at the axle of the S0 quarter car: sprung-mass gain ms·|a|/|F| at its peak.
+    let (f_gain, a_body) = peak(&preset("quarter-car"), "patch", "body.z", 9.0, 12.0);
+    quoted("gain peak frequency", f_gain, "10.28");
+    quoted("gain at the peak", 454.5 * a_body / 100.0, "1.006");
 }
