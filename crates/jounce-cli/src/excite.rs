@@ -94,10 +94,9 @@ pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
             let p = s.parse::<Powertrain>().map_err(|e| {
                 CliError::new(format!("--powertrain {s}: {}", fail(&e.into(), arg).0))
             })?;
-            Some(
-                p.mount(&loaded.model)
-                    .map_err(|e| CliError::new(format!("--powertrain {s}: {}", fail(&e, arg).0)))?,
-            )
+            Some(p.mount(&loaded.model).map_err(|e| {
+                CliError::new(format!("--powertrain {s}: {}", fail(&e.into(), arg).0))
+            })?)
         }
     };
     let model = mounted.as_ref().unwrap_or(&loaded.model);

@@ -29,8 +29,7 @@ use std::str::FromStr;
 
 use toml::Spanned;
 
-use crate::diagnostic::InvalidInput;
-use crate::error::{Error, Result};
+use crate::diagnostic::{InvalidInput, ModelError};
 use crate::model::spec::Position;
 use crate::model::{Dof, Model, ModelBuilder};
 use crate::units::{parse_quantity, Dimension, Mass};
@@ -263,16 +262,16 @@ impl Powertrain {
     }
 
     /// `model` with the powertrain added on its mounts (see the module documentation).
-    pub fn mount(&self, model: &Model) -> Result<Model> {
-        let check = |field: &str, x: f64, zero_ok: bool| -> Result<()> {
+    pub fn mount(&self, model: &Model) -> Result<Model, InvalidInput> {
+        let check = |field: &str, x: f64, zero_ok: bool| -> Result<(), InvalidInput> {
             if x.is_finite() && (x > 0.0 || (zero_ok && x == 0.0)) {
                 Ok(())
             } else {
-                Err(Error::invalid_with_help(
+                Err(InvalidInput::new(
                     format!("powertrain.{field}"),
                     format!("must be {}, got {x}", if zero_ok { "≥ 0" } else { "> 0" }),
-                    HELP,
-                ))
+                )
+                .with_help(HELP))
             }
         };
         check("mass", self.mass, false)?;
@@ -283,21 +282,21 @@ impl Powertrain {
             check("roll_rate", self.roll_rate, false)?;
         }
         if self.at.iter().any(|x| !x.is_finite()) {
-            return Err(Error::invalid(
+            return Err(InvalidInput::new(
                 "powertrain.at",
                 "the position must be finite",
             ));
         }
         if model.body_index(&self.name).is_some() {
-            return Err(Error::invalid_with_help(
+            return Err(InvalidInput::new(
                 "powertrain.name",
                 format!(
                     "model `{}` already has a body `{}`",
                     model.name(),
                     self.name
                 ),
-                "choose another name with name=",
-            ));
+            )
+            .with_help("choose another name with name="));
         }
         let mut spec = model.spec().clone();
         let d = self.lever();
@@ -318,37 +317,37 @@ impl Powertrain {
                 .iter_mut()
                 .find(|h| *h.name.get_ref() == self.on)
                 .ok_or_else(|| {
-                    Error::invalid_with_help(
+                    InvalidInput::new(
                         "powertrain.on",
                         format!("model `{}` has no body `{}`", model.name(), self.on),
-                        format!(
-                            "bodies: {}, or ground",
-                            model
-                                .bodies()
-                                .iter()
-                                .map(|b| b.name.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
                     )
+                    .with_help(format!(
+                        "bodies: {}, or ground",
+                        model
+                            .bodies()
+                            .iter()
+                            .map(|b| b.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
                 })?;
             if self.split {
                 let m = host.mass.as_ref().map(|m| m.get_ref().0).ok_or_else(|| {
-                    Error::invalid_with_help(
+                    InvalidInput::new(
                         "powertrain.split",
                         format!("body `{}` is given by weight, not mass", self.on),
-                        "give the host's mass, or split=no",
                     )
+                    .with_help("give the host's mass, or split=no")
                 })?;
                 if m <= self.mass {
-                    return Err(Error::invalid_with_help(
+                    return Err(InvalidInput::new(
                         "powertrain.mass",
                         format!(
                             "{} kg is not less than body `{}`'s {m} kg it is taken from",
                             self.mass, self.on
                         ),
-                        "a lighter powertrain, or split=no",
-                    ));
+                    )
+                    .with_help("a lighter powertrain, or split=no"));
                 }
                 host.mass = Some(Spanned::new(0..0, Mass(m - self.mass)));
             }
@@ -389,9 +388,25 @@ impl Powertrain {
                 self.vertical_rate / 2.0,
                 self.vertical_damping / 2.0,
             )
-            .spec()?;
+            .spec()
+            .map_err(invalid_model)?;
         spec.bodies.extend(extra.bodies);
         spec.elements.extend(extra.elements);
-        Ok(Model::from_spec(&spec)?)
+        Model::from_spec(&spec).map_err(invalid_model)
+    }
+}
+
+/// A model the mounting made invalid, as an input error of the powertrain.
+fn invalid_model(e: ModelError) -> InvalidInput {
+    let i = InvalidInput::new(
+        "powertrain",
+        format!(
+            "the model with the powertrain mounted is invalid: {}",
+            e.message
+        ),
+    );
+    match e.help {
+        Some(h) => i.with_help(h),
+        None => i,
     }
 }
