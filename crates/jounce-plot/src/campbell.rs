@@ -195,7 +195,12 @@ where
         .map_err(e)?;
     // Modes: dashed grey lines across the plot, labelled at the right end.
     let grey = RGBColor(90, 90, 90);
-    for m in c.modes.iter().filter(|m| m.frequency_hz <= yr.1) {
+    // Labels of modes closer than 4 % of the axis to the last label drawn at the left go to
+    // the right, so neighbours do not overprint.
+    let mut shown: Vec<&ModeMark> = c.modes.iter().filter(|m| m.frequency_hz <= yr.1).collect();
+    shown.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    let mut last_left = f64::NEG_INFINITY;
+    for m in shown {
         let f = m.frequency_hz;
         let n = 60;
         for k in (0..n).step_by(2) {
@@ -205,10 +210,16 @@ where
                 .draw_series(LineSeries::new([(x0, f), (x1, f)], grey.stroke_width(1)))
                 .map_err(e)?;
         }
+        let at = if f - last_left < 0.04 * (yr.1 - yr.0) {
+            xr.0 + 0.78 * (xr.1 - xr.0)
+        } else {
+            last_left = f;
+            xr.0 + 0.01 * (xr.1 - xr.0)
+        };
         chart
             .draw_series([Text::new(
                 format!("{} {:.3} Hz", m.label, f),
-                (xr.0 + 0.01 * (xr.1 - xr.0), f),
+                (at, f),
                 ("sans-serif", 13).into_font().color(&grey),
             )])
             .map_err(e)?;
