@@ -298,20 +298,31 @@ fn fast_cells(text: &[u8], p: &mut usize, width: usize, out: &mut Vec<f64>) -> b
 /// in one pass over the bytes; `false` at the first line it does not take (`out` then holds a
 /// prefix: discard it).
 fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) -> bool {
+    // Locals, so the position and the vectors' lengths stay in registers.
+    let mut values = std::mem::take(&mut out.values);
+    let mut lines = std::mem::take(&mut out.lines);
+    values.reserve(text.len() / 8);
     let mut p = 0;
     let mut line = first_line;
+    let mut ok = true;
     while p < text.len() {
-        if !fast_cells(text, &mut p, width, &mut out.values) {
-            return false;
+        if !fast_cells(text, &mut p, width, &mut values) {
+            ok = false;
+            break;
         }
         match line_break(text, p) {
             Some(next) => p = next,
-            None => return false,
+            None => {
+                ok = false;
+                break;
+            }
         }
-        out.lines.push(line);
+        lines.push(line);
         line += 1;
     }
-    true
+    out.values = values;
+    out.lines = lines;
+    ok
 }
 
 /// A streamed recording: its column names and its rows of numbers.
@@ -333,7 +344,8 @@ pub struct RecordingReader<R: Read> {
     /// Rows read ahead (the first row of a headerless file, the two that give the sample rate).
     pending: VecDeque<(usize, Vec<f64>)>,
     row: Vec<f64>,
-    halves: [RowBlock; 2],
+    /// The second half of a fast chunk while the first is parsed into the output block.
+    half: RowBlock,
 }
 
 fn read_error(e: csv::Error, first_line: usize) -> DataError {
@@ -366,7 +378,7 @@ impl<R: Read> RecordingReader<R> {
             has_header: false,
             pending: VecDeque::new(),
             row: Vec::new(),
-            halves: Default::default(),
+            half: RowBlock::default(),
         };
         // A UTF-8 byte-order mark before the first line is not part of it.
         r.fill(3)?;
@@ -662,23 +674,25 @@ impl<R: Read> RecordingReader<R> {
             .map_or(len, |k| len / 2 + k + 1);
         let (a, b) = text.split_at(mid);
         let width = self.columns.len();
-        let [h0, h1] = &mut self.halves;
-        h0.clear();
+        // The first half straight into `out`, the second into a side block numbered from 0 (every
+        // line of a fast chunk is a row, so its first line follows the first half's rows).
+        let (rows, values) = (out.len(), out.values.len());
+        let h1 = &mut self.half;
         h1.clear();
         let first = self.line + 1;
-        let lines_a = a.iter().filter(|&&c| c == b'\n').count();
         let (ok0, ok1) = join(
-            || fast_lines(a, first, width, h0),
-            || fast_lines(b, first + lines_a, width, h1),
+            || fast_lines(a, first, width, out),
+            || fast_lines(b, 0, width, h1),
         );
         if !(ok0 && ok1) {
+            out.lines.truncate(rows);
+            out.values.truncate(values);
             return Ok(false);
         }
-        for h in [&*h0, &*h1] {
-            out.values.extend_from_slice(&h.values);
-            out.lines.extend_from_slice(&h.lines);
-        }
-        self.line += h0.len() + h1.len();
+        let offset = first + (out.len() - rows);
+        out.values.extend_from_slice(&h1.values);
+        out.lines.extend(h1.lines.iter().map(|l| l + offset));
+        self.line += out.len() - rows;
         self.pos += len;
         Ok(true)
     }

@@ -402,6 +402,23 @@ impl RecordingStream {
         Ok(())
     }
 
+    /// The columns `axis_cols` of a block of rows, scaled to m/s², through every axis (the
+    /// caller counts the samples).
+    fn push_rows(&mut self, block: &RowBlock, axis_cols: &[usize]) {
+        let scale = self.scale;
+        for ((col, &c), big) in self
+            .cols
+            .iter_mut()
+            .zip(axis_cols)
+            .zip(self.largest.iter_mut())
+        {
+            col.clear();
+            col.extend(block.values.chunks_exact(block.width).map(|r| r[c] * scale));
+            *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
+        }
+        self.push_scaled();
+    }
+
     /// `self.cols` (in m/s²) through every axis, the axes and the z axis' Wf on threads with
     /// `parallel`.
     fn push_scaled(&mut self) {
@@ -588,18 +605,10 @@ pub fn evaluate_recording(
                     .map_err(|m| DataError::at(Some(line), m).with_help(UniformTime::HELP))?;
             }
         }
-        let scale = stream.scale;
-        for ((col, &c), big) in stream
-            .cols
-            .iter_mut()
-            .zip(&axis_cols)
-            .zip(stream.largest.iter_mut())
-        {
-            col.clear();
-            col.extend(block.values.chunks_exact(block.width).map(|r| r[c] * scale));
-            *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
-        }
-        let (read, ()) = join(|| rd.next_block(&mut next), || stream.push_scaled());
+        let (read, ()) = join(
+            || rd.next_block(&mut next),
+            || stream.push_rows(&block, &axis_cols),
+        );
         let before = stream.samples;
         stream.samples += block.len();
         if stream.samples / 65_536 > before / 65_536 {
