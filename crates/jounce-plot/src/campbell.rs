@@ -195,12 +195,20 @@ where
         .map_err(e)?;
     // Modes: dashed grey lines across the plot, labelled at the right end.
     let grey = RGBColor(90, 90, 90);
-    // Labels of modes closer than 4 % of the axis to the last label drawn at the left go to
-    // the right, so neighbours do not overprint.
+    // Modes closer than 4 % of the axis share one label (`body.z 1.05, body.roll 0.83 Hz`, at the
+    // lowest of them); a label closer than that to the previous one on the left goes to the
+    // right, so neighbours never overprint.
     let mut shown: Vec<&ModeMark> = c.modes.iter().filter(|m| m.frequency_hz <= yr.1).collect();
     shown.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-    let mut last_left = f64::NEG_INFINITY;
-    for m in shown {
+    let gap = 0.04 * (yr.1 - yr.0);
+    let mut groups: Vec<(f64, Vec<&ModeMark>)> = Vec::new();
+    for m in &shown {
+        match groups.last_mut() {
+            Some((f0, g)) if m.frequency_hz - *f0 < gap => g.push(m),
+            _ => groups.push((m.frequency_hz, vec![m])),
+        }
+    }
+    for m in &shown {
         let f = m.frequency_hz;
         let n = 60;
         for k in (0..n).step_by(2) {
@@ -210,16 +218,28 @@ where
                 .draw_series(LineSeries::new([(x0, f), (x1, f)], grey.stroke_width(1)))
                 .map_err(e)?;
         }
-        let at = if f - last_left < 0.04 * (yr.1 - yr.0) {
-            xr.0 + 0.78 * (xr.1 - xr.0)
-        } else {
-            last_left = f;
+    }
+    let (mut last_left, mut last_right) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for (f, g) in &groups {
+        let text = g
+            .iter()
+            .map(|m| format!("{} {:.3}", m.label, m.frequency_hz))
+            .collect::<Vec<_>>()
+            .join(", ")
+            + " Hz";
+        let at = if f - last_left >= gap {
+            last_left = *f;
             xr.0 + 0.01 * (xr.1 - xr.0)
+        } else if f - last_right >= gap {
+            last_right = *f;
+            xr.0 + 0.55 * (xr.1 - xr.0)
+        } else {
+            continue;
         };
         chart
             .draw_series([Text::new(
-                format!("{} {:.3} Hz", m.label, f),
-                (at, f),
+                text,
+                (at, *f),
                 ("sans-serif", 13).into_font().color(&grey),
             )])
             .map_err(e)?;

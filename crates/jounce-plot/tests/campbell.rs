@@ -159,3 +159,21 @@ fn marker_area_is_proportional_to_amplitude() {
     assert_eq!(c.radius(0.0), 1.5);
     assert_eq!(c.radius(f64::NAN), 1.5);
 }
+
+/// Modes closer than 4 % of the frequency axis share one label instead of overprinting.
+#[test]
+fn close_modes_share_a_label() {
+    let mut c = diagram();
+    c.modes.push(ModeMark {
+        label: "body.pitch".into(),
+        frequency_hz: 1.3,
+    });
+    let t = texts(&campbell_svg(&c).unwrap());
+    assert!(
+        t.iter()
+            .any(|s| s.contains("body.z 1.100, body.pitch 1.300 Hz")),
+        "{t:?}"
+    );
+    assert!(!t.iter().any(|s| s.starts_with("body.pitch")), "{t:?}");
+    assert!(t.iter().any(|s| s.contains("wheel.z 10.500 Hz")), "{t:?}");
+}
