@@ -28,6 +28,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 VENV = HERE / ".venv"
 PACKAGES = ["numpy", "scipy", "control", "threadpoolctl"]
+# Import names of the packages whose import name differs from the PyPI name.
+MODULES = {}
 
 
 def ensure_environment():
@@ -38,9 +40,15 @@ def ensure_environment():
         return
     py = VENV / "bin" / "python"
     if not py.exists():
-        print("creating", VENV, "and installing", " ".join(PACKAGES), file=sys.stderr)
+        print("creating", VENV, file=sys.stderr)
         subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
         subprocess.check_call([str(py), "-m", "pip", "install", "-q", "--upgrade", "pip"])
+    # The venv is shared by the peer scripts, which need different packages: install what is
+    # missing (a venv made by another script lacks python-control, say).
+    probe = "import importlib.util, sys; sys.exit(any(importlib.util.find_spec(m) is None for m in sys.argv[1:]))"
+    modules = [MODULES.get(p, p) for p in PACKAGES]
+    if subprocess.call([str(py), "-c", probe, *modules]) != 0:
+        print("installing", " ".join(PACKAGES), "in", VENV, file=sys.stderr)
         subprocess.check_call([str(py), "-m", "pip", "install", "-q", *PACKAGES])
     env = dict(os.environ)
     # Older OpenBLAS builds need these on some CPUs; they slow a current numpy, so the benchmark
@@ -57,9 +65,15 @@ TUNED_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 << 20), "MALLOC_TRIM_THRESHOLD_
 
 
 def jounce_binary():
-    """Build the `jounce` CLI and the `jounce-bench` harness (release); the CLI's path."""
+    """Build the `jounce` CLI and the `jounce-bench` harness (release); the CLI's path.
+
+    With JOUNCE_PREBUILT=1 the build is skipped and the binaries already in target/release are
+    used (e.g. those of the CI's `cargo build --release --workspace --all-targets`, whose features
+    differ from a `-p` build's, so a `-p` build would recompile the dependencies)."""
     exe = ROOT / "target" / "release" / "jounce"
-    subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli", "-p", "jounce-bench"], cwd=ROOT)
+    if os.environ.get("JOUNCE_PREBUILT") != "1":
+        subprocess.check_call(["cargo", "build", "--release", "-q", "-p", "jounce-cli", "-p", "jounce-bench"],
+                              cwd=ROOT)
     return str(exe)
 
 
