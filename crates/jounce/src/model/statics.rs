@@ -251,6 +251,117 @@ pub(crate) fn solve_with(
     })
 }
 
+/// The force a joint carries at the static equilibrium in one of its shared directions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointReaction {
+    /// The joint's name.
+    pub joint: String,
+    /// The shared direction (`x`, `y`, `z`, `roll`, `pitch`, `yaw`).
+    pub direction: &'static str,
+    /// Force (N; N·m for a rotation) the joint applies to its first point `a` along
+    /// `+direction`; its second point `b` gets the opposite.
+    pub force: f64,
+}
+
+/// The joints' constraint forces at the static equilibrium (Lagrange multipliers of the
+/// eliminated constraints): with the joints' rows `G` (∂(motion_a − motion_b)/∂q over the
+/// unjoined DOFs) and the unjoined generalised residual `r = F_g − Σ gₑ·Fₑ` at the equilibrium's
+/// element forces, `r + Gᵀλ = 0`, solved as `λ = −(G Gᵀ)⁻¹ G r` (exact: the reduced equilibrium
+/// makes r a combination of the rows, which is checked). Empty for a model without joints.
+pub fn joint_reactions(model: &Model) -> Result<Vec<JointReaction>, NoEquilibrium> {
+    let spec = model.spec();
+    if spec.joints.is_empty() {
+        return Ok(Vec::new());
+    }
+    let eq = model.require_equilibrium().map_err(|e| e.clone())?;
+    let mut free = spec.clone();
+    free.joints.clear();
+    free.model.allow_rigid_body_modes = true;
+    let unjoined = super::assemble::assemble(&free).map_err(|e| {
+        NoEquilibrium(format!(
+            "the model without its joints does not assemble ({}), so the joint forces are unknown",
+            e.message
+        ))
+    })?;
+    let same = unjoined.elements.len() == model.elements.len()
+        && unjoined
+            .elements
+            .iter()
+            .zip(&model.elements)
+            .all(|(a, b)| a.name == b.name);
+    if !same {
+        return Err(NoEquilibrium(
+            "the elements of the model without its joints differ (a bug)".into(),
+        ));
+    }
+    let n = unjoined.n_dofs();
+    let mut r = gravity_force(&unjoined);
+    for (e, f) in unjoined.elements.iter().zip(&eq.element_force) {
+        for (ri, g) in r.iter_mut().zip(&e.dof_gradient) {
+            *ri -= g * f;
+        }
+    }
+    // One row per joint direction: the gradient of motion_a − motion_b (a point's motion from
+    // its channel, a rotation from its body's; ground and motions a body lacks are zero).
+    let grad = |reference: &str, d: Dof| -> Vec<f64> {
+        let zero = vec![0.0; n];
+        if reference == "ground" || reference.starts_with("ground.") {
+            return zero;
+        }
+        let name = match (d.is_rotation(), reference.split_once('.')) {
+            (true, Some((b, _))) => format!("{b}.{d}"),
+            (false, Some((b, p))) => format!("{b}.{p}.{d}"),
+            (_, None) => format!("{reference}.{d}"),
+        };
+        unjoined
+            .channel(&name)
+            .map_or(zero, |c| c.form.q.to_dense())
+    };
+    let mut rows: Vec<(String, &'static str, Vec<f64>)> = Vec::new();
+    for j in &spec.joints {
+        for d in j.directions.get_ref() {
+            let d = *d.get_ref();
+            let ga = grad(j.a.get_ref(), d);
+            let gb = grad(j.b.get_ref(), d);
+            let row = ga.iter().zip(&gb).map(|(a, b)| a - b).collect();
+            rows.push((j.name.get_ref().clone(), d.name(), row));
+        }
+    }
+    let m = rows.len();
+    let ggt = Mat::<f64>::from_fn(m, m, |i, k| {
+        rows[i].2.iter().zip(&rows[k].2).map(|(a, b)| a * b).sum()
+    });
+    let gr = Mat::<f64>::from_fn(m, 1, |i, _| {
+        -rows[i].2.iter().zip(&r).map(|(a, b)| a * b).sum::<f64>()
+    });
+    let llt = ggt.llt(Side::Lower).map_err(|_| {
+        NoEquilibrium(
+            "the joints' directions are redundant (one constraint written twice), so their forces are not unique".into(),
+        )
+    })?;
+    let lambda = llt.solve(&gr);
+    // r + Gᵀλ = 0 up to rounding.
+    let scale = r.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1.0);
+    for (i, ri) in r.iter().enumerate() {
+        let v = ri + (0..m).map(|k| rows[k].2[i] * lambda[(k, 0)]).sum::<f64>();
+        if v.abs() > 1e-6 * scale {
+            return Err(NoEquilibrium(format!(
+                "the joint forces do not balance the unjoined DOF {} (residual {v:.3e})",
+                unjoined.dofs[i].name
+            )));
+        }
+    }
+    Ok(rows
+        .into_iter()
+        .enumerate()
+        .map(|(k, (joint, direction, _))| JointReaction {
+            joint,
+            direction,
+            force: lambda[(k, 0)],
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use crate::model::{presets, Model};
