@@ -175,32 +175,24 @@ fn maxwell_time_domain_steady_state_equals_the_frf() {
 
 #[test]
 fn second_order_only_paths_refuse_with_the_element() {
-    use jounce::time::inputs::{Inputs, Profile, RoadInput, SpeedProfile};
-    use jounce::time::simulate::{simulate, Method, SimSpec};
+    use jounce::time::inputs::Inputs;
+    use jounce::time::system::System;
     let m = model();
     let inputs = Inputs {
-        road: Some(RoadInput {
-            left: Profile::Flat,
-            right: Profile::Flat,
-            speed: SpeedProfile::Constant(10.0),
-            start: 0.0,
-        }),
+        road: None,
         forces: vec![],
     };
-    let s = SimSpec {
-        duration: 0.1,
-        dt: 1e-3,
-        output_dt: 1e-2,
-        method: Method::Rk4,
-        outputs: m.dof_names(),
-        initial: None,
-        settling_band: 0.02,
-    };
-    let err = simulate(&m, &inputs, &s, &mut |_| {})
-        .unwrap_err()
-        .to_string();
+    // The compiled equations on [q; q̇] alone (the nonlinear sweeps' form) refuse the element;
+    // the first-order form carries its state (tests/maxwell_time.rs).
+    let err = System::new(&m, &inputs).unwrap_err();
     assert!(err.contains("Maxwell elements (damper)"), "{err}");
-    // Its force is no channel (it needs the internal state); deflection and rate are.
-    assert!(m.channel("damper.force").is_none());
+    let sys = System::first_order(&m, &inputs).unwrap();
+    assert_eq!(sys.n_states(), 5);
+    // Its force k·s is a channel on the internal state; deflection and rate are as any element's.
+    let f = m
+        .channel("damper.force")
+        .expect("the Maxwell force channel");
+    assert!(f.form.has_internal() && f.form.q.is_zero() && f.form.qd.is_zero());
+    assert_eq!(f.form.s.get(0), KM);
     assert!(m.channel("damper.deflection").is_some());
 }

@@ -91,6 +91,9 @@ pub enum FrfError {
     /// The modal method was asked of a model with Maxwell elements (internal states).
     #[error("the modal frequency response does not handle the Maxwell elements ({0}) yet; use the direct method (auto picks it)")]
     SecondOrderOnly(String),
+    /// The modal method was asked of a model with tabulated dynamic-stiffness elements.
+    #[error("the modal frequency response cannot use the tabulated dynamic stiffness of {0} (its rate depends on the frequency); use the direct method (auto picks it), or give the element a `fit`")]
+    FrequencyDependent(String),
     /// A frequency is negative or not finite.
     #[error("frequency {0} Hz is not a finite non-negative number")]
     BadFrequency(f64),
@@ -166,8 +169,9 @@ impl<'m> FrequencyResponse<'m> {
     /// Prepare a model: eigen-decomposition of the state matrix and the modal input matrix.
     pub fn new(model: &'m Model) -> Result<Self, FrfError> {
         model.mass.llt(Side::Lower).map_err(|_| FrfError::Mass)?;
-        // Maxwell elements (frequency-dependent stiffness): the dense direct method only.
-        let series = model.n_internal_states() > 0;
+        // Maxwell elements and tabulated dynamic stiffnesses (frequency-dependent stiffness):
+        // the dense direct method only.
+        let series = model.n_internal_states() > 0 || model.frequency_dependent().is_some();
         let sparse = if series {
             None
         } else {
@@ -302,6 +306,12 @@ impl<'m> FrequencyResponse<'m> {
             // The per-frequency dynamic stiffness of Maxwell elements is added to the direct
             // solve; the modal basis would need their internal states.
             Method::Auto if self.model.n_internal_states() > 0 => Method::Direct,
+            Method::Auto if self.model.frequency_dependent().is_some() => Method::Direct,
+            Method::Modal if self.model.frequency_dependent().is_some() => {
+                return Err(FrfError::FrequencyDependent(
+                    self.model.frequency_dependent().unwrap_or_default(),
+                ))
+            }
             Method::Modal if self.model.n_internal_states() > 0 => {
                 return Err(FrfError::SecondOrderOnly(
                     self.model.second_order_only().unwrap_or_default(),
@@ -755,6 +765,18 @@ fn direct_kernel(
         .series_elements()
         .map(|(i, s)| (&model.elements[i], *s))
         .collect();
+    // Per Maxwell element: its road deflection h·W at this frequency, then its internal state
+    // s = K*(ω)/k·δ (the spring's compression; the force channel is k·s).
+    let mut road_part = vec![c64::new(0.0, 0.0); series.len()];
+    let mut internal = vec![c64::new(0.0, 0.0); series.len()];
+    let reads_internal = outputs.iter().any(|ch| ch.form.has_internal());
+    // Tabulated dynamic stiffnesses: K*(ω) − k_static on g·gᵀ (k_static is in K), the same
+    // road term; the table lookup allocates nothing.
+    let tabulated: Vec<&crate::model::Element> = model
+        .elements
+        .iter()
+        .filter(|e| e.dynamic.is_some())
+        .collect();
     for (fi, &f) in freqs.iter().enumerate() {
         let w = two_pi * f;
         for i in 0..n {
@@ -775,8 +797,29 @@ fn direct_kernel(
             }
             *qi = s;
         }
-        for (e, s) in &series {
+        for (ei, (e, s)) in series.iter().enumerate() {
             let kd = s.dynamic_stiffness(w);
+            let g = &e.dof_gradient;
+            let mut hw = c64::new(0.0, 0.0);
+            for (t, term) in terms.iter().enumerate() {
+                for (hj, fj) in e.road_gradient.iter().zip(&term.feed) {
+                    hw += phi[t] * (hj * fj);
+                }
+            }
+            road_part[ei] = hw;
+            for i in 0..n {
+                if g[i] == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    z[i * n + j] += kd * (g[i] * g[j]);
+                }
+                q[i] -= kd * hw * g[i];
+            }
+        }
+        for e in &tabulated {
+            let table = e.dynamic.as_ref().expect("filtered");
+            let kd = table.at(w) - e.stiffness;
             let g = &e.dof_gradient;
             let mut hw = c64::new(0.0, 0.0);
             for (t, term) in terms.iter().enumerate() {
@@ -795,9 +838,23 @@ fn direct_kernel(
             }
         }
         solve_in_place(&mut z, &mut q, n);
+        if reads_internal {
+            for (ei, (e, s)) in series.iter().enumerate() {
+                let mut d = road_part[ei];
+                for (g, qi) in e.dof_gradient.iter().zip(&q) {
+                    if *g != 0.0 {
+                        d += qi * *g;
+                    }
+                }
+                internal[ei] = s.dynamic_stiffness(w) * d / s.stiffness;
+            }
+        }
         for (o, ch) in outputs.iter().enumerate() {
             let form = &ch.form;
             let mut y = c64::new(0.0, 0.0);
+            for (e, a) in form.s.nonzeros() {
+                y += internal[e] * a;
+            }
             for i in 0..n {
                 let coef = c64::new(form.q[i] - w * w * form.qdd[i], w * form.qd[i]);
                 if coef.re != 0.0 || coef.im != 0.0 {

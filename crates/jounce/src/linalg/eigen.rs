@@ -13,6 +13,9 @@ pub enum EigenError {
     /// The eigenvalue solver did not converge.
     #[error("the eigenvalue solver did not converge")]
     NoConvergence,
+    /// Modal analysis of a model with tabulated dynamic-stiffness elements (named).
+    #[error("modal analysis cannot use the tabulated dynamic stiffness of {0} (its rate depends on the frequency, so the model has no eigenvalues); give the element a `fit` (a spring-damper and a Maxwell branch), or run the frequency response")]
+    FrequencyDependent(String),
 }
 
 /// Undamped modes: `omega2[k]` ascending, column k of `shapes` its M-orthonormal mode shape

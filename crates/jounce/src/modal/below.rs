@@ -38,6 +38,9 @@ pub(crate) fn modes_below_path(
     model: &Model,
     below_hz: f64,
 ) -> Result<(ModalResult, bool), ModalError> {
+    if let Some(names) = model.frequency_dependent() {
+        return Err(ModalError::FrequencyDependent(names));
+    }
     if let Some(r) = reduced(model, below_hz)? {
         return Ok((r, true));
     }

@@ -270,6 +270,9 @@ fn joint_energy_fractions(model: &Model, phi: &[f64]) -> Vec<f64> {
 
 /// Full modal analysis of an assembled model.
 pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
+    if let Some(names) = model.frequency_dependent() {
+        return Err(ModalError::FrequencyDependent(names));
+    }
     let n = model.n_dofs();
     let und = undamped(&model.mass, &model.stiffness)?;
     let ss = StateSpace::from_model(model).map_err(|_| ModalError::MassNotPositiveDefinite)?;

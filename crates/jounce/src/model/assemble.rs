@@ -51,12 +51,16 @@ fn check_identifier(name: &Spanned<String>, what: &str) -> Result<(), ModelError
     Ok(())
 }
 
-struct Names {
+pub(super) struct Names {
     seen: HashMap<String, (Range<usize>, &'static str)>,
 }
 
 impl Names {
-    fn claim(&mut self, name: &Spanned<String>, what: &'static str) -> Result<(), ModelError> {
+    pub(super) fn claim(
+        &mut self,
+        name: &Spanned<String>,
+        what: &'static str,
+    ) -> Result<(), ModelError> {
         check_identifier(name, what)?;
         let n = name.get_ref();
         if RESERVED.contains(&n.as_str()) {
@@ -254,9 +258,16 @@ pub(super) struct Resolver<'a> {
     pub(super) bodies: &'a [Body],
     pub(super) contacts: &'a [Contact],
     pub(super) ground_points: &'a BTreeMap<Spanned<String>, Spanned<Position>>,
+    /// `[[node]]` names: massless series nodes (ends of springs and dampers only).
+    pub(super) nodes: &'a [super::spec::NodeSpec],
 }
 
 impl Resolver<'_> {
+    /// Whether `r` names a massless node (exactly, no point).
+    pub(super) fn is_node(&self, r: &Spanned<String>) -> bool {
+        self.nodes.iter().any(|n| n.name.get_ref() == r.get_ref())
+    }
+
     fn available(&self) -> String {
         let mut v: Vec<String> = self.bodies.iter().map(|b| b.name.clone()).collect();
         v.extend(self.contacts.iter().map(|c| format!("road.{}", c.name)));
@@ -302,6 +313,13 @@ impl Resolver<'_> {
                     ),
                 ),
             };
+        }
+        if self.nodes.iter().any(|n| n.name.get_ref() == head) {
+            return Err(ModelError::at(
+                span(r),
+                format!("`{text}` is a massless node: only springs, dampers and spring-dampers may end on it"),
+            )
+            .with_help("write the node's name alone as the `from` or `to` of a linear spring, damper or spring-damper; give the point a mass as a [[body]] to use it here"));
         }
         let Some(bi) = self.bodies.iter().position(|b| b.name == head) else {
             return Err(ModelError::at(
@@ -570,6 +588,9 @@ fn law_from_spec(e: &ElementSpec) -> Result<ElementLaw, ModelError> {
     let name = e.name.get_ref().as_str();
     let kind = *e.kind.get_ref();
     super::kinds::refuse_foreign_keys(e)?;
+    if let Some(law) = super::dynamic::law_of(e)? {
+        return Ok(law);
+    }
     if !kind.is_axial() {
         return linear_law(e);
     }
@@ -756,7 +777,9 @@ fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Elemen
         }
     });
     let (stiffness, damping) = law.linearized(0.0);
+    let dynamic = super::dynamic::table_from_spec(e)?;
     let nc = res.contacts.len();
+    let mut on_node = false;
     let kin = match kind {
         ElementKind::AntiRollBar => {
             if let Some(a) = &e.axis {
@@ -778,8 +801,22 @@ fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Elemen
         _ => {
             let (f, t) = super::kinds::ends(e)?;
             same_ends(f, t, &name)?;
-            let from = res.resolve(f)?;
-            let to = res.resolve(t)?;
+            // A massless node is a placeholder end here (no motion of its own): the series
+            // pair through it is condensed after every element is built (nodes.rs).
+            let series_kind = matches!(
+                kind,
+                ElementKind::Spring | ElementKind::Damper | ElementKind::SpringDamper
+            );
+            let mut end = |r: &Spanned<String>| -> Result<Endpoint, ModelError> {
+                if series_kind && res.is_node(r) {
+                    on_node = true;
+                    Ok(Endpoint::Ground)
+                } else {
+                    res.resolve(r)
+                }
+            };
+            let from = end(f)?;
+            let to = end(t)?;
             if kind == ElementKind::Tire {
                 let on_road = |p: &Endpoint| matches!(p, Endpoint::Road { .. } | Endpoint::Ground);
                 if !on_road(&from) && !on_road(&to) {
@@ -829,7 +866,8 @@ fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Elemen
         }
     };
     let moves = |v: &[f64]| v.iter().any(|x| x.abs() > 1e-12);
-    if !moves(&kin.g) {
+    // (An element on a massless node moves with the node: judged after condensation.)
+    if !moves(&kin.g) && !on_node {
         let what = match kind {
             ElementKind::Coupling => "none of its terms is a motion of the model",
             ElementKind::Torsional => "neither end can rotate about its axis",
@@ -861,6 +899,7 @@ fn element_from_spec(e: &ElementSpec, res: &Resolver, n: usize) -> Result<Elemen
         dof_gradient: kin.g,
         road_gradient: kin.h,
         series,
+        dynamic,
     })
 }
 
@@ -994,6 +1033,7 @@ pub(super) fn problems(spec: &VehicleSpec) -> Vec<ModelError> {
             bodies: &bodies,
             contacts: &contacts,
             ground_points: &spec.ground.points,
+            nodes: &spec.nodes,
         };
         for e in &spec.elements {
             if let Err(err) = names.claim(&e.name, "element") {
@@ -1016,6 +1056,11 @@ pub(super) fn problems(spec: &VehicleSpec) -> Vec<ModelError> {
                 continue;
             }
             if let Err(err) = element_from_spec(e, &resolver, n_full) {
+                out.push(err);
+            }
+        }
+        for node in &spec.nodes {
+            if let Err(err) = names.claim(&node.name, "node") {
                 out.push(err);
             }
         }
@@ -1116,12 +1161,18 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         bodies: &bodies,
         contacts: &contacts,
         ground_points: &spec.ground.points,
+        nodes: &spec.nodes,
     };
     let mut elements = Vec::new();
     for e in &spec.elements {
         names.claim(&e.name, "element")?;
         elements.push(element_from_spec(e, &resolver, n)?);
     }
+    for node in &spec.nodes {
+        names.claim(&node.name, "node")?;
+    }
+    let elements = super::nodes::condense(spec, elements, &mut names)?;
+    let mut elements = super::dynamic::expand_fits(spec, elements, &mut names)?;
 
     // Static equilibrium under gravity (Newton on the element laws); K and C are the
     // linearisation about it.
@@ -1245,14 +1296,9 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         }
     }
 
-    let mut channels = build_channels(&bodies, &elements, n, nc);
-    // A Maxwell element's force is its spring's, k·s with s the internal state: not a linear
-    // form of q, q̇, q̈, w, ẇ, so it is no channel (its deflection and rate are).
-    channels.retain(|ch| {
-        !elements
-            .iter()
-            .any(|e| e.series.is_some() && ch.name == format!("{}.force", e.name))
-    });
+    // A Maxwell element's force is its spring's, k·s with s the internal state (the `s` row of
+    // its channel's form).
+    let channels = build_channels(&bodies, &elements, n, nc);
     let model = Model {
         name: spec.model.name.clone().unwrap_or_default(),
         description: spec.model.description.clone().unwrap_or_default(),
@@ -1305,6 +1351,7 @@ fn apply_joints(
             bodies,
             contacts,
             ground_points: &spec.ground.points,
+            nodes: &spec.nodes,
         };
         for (ji, j) in spec.joints.iter().enumerate() {
             names.claim(&j.name, "joint")?;

@@ -75,6 +75,7 @@ impl ModelBuilder {
                 contacts: Vec::new(),
                 elements: Vec::new(),
                 joints: Vec::new(),
+                nodes: Vec::new(),
             },
             misuse: None,
         }
@@ -275,6 +276,8 @@ impl ModelBuilder {
             bump_stop: None,
             rebound_stop: None,
             lift_off: false,
+            dynamic_table: None,
+            fit: None,
             description: None,
         });
         self

@@ -6,7 +6,8 @@
 //! - `<body>.<point>.<x|y|z>` motion of a named point (with `.vel`, `.acc`);
 //! - `<element>.deflection` (compression, m), `<element>.rate` (m/s), `<element>.force` (N,
 //!   dynamic part, positive in compression); rad, rad/s and N·m for an element whose deflection
-//!   is an angle (anti-roll bar, torsional); an inerter's force is `b·δ̈`.
+//!   is an angle (anti-roll bar, torsional); an inerter's force is `b·δ̈`; a Maxwell element's
+//!   is its spring's `k·s`, `s` its internal state (the form's `s` row).
 
 use serde::Serialize;
 
@@ -229,8 +230,9 @@ impl Serialize for Coeffs {
     }
 }
 
-/// `y = q·Q + qd·Q̇ + qdd·Q̈ + w·W + wd·Ẇ`: coefficients on DOFs (q, qd, qdd) and road contacts (w, wd),
-/// each stored sparse ([`Coeffs`]).
+/// `y = q·Q + qd·Q̇ + qdd·Q̈ + w·W + wd·Ẇ + s·S`: coefficients on DOFs (q, qd, qdd), road
+/// contacts (w, wd) and the internal states `S` of the Maxwell elements (s), each stored sparse
+/// ([`Coeffs`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LinearForm {
     /// On DOF displacements.
@@ -243,6 +245,10 @@ pub struct LinearForm {
     pub w: Coeffs,
     /// On road velocities.
     pub wd: Coeffs,
+    /// On the Maxwell elements' internal states (their springs' compressions, in
+    /// [`Model::series_elements`](super::Model::series_elements) order): a Maxwell element's
+    /// force `k·s`. Empty (length 0) on every other channel and in models without them.
+    pub s: Coeffs,
 }
 
 impl LinearForm {
@@ -254,12 +260,18 @@ impl LinearForm {
             qdd: Coeffs::zeros(n),
             w: Coeffs::zeros(nc),
             wd: Coeffs::zeros(nc),
+            s: Coeffs::zeros(0),
         }
+    }
+
+    /// Whether the form reads an internal state (a Maxwell element's force).
+    pub fn has_internal(&self) -> bool {
+        !self.s.is_zero()
     }
 
     /// Number of stored coefficients over the five rows (the memory the form takes).
     pub fn nnz(&self) -> usize {
-        self.q.nnz() + self.qd.nnz() + self.qdd.nnz() + self.w.nnz() + self.wd.nnz()
+        self.q.nnz() + self.qd.nnz() + self.qdd.nnz() + self.w.nnz() + self.wd.nnz() + self.s.nnz()
     }
 }
 
@@ -413,6 +425,8 @@ pub fn build_channels(bodies: &[Body], elements: &[Element], n: usize, nc: usize
             }
         }
     }
+    let n_series = elements.iter().filter(|e| e.series.is_some()).count();
+    let mut series_rank = 0;
     for e in elements {
         let g = Coeffs::from_dense(&e.dof_gradient);
         let h = Coeffs::from_dense(&e.road_gradient);
@@ -429,12 +443,23 @@ pub fn build_channels(bodies: &[Body], elements: &[Element], n: usize, nc: usize
             wd: h.clone(),
             ..LinearForm::zeros(n, nc)
         };
-        let f = LinearForm {
-            q: scaled(&g, e.stiffness),
-            qd: scaled(&g, e.damping),
-            qdd: scaled(&g, e.inertance),
-            w: scaled(&h, e.stiffness),
-            wd: scaled(&h, e.damping),
+        let f = match &e.series {
+            // A Maxwell element's force is its spring's, k·s (s its internal state).
+            Some(sr) => {
+                series_rank += 1;
+                LinearForm {
+                    s: Coeffs::from_entries(n_series, [(series_rank - 1, sr.stiffness)]),
+                    ..LinearForm::zeros(n, nc)
+                }
+            }
+            None => LinearForm {
+                q: scaled(&g, e.stiffness),
+                qd: scaled(&g, e.damping),
+                qdd: scaled(&g, e.inertance),
+                w: scaled(&h, e.stiffness),
+                wd: scaled(&h, e.damping),
+                s: Coeffs::zeros(0),
+            },
         };
         let (du, ru, fu) = if e.angular {
             ("rad", "rad/s", "N·m")
@@ -453,6 +478,10 @@ pub fn build_channels(bodies: &[Body], elements: &[Element], n: usize, nc: usize
             quantity: Quantity::Rate,
             form: r,
         });
+        // A tabulated dynamic stiffness's force depends on the frequency: no linear form.
+        if e.dynamic.is_some() {
+            continue;
+        }
         out.push(Channel {
             name: format!("{}.force", e.name),
             unit: fu,

@@ -49,7 +49,17 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
         ("lift_off", e.lift_off.then(|| e.name.span())),
     ];
     type KeyOwners<'k> = (&'k str, Option<Range<usize>>, &'k [ElementKind]);
-    let geometry: [KeyOwners; 7] = [
+    let geometry: [KeyOwners; 9] = [
+        (
+            "dynamic_table",
+            e.dynamic_table.as_ref().map(|s| s.span()),
+            &[ElementKind::DynamicStiffness],
+        ),
+        (
+            "fit",
+            e.fit.as_ref().map(|s| s.span()),
+            &[ElementKind::DynamicStiffness],
+        ),
         (
             "from",
             e.from.as_ref().map(|s| s.span()),
@@ -61,6 +71,7 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
                 ElementKind::Torsional,
                 ElementKind::Inerter,
                 ElementKind::Maxwell,
+                ElementKind::DynamicStiffness,
             ],
         ),
         (
@@ -74,6 +85,7 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
                 ElementKind::Torsional,
                 ElementKind::Inerter,
                 ElementKind::Maxwell,
+                ElementKind::DynamicStiffness,
             ],
         ),
         (
@@ -146,7 +158,9 @@ pub(super) fn refuse_foreign_keys(e: &ElementSpec) -> Result<(), ModelError> {
     ];
     for (key, rate, lin, rot) in rates {
         let Some((at, rk)) = rate else { continue };
-        if (kind.is_axial() || kind == ElementKind::Maxwell) && rk == RateKind::Torsional {
+        if (kind.is_axial() || matches!(kind, ElementKind::Maxwell | ElementKind::DynamicStiffness))
+            && rk == RateKind::Torsional
+        {
             return Err(ModelError::at(
                 Some(at),
                 format!(

@@ -7,9 +7,11 @@
 mod assemble;
 pub(crate) mod builder;
 pub mod channels;
+mod dynamic;
 mod joints;
 mod kinds;
 pub mod laws;
+mod nodes;
 pub mod presets;
 pub mod select;
 pub mod spec;
@@ -21,6 +23,7 @@ use serde::Serialize;
 
 pub use builder::ModelBuilder;
 pub use channels::{Channel, Coeffs, LinearForm, Quantity};
+pub use dynamic::DynamicTable;
 pub use spec::{Dof, ElementKind, Track, VehicleSpec};
 
 use crate::diagnostic::ModelError;
@@ -127,6 +130,9 @@ pub struct Element {
     /// For a Maxwell element, its series spring and damper (then `stiffness`, `damping` and the
     /// law are zero: it adds nothing to K or C and carries no static force); `None` otherwise.
     pub series: Option<Series>,
+    /// For a dynamic-stiffness element without a fit, its table `K*(f)` (then `stiffness` is
+    /// the static rate, the table's first-row real part); `None` otherwise.
+    pub dynamic: Option<DynamicTable>,
 }
 
 /// A spring `stiffness` in series with a damper `damping` (a Maxwell element), joined at a
@@ -444,6 +450,19 @@ impl Model {
         let names: Vec<&str> = self
             .series_elements()
             .map(|(i, _)| self.elements[i].name.as_str())
+            .collect();
+        (!names.is_empty()).then(|| names.join(", "))
+    }
+
+    /// The tabulated dynamic-stiffness elements (comma-separated names), for the messages of
+    /// the analyses that need a stiffness independent of frequency (modes, the modal frequency
+    /// response, the time domain); `None` when there is none.
+    pub fn frequency_dependent(&self) -> Option<String> {
+        let names: Vec<&str> = self
+            .elements
+            .iter()
+            .filter(|e| e.dynamic.is_some())
+            .map(|e| e.name.as_str())
             .collect();
         (!names.is_empty()).then(|| names.join(", "))
     }

@@ -41,6 +41,24 @@ pub struct VehicleSpec {
     /// `[[joint]]` tables: exact constraints between two points (eliminated, not springs).
     #[serde(default, rename = "joint")]
     pub joints: Vec<JointSpec>,
+    /// `[[node]]` tables: massless points joining two elements in series (condensed, no DOF).
+    #[serde(default, rename = "node")]
+    pub nodes: Vec<NodeSpec>,
+}
+
+/// `[[node]]`: a massless point that two linear springs, dampers or spring-dampers name as an
+/// end (`from`/`to = "NODE"`), in series along one axis. It adds no DOF: two springs condense
+/// to one spring `k₁k₂/(k₁ + k₂)` exactly; with damping the pair becomes a spring-damper and a
+/// Maxwell element (one first-order state) between the two outer ends, with the same dynamic
+/// stiffness `Z₁Z₂/(Z₁ + Z₂)`, `Z = k + jωc`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeSpec {
+    /// Unique name (shares the namespace of bodies, contacts and elements): the equivalent
+    /// element's name (its channels `NODE.deflection`, `NODE.force`, …).
+    pub name: Spanned<String>,
+    /// Free text.
+    pub description: Option<String>,
 }
 
 /// `[[joint]]`: two points share their displacement in the listed directions (rotations not
@@ -194,8 +212,30 @@ pub struct ElementSpec {
     /// Unilateral contact: the element pushes but never pulls (a tire lifting off the road).
     #[serde(default)]
     pub lift_off: bool,
+    /// Dynamic-stiffness element: rows `[frequency Hz, magnitude N/m, loss angle deg]` with the
+    /// frequency increasing (a hydraulic engine mount's measured `K*(f)`).
+    pub dynamic_table: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
+    /// Dynamic-stiffness element: a fitted rational form (a spring-damper in parallel with a
+    /// Maxwell branch) used instead of the table everywhere, so modes and the time domain work.
+    pub fit: Option<Spanned<FitSpec>>,
     /// Free text.
     pub description: Option<String>,
+}
+
+/// `fit = { stiffness = "…", damping = "…", maxwell_stiffness = "…", maxwell_damping = "…" }`:
+/// `K*(ω) = k + jωc + k_m·c_m·jω/(k_m + c_m·jω)` (the Maxwell pair optional, both or neither).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitSpec {
+    /// Parallel spring k, N/m.
+    pub stiffness: Stiffness,
+    /// Parallel damper c, N·s/m (default 0).
+    #[serde(default)]
+    pub damping: Damping,
+    /// The Maxwell branch's spring k_m, N/m.
+    pub maxwell_stiffness: Option<Stiffness>,
+    /// The Maxwell branch's damper c_m, N·s/m.
+    pub maxwell_damping: Option<Damping>,
 }
 
 /// `bump_stop = { gap = "40 mm", stiffness = "250 kN/m" }`
@@ -286,6 +326,9 @@ pub enum ElementKind {
     /// Maxwell element: a damper (`damping`) in series with a spring (`stiffness`) along an axis
     /// between two points, through a massless node whose motion is one first-order state.
     Maxwell,
+    /// A tabulated dynamic stiffness `K*(f)` (magnitude and loss angle against frequency)
+    /// along an axis between two points: frequency domain only, unless a `fit` is given.
+    DynamicStiffness,
 }
 
 impl ElementKind {
@@ -301,6 +344,7 @@ impl ElementKind {
             ElementKind::AntiRollBar => "anti-roll-bar",
             ElementKind::Coupling => "coupling",
             ElementKind::Maxwell => "maxwell",
+            ElementKind::DynamicStiffness => "dynamic-stiffness",
         }
     }
 
@@ -317,6 +361,7 @@ impl ElementKind {
             ElementKind::AntiRollBar => "an anti-roll bar",
             ElementKind::Coupling => "a coupling",
             ElementKind::Maxwell => "a Maxwell element",
+            ElementKind::DynamicStiffness => "a dynamic-stiffness element",
         }
     }
 

@@ -140,6 +140,9 @@ impl StateSpace {
         f.qd.write_dense(&mut c[n..2 * n]);
         f.w.write_dense(&mut d[..nc]);
         f.wd.write_dense(&mut d[nc..]);
+        for (e, a) in f.s.nonzeros() {
+            c[2 * n + e] += a;
+        }
         // q̈ = −M⁻¹K q − M⁻¹C q̇ + M⁻¹Kᵤ w + M⁻¹Cᵤ ẇ
         for (i, a) in f.qdd.nonzeros() {
             for j in 0..n {

@@ -9,6 +9,14 @@
 //!
 //! The linear elements are folded into `M⁻¹K_L`, `M⁻¹C_L` and the road matrices once; nonlinear
 //! elements keep sparse gradients and their `M⁻¹gₑ`. Nothing allocates per evaluation.
+//!
+//! A model with Maxwell elements (a spring k in series with a damper c) compiled by
+//! [`System::first_order`] has one more state per element after the velocities, its spring's
+//! compression `s`, as in [`crate::model::state_space`] (one representation): `x = [q; q̇; s]`,
+//!
+//! ```text
+//! M q̈ = … − Σ_maxwell gₑ·kₑ·sₑ,      ṡₑ = gₑ·q̇ + hₑ·ẇ − (kₑ/cₑ)·sₑ
+//! ```
 
 // Numerical kernels over small dense vectors read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -48,6 +56,18 @@ impl Nonlinear {
     }
 }
 
+/// A Maxwell element's internal state: the compression `s` of its spring (force `k·s`).
+#[derive(Debug, Clone)]
+struct SeriesState {
+    name: String,
+    g: Vec<(usize, f64)>,
+    h: Vec<(usize, f64)>,
+    /// Nonzero entries of `M⁻¹·g·k` (the spring force's effect on q̈ per unit `s`).
+    minv_gk: Vec<(usize, f64)>,
+    /// `k/c`, 1/s.
+    rate: f64,
+}
+
 /// Compiled dynamics of a model with its inputs.
 #[derive(Debug, Clone)]
 pub struct System {
@@ -63,6 +83,8 @@ pub struct System {
     /// M⁻¹G_f per force input.
     minv_forces: Vec<Vec<f64>>,
     nonlinear: Vec<Nonlinear>,
+    /// Maxwell elements' internal states (empty unless built by [`System::first_order`]).
+    series: Vec<SeriesState>,
     n_switches: usize,
     pub(crate) inputs: BoundInputs,
     w: Vec<f64>,
@@ -81,12 +103,25 @@ pub(crate) fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
 }
 
 impl System {
-    /// Compile a model with its inputs. Elements with linear laws go into matrices; the rest are
-    /// evaluated by their law.
+    /// Compile a model with its inputs for a state `x = [q; q̇]`. Elements with linear laws go
+    /// into matrices; the rest are evaluated by their law. A model with Maxwell elements is
+    /// refused (their internal states need [`System::first_order`]).
     pub fn new(model: &Model, inputs: &Inputs) -> Result<System, String> {
         if let Some(names) = model.second_order_only() {
             return Err(format!(
-                "the time-domain simulation does not handle Maxwell elements ({names}) yet: their internal states are in the state space (jounce::model::state_space) but not in the integrators; replace each by a spring-damper for a time-domain run"
+                "this analysis works on displacements and velocities only and does not handle Maxwell elements ({names}), whose internal states need the first-order form; use `jounce simulate` (rk4, dopri5 or exact), or replace each by a spring-damper"
+            ));
+        }
+        System::first_order(model, inputs)
+    }
+
+    /// Compile a model with its inputs for the state `x = [q; q̇; s]` ([`Self::n_states`]
+    /// values), `s` the spring compressions of its Maxwell elements in
+    /// [`Model::series_elements`] order (the same as [`System::new`] without them).
+    pub fn first_order(model: &Model, inputs: &Inputs) -> Result<System, String> {
+        if let Some(names) = model.frequency_dependent() {
+            return Err(format!(
+                "the time domain cannot use the tabulated dynamic stiffness of {names} (a rate that depends on the frequency has no time-domain law); give the element a `fit` (a spring-damper and a Maxwell branch), or run the frequency response"
             ));
         }
         let n = model.n_dofs();
@@ -181,7 +216,24 @@ impl System {
             minv_forces.push((0..n).map(|i| s[(i, 0)]).collect());
         }
         let nf = bound.forces.len();
+        let mut series = Vec::new();
+        for (ei, sr) in model.series_elements() {
+            let e = &model.elements[ei];
+            let gk = Mat::<f64>::from_fn(n, 1, |i, _| e.dof_gradient[i] * sr.stiffness);
+            let mg = llt.solve(&gk);
+            series.push(SeriesState {
+                name: e.name.clone(),
+                g: sparse(&e.dof_gradient),
+                h: sparse(&e.road_gradient),
+                minv_gk: (0..n)
+                    .map(|i| (i, mg[(i, 0)]))
+                    .filter(|(_, x)| *x != 0.0)
+                    .collect(),
+                rate: sr.stiffness / sr.damping,
+            });
+        }
         Ok(System {
+            series,
             rows,
             terms,
             ext: vec![0.0; 2 * n + 2 * nc],
@@ -202,6 +254,18 @@ impl System {
     /// Number of DOFs.
     pub fn n_dofs(&self) -> usize {
         self.n
+    }
+
+    /// Length of the state `[q; q̇; s]`: 2·DOFs plus one per Maxwell element.
+    pub fn n_states(&self) -> usize {
+        2 * self.n + self.series.len()
+    }
+
+    /// The Maxwell elements whose internal states this system carries (comma-separated), for
+    /// the messages of methods that work on `q`, `q̇` only; `None` when there is none.
+    pub fn internal_states(&self) -> Option<String> {
+        let names: Vec<&str> = self.series.iter().map(|s| s.name.as_str()).collect();
+        (!names.is_empty()).then(|| names.join(", "))
     }
 
     /// Shortest time scale of the inputs (s) and their corner times in `[0, duration]`.
@@ -225,9 +289,18 @@ impl System {
         (&self.w, &self.wd)
     }
 
-    /// Accelerations `q̈` at time `t` for displacements `q` and velocities `v`.
+    /// Accelerations `q̈` at time `t` for displacements `q` and velocities `v` (a system
+    /// without Maxwell states; [`Self::accel_with`] otherwise).
     #[inline]
     pub fn accel(&mut self, t: f64, q: &[f64], v: &[f64], a: &mut [f64]) {
+        debug_assert!(self.series.is_empty(), "Maxwell states need accel_with");
+        self.accel_with(t, q, v, &[], a);
+    }
+
+    /// Accelerations `q̈` at time `t` for displacements `q`, velocities `v` and the Maxwell
+    /// springs' compressions `s` (one per element, empty without them).
+    #[inline]
+    pub fn accel_with(&mut self, t: f64, q: &[f64], v: &[f64], s: &[f64], a: &mut [f64]) {
         self.evaluations += 1;
         let (n, nc) = (self.n, self.nc);
         self.inputs.road(t, &mut self.w, &mut self.wd);
@@ -258,16 +331,34 @@ impl System {
                 }
             }
         }
+        for (e, &se) in self.series.iter().zip(s) {
+            for &(i, m) in &e.minv_gk {
+                a[i] -= se * m;
+            }
+        }
     }
 
-    /// `ẋ = f(t, x)` for the first-order form `x = [q; q̇]`.
+    /// `ẋ = f(t, x)` for the first-order form `x = [q; q̇; s]` (`s` only with Maxwell elements).
     #[inline]
     pub fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         let n = self.n;
-        let (q, v) = x.split_at(n);
-        let (dq, dv) = dx.split_at_mut(n);
+        let (q, rest) = x.split_at(n);
+        let (v, s) = rest.split_at(n);
+        let (dq, drest) = dx.split_at_mut(n);
+        let (dv, ds) = drest.split_at_mut(n);
         dq.copy_from_slice(v);
-        self.accel(t, q, v, dv);
+        self.accel_with(t, q, v, s, dv);
+        // accel_with left the road velocities at t in `wd`.
+        for ((e, &se), d) in self.series.iter().zip(s).zip(ds) {
+            let mut r = -e.rate * se;
+            for &(i, g) in &e.g {
+                r += g * v[i];
+            }
+            for &(j, h) in &e.h {
+                r += h * self.wd[j];
+            }
+            *d = r;
+        }
     }
 
     /// Switching functions of the nonlinear laws at `(t, x)` into `out` (length
@@ -289,7 +380,7 @@ impl System {
         self.nonlinear.is_empty()
     }
 
-    /// `ẋ = A x + B u` of a linear system, with `u = [z; ż; p; 1]`: the elevation and vertical
+    /// `ẋ = A x + B u` of a linear system (`x = [q; q̇; s]`), with `u = [z; ż; p; 1]`: the elevation and vertical
     /// velocity of each distinct road source (contacts that see the same profile at the same
     /// lag share one, with their scale folded into B), the force inputs, and a constant 1
     /// carrying gravity and preloads.
@@ -301,8 +392,24 @@ impl System {
         let ns = self.inputs.n_sources();
         let map = self.inputs.contact_sources();
         let m = 2 * ns + nf + 1;
-        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
-        let mut b = Mat::<f64>::zeros(2 * n, m);
+        let len = self.n_states();
+        let mut a = Mat::<f64>::zeros(len, len);
+        let mut b = Mat::<f64>::zeros(len, m);
+        for (e, se) in self.series.iter().enumerate() {
+            let r = 2 * n + e;
+            a[(r, r)] = -se.rate;
+            for &(i, g) in &se.g {
+                a[(r, n + i)] = g;
+            }
+            for &(i, mg) in &se.minv_gk {
+                a[(n + i, r)] -= mg;
+            }
+            for &(c, h) in &se.h {
+                if let Some(&(src, k)) = map.get(c) {
+                    b[(r, ns + src)] += k * h;
+                }
+            }
+        }
         for r in 0..n {
             a[(r, n + r)] = 1.0;
             for &(j, coef) in &self.terms[self.rows[r]..self.rows[r + 1]] {

@@ -51,6 +51,11 @@ impl Newmark {
                 "the newmark method needs a linear model, but element `{e}` has a nonlinear law; use the rk4, dopri5 or central method"
             )));
         }
+        if let Some(names) = sys.internal_states() {
+            return Err(SimError::Invalid(format!(
+                "the newmark method steps displacements and velocities only and does not handle the internal states of the Maxwell elements ({names}); use the exact, rk4 or dopri5 method"
+            )));
+        }
         let n = model.n_dofs();
         let pencil = SparsePencil::new(model.stiffness(), model.mass(), model.damping(), 1.0)
             .ok_or_else(|| {

@@ -209,10 +209,11 @@ fn integrator(
     newmark: Option<Newmark>,
     n: usize,
 ) -> Box<dyn Integrator> {
+    let len = sys.n_states();
     match spec.method {
         Method::Newmark => Box::new(newmark.expect("built by the caller")),
         Method::Exact => Box::new(exact.expect("built by the caller")),
-        Method::Rk4 => Box::new(Rk4::new(spec.dt, 2 * n)),
+        Method::Rk4 => Box::new(Rk4::new(spec.dt, len)),
         Method::Central => Box::new(CentralDifference::new(spec.dt, n)),
         Method::Dopri5(tol) => {
             // An adaptive method sees the inputs only where it samples them: never step over a
@@ -223,7 +224,7 @@ fn integrator(
             if !tol.max_step.is_finite() && scale.is_finite() {
                 tol.max_step = scale;
             }
-            let mut dp = DormandPrince::new(tol, 2 * n);
+            let mut dp = DormandPrince::new(tol, len);
             dp.set_breakpoints(corners);
             Box::new(dp)
         }
@@ -239,7 +240,13 @@ pub fn simulate(
 ) -> Result<SimResult, SimError> {
     check_times(spec)?;
     let n = model.n_dofs();
-    let mut sys = System::new(model, inputs).map_err(SimError::Invalid)?;
+    let mut sys = System::first_order(model, inputs).map_err(SimError::Invalid)?;
+    if let (Method::Central, Some(names)) = (&spec.method, sys.internal_states()) {
+        return Err(SimError::Invalid(format!(
+            "the central method steps displacements and velocities only and does not handle the internal states of the Maxwell elements ({names}); use the exact, rk4 or dopri5 method"
+        )));
+    }
+    let len = sys.n_states();
     let nonlinear: Vec<String> = model
         .elements
         .iter()
@@ -266,17 +273,31 @@ pub fn simulate(
         Some(eq) => eq.displacement.clone(),
         None => vec![0.0; n],
     };
+    // The Maxwell springs start relaxed (they carry no static force) unless given.
     let x0 = match &spec.initial {
-        Some(x) if x.len() == 2 * n => x.clone(),
+        Some(x) if x.len() == len => x.clone(),
+        Some(x) if x.len() == 2 * n => {
+            let mut x = x.clone();
+            x.resize(len, 0.0);
+            x
+        }
         Some(x) => {
             return Err(SimError::Invalid(format!(
-            "the initial state has {} values; the model needs {} (displacements then velocities)",
+            "the initial state has {} values; the model needs {} (displacements then velocities{})",
             x.len(),
-            2 * n
+            2 * n,
+            if len > 2 * n {
+                format!(
+                    ", optionally then the {} Maxwell spring compressions",
+                    len - 2 * n
+                )
+            } else {
+                String::new()
+            }
         )))
         }
         None => {
-            let mut x = vec![0.0; 2 * n];
+            let mut x = vec![0.0; len];
             x[..n].copy_from_slice(&qs);
             x
         }
@@ -296,7 +317,7 @@ pub fn simulate(
         _ => None,
     };
     if let Some(e) = exact.take_if(|e| e.modal_form().is_some()) {
-        match state_rows(&probes, n) {
+        match state_rows(&probes, n, len) {
             Some(rows) => {
                 return modal::simulate_modal(
                     &mut sys, e, spec, &rows, units, &x0, stability, progress,
@@ -314,7 +335,7 @@ pub fn simulate(
     let needs_road = probes.iter().any(|p| match p {
         Probe::Linear { w, wd, .. } => !w.is_empty() || !wd.is_empty(),
         Probe::Force { .. } => true,
-        Probe::State { .. } => false,
+        Probe::State { .. } | Probe::Internal { .. } => false,
     });
     let nc = model.contacts.len();
     let (mut w_buf, mut wd_buf) = (vec![0.0; nc], vec![0.0; nc]);
@@ -339,8 +360,9 @@ pub fn simulate(
             integ.advance_to(&mut sys, t, &mut x, &mut events)?;
         }
         if needs_acc {
-            let (q, v) = x.split_at(n);
-            sys.accel(t, q, v, &mut acc);
+            let (q, rest) = x.split_at(n);
+            let (v, s) = rest.split_at(n);
+            sys.accel_with(t, q, v, s, &mut acc);
         }
         if needs_road {
             let (w, wd) = sys.road(t);

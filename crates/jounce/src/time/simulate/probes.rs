@@ -25,6 +25,8 @@ pub(crate) enum Probe {
     },
     /// Force of element `e` from its law, minus `offset`.
     Force { e: usize, offset: f64 },
+    /// `scale·x[index]`: an internal state past `[q; q̇]` (a Maxwell element's force `k·s`).
+    Internal { index: usize, scale: f64 },
 }
 
 impl Probe {
@@ -38,11 +40,12 @@ impl Probe {
         match self {
             Probe::Linear { w, wd, .. } => !(w.is_empty() && wd.is_empty()),
             Probe::Force { .. } => true,
-            Probe::State { .. } => false,
+            Probe::State { .. } | Probe::Internal { .. } => false,
         }
     }
 
-    /// The channel's value at state `x = [q; q̇]` with accelerations `acc` and road `w`, `ẇ`.
+    /// The channel's value at state `x = [q; q̇]` (then the Maxwell states, if any) with
+    /// accelerations `acc` and road `w`, `ẇ`.
     #[inline]
     pub(crate) fn value(
         &self,
@@ -52,9 +55,10 @@ impl Probe {
         w: &[f64],
         wd: &[f64],
     ) -> f64 {
-        let n = x.len() / 2;
+        let n = model.n_dofs();
         match self {
             Probe::State { index, offset } => x[*index] + offset,
+            Probe::Internal { index, scale } => scale * x[*index],
             Probe::Linear {
                 c0,
                 q,
@@ -83,7 +87,7 @@ impl Probe {
             }
             Probe::Force { e, offset } => {
                 let el = &model.elements[*e];
-                let (q, v) = x.split_at(n);
+                let (q, v) = (&x[..n], &x[n..2 * n]);
                 el.law.force(el.compression(q, w), el.compression(v, wd)) - offset
             }
         }
@@ -106,7 +110,29 @@ pub(crate) fn probes(
 ) -> Result<(Vec<Probe>, Vec<String>), SimError> {
     let mut out = Vec::new();
     let mut units = Vec::new();
+    // A Maxwell element's force (dynamic = total: it carries no static force) is k·s, s its
+    // internal state at 2n + (its rank among the Maxwell elements).
+    let maxwell = |name: &str| -> Option<Probe> {
+        let base = name
+            .strip_suffix(".force")
+            .or_else(|| name.strip_suffix(".load"))?;
+        let e = model.element_index(base)?;
+        let n = model.n_dofs();
+        model
+            .series_elements()
+            .enumerate()
+            .find(|(_, (i, _))| *i == e)
+            .map(|(k, (_, s))| Probe::Internal {
+                index: 2 * n + k,
+                scale: s.stiffness,
+            })
+    };
     for name in names {
+        if let Some(p) = maxwell(name) {
+            out.push(p);
+            units.push("N".to_string());
+            continue;
+        }
         if let Some(e) = name
             .strip_suffix(".load")
             .and_then(|b| model.element_index(b))
@@ -167,16 +193,21 @@ pub(crate) fn probes(
     Ok((out, units))
 }
 
-/// Output rows `(c0, c)` with `y = c0 + c·x` over the state `x = [q; q̇]`, if every probe is
-/// linear in the state alone (no accelerations, road values or element laws).
-pub(super) fn state_rows(probes: &[Probe], n: usize) -> Option<Vec<(f64, Vec<f64>)>> {
+/// Output rows `(c0, c)` with `y = c0 + c·x` over the state `x = [q; q̇; s]` (`len` values), if
+/// every probe is linear in the state alone (no accelerations, road values or element laws).
+pub(super) fn state_rows(probes: &[Probe], n: usize, len: usize) -> Option<Vec<(f64, Vec<f64>)>> {
     probes
         .iter()
         .map(|p| match p {
             Probe::State { index, offset } => {
-                let mut c = vec![0.0; 2 * n];
+                let mut c = vec![0.0; len];
                 c[*index] = 1.0;
                 Some((*offset, c))
+            }
+            Probe::Internal { index, scale } => {
+                let mut c = vec![0.0; len];
+                c[*index] = *scale;
+                Some((0.0, c))
             }
             Probe::Linear {
                 c0,
@@ -186,7 +217,7 @@ pub(super) fn state_rows(probes: &[Probe], n: usize) -> Option<Vec<(f64, Vec<f64
                 w,
                 wd,
             } if qdd.is_empty() && w.is_empty() && wd.is_empty() => {
-                let mut c = vec![0.0; 2 * n];
+                let mut c = vec![0.0; len];
                 for &(i, a) in q {
                     c[i] += a;
                 }

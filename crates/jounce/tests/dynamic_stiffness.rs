@@ -1,0 +1,227 @@
+//! Tabulated dynamic-stiffness elements (`type = "dynamic-stiffness"`, issue 19): a hydraulic
+//! mount's `K*(f) = |K|·e^{jδ}` in the direct frequency response, against spring-dampers with
+//! `k = |K|·cos δ`, `c = |K|·sin δ/ω` = `k·tan δ/ω` assembled per frequency (a constant table and
+//! the interpolation between rows, linear in ln f, evaluated by hand here), the refusals of the
+//! analyses that need a frequency-independent rate, and a fitted rational form against its
+//! closed-form FRF.
+
+use std::f64::consts::PI;
+
+use faer::c64;
+use jounce::frequency::{
+    Excitation, FrequencyResponse, FrfError, Method as FrfMethod, RoadSpeed, TrackCoupling,
+};
+use jounce::time::inputs::{Inputs, Profile, RoadInput, SpeedProfile};
+use jounce::time::simulate::{simulate, Method, SimSpec};
+use jounce::Model;
+
+const MB: f64 = 454.5;
+const MW: f64 = 45.45;
+const KT: f64 = 176e3;
+
+fn load(text: &str) -> Model {
+    Model::from_toml(text).unwrap_or_else(|e| panic!("{}", e.render("model", text)))
+}
+
+/// The quarter car with `mount` between wheel and body.
+fn quarter_car(mount: &str) -> String {
+    format!(
+        r#"
+[[body]]
+name = "body"
+mass = "{MB} kg"
+dofs = ["z"]
+cg = [0.0, 0.0, 0.6]
+
+[[body]]
+name = "wheel"
+mass = "{MW} kg"
+dofs = ["z"]
+cg = [0.0, 0.0, 0.3]
+
+[[contact]]
+name = "patch"
+x = 0.0
+
+[[element]]
+name = "tire"
+type = "tire"
+from = "road.patch"
+to = "wheel"
+stiffness = "{KT} N/m"
+
+[[element]]
+name = "mount"
+from = "wheel"
+to = "body"
+{mount}
+"#
+    )
+}
+
+fn road() -> Excitation {
+    Excitation::Road {
+        speed: RoadSpeed::Fixed(10.0),
+        tracks: TrackCoupling::InPhase,
+    }
+}
+
+fn body_per_road(m: &Model, f: f64) -> c64 {
+    let frf = FrequencyResponse::new(m).unwrap();
+    let r = frf
+        .response(
+            &road(),
+            &[m.channel("body.z").unwrap(), m.channel("wheel.z").unwrap()],
+            &[f],
+            FrfMethod::Auto,
+        )
+        .unwrap();
+    if m.frequency_dependent().is_some() {
+        assert_eq!(r.method, FrfMethod::Direct);
+    }
+    r.values[0][0]
+}
+
+/// The same car with a spring-damper of `k = |K|cos δ`, `c = |K| sin δ/ω` at `f`.
+fn equivalent(mag: f64, loss_deg: f64, f: f64) -> c64 {
+    let (k, c) = (
+        mag * loss_deg.to_radians().cos(),
+        mag * loss_deg.to_radians().sin() / (2.0 * PI * f),
+    );
+    let m = load(&quarter_car(&format!(
+        "type = \"spring-damper\"\nstiffness = {k}\ndamping = {c}\n"
+    )));
+    body_per_road(&m, f)
+}
+
+#[test]
+fn a_constant_table_is_a_spring_damper_with_c_equal_k_tan_delta_over_omega() {
+    let m = load(&quarter_car(
+        "type = \"dynamic-stiffness\"\ndynamic_table = [[1.0, 200e3, 12.0], [50.0, 200e3, 12.0]]\n",
+    ));
+    for f in [0.3, 1.0, 1.3, 4.0, 11.0, 50.0, 120.0] {
+        let (got, want) = (body_per_road(&m, f), equivalent(200e3, 12.0, f));
+        assert!(
+            (got - want).norm() < 1e-9 * want.norm(),
+            "{f} Hz: {got} vs {want}"
+        );
+    }
+    // Statics: the static rate is the first row's real part.
+    let e = &m.elements()[m.element_index("mount").unwrap()];
+    let ks = 200e3 * 12f64.to_radians().cos();
+    assert!((e.stiffness - ks).abs() < 1e-9 * ks);
+    let sag = MB * m.gravity() / ks;
+    assert!(
+        (e.static_deflection - sag).abs() < 1e-9 * sag,
+        "{} vs {sag}",
+        e.static_deflection
+    );
+}
+
+#[test]
+fn between_rows_magnitude_and_loss_are_linear_in_log_frequency() {
+    let m = load(&quarter_car(
+        "type = \"dynamic-stiffness\"\ndynamic_table = [[1.0, 100e3, 5.0], [10.0, 300e3, 45.0], [40.0, 320e3, 30.0]]\n",
+    ));
+    // (f, |K|, δ) by hand: t = ln(f/f₀)/ln(f₁/f₀) on each segment, the end rows outside.
+    let seg = |f: f64, (f0, m0, d0): (f64, f64, f64), (f1, m1, d1): (f64, f64, f64)| {
+        let t = (f / f0).ln() / (f1 / f0).ln();
+        (m0 + t * (m1 - m0), d0 + t * (d1 - d0))
+    };
+    let (r0, r1, r2) = ((1.0, 100e3, 5.0), (10.0, 300e3, 45.0), (40.0, 320e3, 30.0));
+    let cases = [
+        (0.5, (100e3, 5.0)),
+        (1.0, (100e3, 5.0)),
+        (10f64.sqrt(), (200e3, 25.0)),
+        (2.0, seg(2.0, r0, r1)),
+        (7.0, seg(7.0, r0, r1)),
+        (20.0, seg(20.0, r1, r2)),
+        (40.0, (320e3, 30.0)),
+        (90.0, (320e3, 30.0)),
+    ];
+    for (f, (mag, loss)) in cases {
+        let (got, want) = (body_per_road(&m, f), equivalent(mag, loss, f));
+        assert!(
+            (got - want).norm() < 1e-9 * want.norm(),
+            "{f} Hz: {got} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn frequency_independent_analyses_refuse_naming_the_element() {
+    let m = load(&quarter_car(
+        "type = \"dynamic-stiffness\"\ndynamic_table = [[1.0, 200e3, 12.0]]\n",
+    ));
+    assert_eq!(m.frequency_dependent().as_deref(), Some("mount"));
+    let err = jounce::modal::modes(&m).unwrap_err().to_string();
+    assert!(
+        err.contains("dynamic stiffness of mount") && err.contains("fit"),
+        "{err}"
+    );
+    let frf = FrequencyResponse::new(&m).unwrap();
+    match frf.response(
+        &road(),
+        &[m.channel("body.z").unwrap()],
+        &[1.0],
+        FrfMethod::Modal,
+    ) {
+        Err(FrfError::FrequencyDependent(names)) => assert_eq!(names, "mount"),
+        other => panic!("expected a refusal, got {:?}", other.map(|r| r.method)),
+    }
+    let inputs = Inputs {
+        road: Some(RoadInput {
+            left: Profile::Flat,
+            right: Profile::Flat,
+            speed: SpeedProfile::Constant(10.0),
+            start: 0.0,
+        }),
+        forces: vec![],
+    };
+    let s = SimSpec {
+        duration: 0.1,
+        dt: 1e-3,
+        output_dt: 1e-2,
+        method: Method::Rk4,
+        outputs: vec!["body.z".into()],
+        initial: None,
+        settling_band: 0.02,
+    };
+    let err = simulate(&m, &inputs, &s, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("dynamic stiffness of mount") && err.contains("fit"),
+        "{err}"
+    );
+    // Its force depends on the frequency: no channel (deflection and rate are).
+    assert!(m.channel("mount.force").is_none() && m.channel("mount.deflection").is_some());
+}
+
+/// With `fit`, the element is a spring-damper plus a Maxwell branch everywhere: the FRF equals
+/// `K = k + jωc + k_m c_m jω/(k_m + c_m jω)` in the 2-DOF equations by hand, and modes run.
+#[test]
+fn a_fitted_form_is_assembled_as_its_elements() {
+    let (k, c, km, cm) = (150e3, 300.0, 120e3, 2500.0);
+    let m = load(&quarter_car(&format!(
+        "type = \"dynamic-stiffness\"\ndynamic_table = [[1.0, 200e3, 12.0]]\nfit = {{ stiffness = {k}, damping = {c}, maxwell_stiffness = {km}, maxwell_damping = {cm} }}\n"
+    )));
+    assert!(m.frequency_dependent().is_none());
+    assert_eq!(m.n_internal_states(), 1);
+    assert!(m.element_index("mount_maxwell").is_some());
+    for f in [0.5, 1.2, 3.0, 9.0, 30.0] {
+        let w = 2.0 * PI * f;
+        let jw = c64::new(0.0, w);
+        let kd = c64::new(k, w * c) + jw * (km * cm) / (jw * cm + km);
+        let z11 = kd - w * w * MB;
+        let z22 = kd + KT - w * w * MW;
+        let want = kd * KT / (z11 * z22 - kd * kd);
+        let got = body_per_road(&m, f);
+        assert!(
+            (got - want).norm() < 1e-9 * want.norm(),
+            "{f} Hz: {got} vs {want}"
+        );
+    }
+    let modes = jounce::modal::modes(&m).unwrap();
+    assert_eq!(modes.modes.len(), 2);
+}
