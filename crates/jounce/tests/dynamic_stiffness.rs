@@ -194,6 +194,11 @@ fn frequency_independent_analyses_refuse_naming_the_element() {
         err.contains("dynamic stiffness of mount") && err.contains("fit"),
         "{err}"
     );
+    // No state-space form either (the matrices export, the exact white-noise RMS).
+    let err = jounce::model::state_space::StateSpace::from_model(&m)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("dynamic stiffness of mount"), "{err}");
     // Its force depends on the frequency: no channel (deflection and rate are).
     assert!(m.channel("mount.force").is_none() && m.channel("mount.deflection").is_some());
 }

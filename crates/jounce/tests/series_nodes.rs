@@ -208,6 +208,8 @@ fn cushion_over_tissue_through_a_node_equals_the_series_impedance() {
     let m = load(CUSHION);
     assert_eq!(m.n_dofs(), 1);
     assert_eq!(m.n_internal_states(), 1);
+    // The node's state damps outside C: the modes are not proportionally damped.
+    assert!(!jounce::modal::modes(&m).unwrap().proportional_damping);
     let frf = FrequencyResponse::new(&m).unwrap();
     let occ = m.channel("occupant.z").unwrap();
     let freqs: Vec<f64> = (0..150).map(|i| 0.2 * 1.04f64.powi(i)).collect();

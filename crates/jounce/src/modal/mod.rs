@@ -474,6 +474,10 @@ fn complex_shape_summary(
 
 /// Caughey–O'Kelly condition for classical normal modes: `C M⁻¹ K = K M⁻¹ C`.
 pub fn is_classically_damped(model: &Model) -> bool {
+    // Maxwell elements' internal states damp outside C: never proportional.
+    if model.n_internal_states() > 0 {
+        return false;
+    }
     let n = model.n_dofs();
     let Ok(llt) = model.mass.llt(Side::Lower) else {
         return false;

@@ -42,7 +42,8 @@ pub struct StateSpace {
 }
 
 impl StateSpace {
-    /// Build from an assembled model.
+    /// Build from an assembled model (refused for tabulated dynamic-stiffness elements:
+    /// [`EigenError::FrequencyDependent`]).
     pub fn from_model(model: &Model) -> Result<StateSpace, EigenError> {
         StateSpace::with_matrices(model, &model.stiffness, &model.damping)
     }
@@ -54,6 +55,10 @@ impl StateSpace {
         stiffness: &Mat<f64>,
         damping: &Mat<f64>,
     ) -> Result<StateSpace, EigenError> {
+        // A tabulated dynamic stiffness has no state-space form (its rate depends on ω).
+        if let Some(names) = model.frequency_dependent() {
+            return Err(EigenError::FrequencyDependent(names));
+        }
         let n = model.n_dofs();
         let nc = model.contacts.len();
         let llt = model
