@@ -230,3 +230,49 @@ fn a_fitted_form_is_assembled_as_its_elements() {
     let modes = jounce::modal::modes(&m).unwrap();
     assert_eq!(modes.modes.len(), 2);
 }
+
+/// `random` goes through the prepared direct response: with a table whose magnitude and loss
+/// vary, every PSD value of body acceleration and mount travel equals `|H(f)|²·S_road(f)` with
+/// H from the direct FRF (checked against spring-dampers above), to 1e-9; and the exact
+/// white-noise RMS, which needs the state space, is left out for the table instead of being
+/// computed with the static rate.
+#[test]
+fn random_response_uses_the_table() {
+    use jounce::study::random::RandomRequest;
+    let shock = "\n[[element]]\nname = \"shock\"\ntype = \"damper\"\nfrom = \"wheel\"\nto = \"body\"\ndamping = 1500\n";
+    let m = load(&quarter_car(&format!(
+        "type = \"dynamic-stiffness\"\ndynamic_table = [[1.0, 22e3, 5.0], [10.0, 40e3, 30.0]]\n{shock}"
+    )));
+    let outputs = ["body.z.acc", "mount.deflection"];
+    let req = RandomRequest {
+        outputs: outputs.iter().map(|s| s.to_string()).collect(),
+        frequencies: jounce::frequency::FrequencyGrid::Log {
+            from: 0.1,
+            to: 50.0,
+            points: 400,
+        },
+        ..RandomRequest::default()
+    };
+    let r = req.run(&m).unwrap();
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let chans: Vec<_> = outputs.iter().map(|n| m.channel(n).unwrap()).collect();
+    let exc = Excitation::Road {
+        speed: RoadSpeed::Fixed(req.speed),
+        tracks: TrackCoupling::InPhase,
+    };
+    let h = frf
+        .response(&exc, &chans, &r.frequency_hz, FrfMethod::Direct)
+        .unwrap();
+    for (c, out) in r.outputs.iter().enumerate() {
+        assert!(out.rms_exact_all_frequencies.is_none());
+        for (i, psd) in out.psd.iter().enumerate() {
+            let want = h.values[c][i].norm_sqr() * r.road_psd_m2_per_hz[i];
+            assert!(
+                (psd - want).abs() <= 1e-9 * want,
+                "{} at {} Hz: {psd} vs {want}",
+                out.name,
+                r.frequency_hz[i]
+            );
+        }
+    }
+}
