@@ -128,8 +128,10 @@ fn maxwell_sine_steady_state_equals_the_frf_for_every_method() {
                 outs[c],
                 (got - want).norm() / want.norm()
             );
+            // The acceptance is 0.5 %; the methods do far better (the exact method's
+            // first-order hold of the sine errs by about (ω·dt)²/12 ≈ 1.3e-5).
             assert!(
-                (got - want).norm() < 5e-3 * want.norm(),
+                (got - want).norm() < 2e-5 * want.norm(),
                 "{} {}: {got} vs FRF {want} ({:.3e} relative)",
                 r.method,
                 outs[c],

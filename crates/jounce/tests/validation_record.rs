@@ -1557,6 +1557,13 @@ fn checked_literals() -> Vec<(String, Vec<String>)> {
 /// Each must occur in its section; each is listed with why it needs no check here.
 const EXPLAINED: &[(&str, &[(&str, &str)])] = &[
     (
+        "## Model elements: series, nodes, frequency-dependent, joints (issue 19)",
+        &[
+            (TOLERANCE, "0.5, 2e-5, 1e-9, 1e-7, 1e-6"),
+            (LABEL, "5, 5, 2, 8, 8"),
+        ],
+    ),
+    (
         "## Modal analysis: two methods",
         &[
             (TOLERANCE, "1e-8, 48, 1e-9"),
