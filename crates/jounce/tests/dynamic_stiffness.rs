@@ -276,3 +276,38 @@ fn random_response_uses_the_table() {
         }
     }
 }
+
+/// The engine-mount example: the engine's FRF to the base at each tabulated frequency equals
+/// `K*/(K* − ω²m)` with `K* = |K|·e^{jδ}` of that row.
+#[test]
+fn the_engine_mount_example_follows_its_table() {
+    let m = load(include_str!("../../../examples/engine-mount-dynamic.toml"));
+    let rows: [(f64, f64, f64); 6] = [
+        (1.0, 180e3, 4.0),
+        (5.0, 200e3, 12.0),
+        (9.0, 260e3, 45.0),
+        (12.0, 340e3, 35.0),
+        (30.0, 380e3, 10.0),
+        (100.0, 400e3, 6.0),
+    ];
+    let frf = FrequencyResponse::new(&m).unwrap();
+    let f: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let r = frf
+        .response(
+            &road(),
+            &[m.channel("engine.z").unwrap()],
+            &f,
+            FrfMethod::Auto,
+        )
+        .unwrap();
+    for (i, &(fr, mag, loss)) in rows.iter().enumerate() {
+        let w = 2.0 * PI * fr;
+        let k = c64::new(mag * loss.to_radians().cos(), mag * loss.to_radians().sin());
+        let want = k / (k - w * w * 120.0);
+        let got = r.values[0][i];
+        assert!(
+            (got - want).norm() < 1e-9 * want.norm(),
+            "{fr} Hz: {got} vs {want}"
+        );
+    }
+}
