@@ -271,3 +271,38 @@ fn maxwell_time_domain_refusals_name_the_element() {
         "{err}"
     );
 }
+
+/// `auto` picks Newmark for a large sparse linear model, but Newmark steps q and q̇ only: a
+/// 300-mass chain with one Maxwell element stays with the exact method (which carries its
+/// state); the same chain without it gets Newmark.
+#[test]
+fn auto_keeps_a_large_maxwell_model_off_newmark() {
+    use jounce::study::simulate::SimulateRequest;
+    use jounce::time::simulate::Method as M;
+    let chain = |last: &str| {
+        let mut s = String::new();
+        for i in 0..300 {
+            s += &format!(
+                "[[body]]\nname = \"m{i}\"\nmass = \"10 kg\"\ndofs = [\"z\"]\ncg = [0.0, 0.0, {}]\n\n",
+                i as f64
+            );
+            let from = if i == 0 {
+                "ground".to_string()
+            } else {
+                format!("m{}", i - 1)
+            };
+            s += &format!(
+                "[[element]]\nname = \"k{i}\"\ntype = \"spring-damper\"\nfrom = \"{from}\"\nto = \"m{i}\"\nstiffness = \"100 kN/m\"\ndamping = 50\n\n"
+            );
+        }
+        s + last
+    };
+    let plain = Model::from_toml(&chain("")).unwrap();
+    let with = Model::from_toml(&chain(
+        "[[element]]\nname = \"relax\"\ntype = \"maxwell\"\nfrom = \"ground\"\nto = \"m299\"\nstiffness = \"50 kN/m\"\ndamping = 400\n",
+    ))
+    .unwrap();
+    let req = SimulateRequest::new(1.0);
+    assert_eq!(req.method_for(&plain).unwrap(), M::Newmark);
+    assert_eq!(req.method_for(&with).unwrap(), M::Exact);
+}

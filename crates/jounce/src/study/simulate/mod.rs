@@ -100,7 +100,8 @@ pub const NEWMARK_MIN_DOFS: usize = 300;
 
 fn large_and_sparse(model: &Model) -> bool {
     let n = model.n_dofs();
-    if n < NEWMARK_MIN_DOFS {
+    // Newmark steps q and q̇ only: Maxwell states stay with the exact method.
+    if n < NEWMARK_MIN_DOFS || model.n_internal_states() > 0 {
         return false;
     }
     let (k, m, c) = (model.stiffness(), model.mass(), model.damping());
