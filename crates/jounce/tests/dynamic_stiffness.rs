@@ -199,8 +199,9 @@ fn frequency_independent_analyses_refuse_naming_the_element() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("dynamic stiffness of mount"), "{err}");
-    // Its force depends on the frequency: no channel (deflection and rate are).
-    assert!(m.channel("mount.force").is_none() && m.channel("mount.deflection").is_some());
+    // Its force K*(ω)·δ is a channel of the direct FRF only.
+    let f = m.channel("mount.force").unwrap();
+    assert!(f.form.reads_table() && f.form.q.is_zero());
 }
 
 /// With `fit`, the element is a spring-damper plus a Maxwell branch everywhere: the FRF equals
@@ -278,7 +279,7 @@ fn random_response_uses_the_table() {
 }
 
 /// The engine-mount example: the engine's FRF to the base at each tabulated frequency equals
-/// `K*/(K* − ω²m)` with `K* = |K|·e^{jδ}` of that row.
+/// `K*/(K* − ω²m)` with `K* = |K|·e^{jδ}` of that row, and the mount's force `K*·(1 − H)`.
 #[test]
 fn the_engine_mount_example_follows_its_table() {
     let m = load(include_str!("../../../examples/engine-mount-dynamic.toml"));
@@ -292,14 +293,11 @@ fn the_engine_mount_example_follows_its_table() {
     ];
     let frf = FrequencyResponse::new(&m).unwrap();
     let f: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let r = frf
-        .response(
-            &road(),
-            &[m.channel("engine.z").unwrap()],
-            &f,
-            FrfMethod::Auto,
-        )
-        .unwrap();
+    let outs = [
+        m.channel("engine.z").unwrap(),
+        m.channel("hydromount.force").unwrap(),
+    ];
+    let r = frf.response(&road(), &outs, &f, FrfMethod::Auto).unwrap();
     for (i, &(fr, mag, loss)) in rows.iter().enumerate() {
         let w = 2.0 * PI * fr;
         let k = c64::new(mag * loss.to_radians().cos(), mag * loss.to_radians().sin());
@@ -308,6 +306,13 @@ fn the_engine_mount_example_follows_its_table() {
         assert!(
             (got - want).norm() < 1e-9 * want.norm(),
             "{fr} Hz: {got} vs {want}"
+        );
+        // The transmitted force K*·(w − z) per unit base motion (compression from the base).
+        let force = k * (c64::new(1.0, 0.0) - want);
+        let got = r.values[1][i];
+        assert!(
+            (got - force).norm() < 1e-9 * force.norm(),
+            "{fr} Hz: force {got} vs {force}"
         );
     }
 }

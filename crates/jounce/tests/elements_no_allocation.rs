@@ -106,6 +106,7 @@ fn maxwell_integration_and_dynamic_stiffness_frf_do_not_allocate_per_step() {
     let outs = [
         d.channel("body.z").unwrap(),
         d.channel("damper.force").unwrap(),
+        d.channel("spring.force").unwrap(),
     ];
     let exc = Excitation::Road {
         speed: RoadSpeed::Fixed(10.0),

@@ -777,6 +777,10 @@ fn direct_kernel(
         .iter()
         .filter(|e| e.dynamic.is_some())
         .collect();
+    // Per tabulated element: its road deflection at this frequency, then its force K*(ω)·δ.
+    let mut table_road = vec![c64::new(0.0, 0.0); tabulated.len()];
+    let mut table_force = vec![c64::new(0.0, 0.0); tabulated.len()];
+    let reads_table = outputs.iter().any(|ch| ch.form.reads_table());
     for (fi, &f) in freqs.iter().enumerate() {
         let w = two_pi * f;
         for i in 0..n {
@@ -817,7 +821,7 @@ fn direct_kernel(
                 q[i] -= kd * hw * g[i];
             }
         }
-        for e in &tabulated {
+        for (ti, e) in tabulated.iter().enumerate() {
             let table = e.dynamic.as_ref().expect("filtered");
             let kd = table.at(w) - e.stiffness;
             let g = &e.dof_gradient;
@@ -827,6 +831,7 @@ fn direct_kernel(
                     hw += phi[t] * (hj * fj);
                 }
             }
+            table_road[ti] = hw;
             for i in 0..n {
                 if g[i] == 0.0 {
                     continue;
@@ -838,6 +843,17 @@ fn direct_kernel(
             }
         }
         solve_in_place(&mut z, &mut q, n);
+        if reads_table {
+            for (ti, e) in tabulated.iter().enumerate() {
+                let mut d = table_road[ti];
+                for (g, qi) in e.dof_gradient.iter().zip(&q) {
+                    if *g != 0.0 {
+                        d += qi * *g;
+                    }
+                }
+                table_force[ti] = e.dynamic.as_ref().expect("filtered").at(w) * d;
+            }
+        }
         if reads_internal {
             for (ei, (e, s)) in series.iter().enumerate() {
                 let mut d = road_part[ei];
@@ -854,6 +870,9 @@ fn direct_kernel(
             let mut y = c64::new(0.0, 0.0);
             for (e, a) in form.s.nonzeros() {
                 y += internal[e] * a;
+            }
+            for (e, a) in form.t.nonzeros() {
+                y += table_force[e] * a;
             }
             for i in 0..n {
                 let coef = c64::new(form.q[i] - w * w * form.qdd[i], w * form.qd[i]);

@@ -7,7 +7,8 @@
 //! - `<element>.deflection` (compression, m), `<element>.rate` (m/s), `<element>.force` (N,
 //!   dynamic part, positive in compression); rad, rad/s and N·m for an element whose deflection
 //!   is an angle (anti-roll bar, torsional); an inerter's force is `b·δ̈`; a Maxwell element's
-//!   is its spring's `k·s`, `s` its internal state (the form's `s` row).
+//!   is its spring's `k·s`, `s` its internal state (the form's `s` row); a tabulated dynamic
+//!   stiffness's is `K*(ω)·δ` (the `t` row, frequency domain only).
 
 use serde::Serialize;
 
@@ -249,6 +250,10 @@ pub struct LinearForm {
     /// [`Model::series_elements`](super::Model::series_elements) order): a Maxwell element's
     /// force `k·s`. Empty (length 0) on every other channel and in models without them.
     pub s: Coeffs,
+    /// On the tabulated dynamic-stiffness elements' forces `K*(ω)·δ` (in the order of the
+    /// model's elements that have a table): a frequency-domain quantity only, read by the direct
+    /// frequency response (the other paths refuse such models). Empty elsewhere.
+    pub t: Coeffs,
 }
 
 impl LinearForm {
@@ -261,6 +266,7 @@ impl LinearForm {
             w: Coeffs::zeros(nc),
             wd: Coeffs::zeros(nc),
             s: Coeffs::zeros(0),
+            t: Coeffs::zeros(0),
         }
     }
 
@@ -269,9 +275,20 @@ impl LinearForm {
         !self.s.is_zero()
     }
 
+    /// Whether the form reads a tabulated dynamic stiffness's force `K*(ω)·δ`.
+    pub fn reads_table(&self) -> bool {
+        !self.t.is_zero()
+    }
+
     /// Number of stored coefficients over the five rows (the memory the form takes).
     pub fn nnz(&self) -> usize {
-        self.q.nnz() + self.qd.nnz() + self.qdd.nnz() + self.w.nnz() + self.wd.nnz() + self.s.nnz()
+        self.q.nnz()
+            + self.qd.nnz()
+            + self.qdd.nnz()
+            + self.w.nnz()
+            + self.wd.nnz()
+            + self.s.nnz()
+            + self.t.nnz()
     }
 }
 
@@ -427,6 +444,8 @@ pub fn build_channels(bodies: &[Body], elements: &[Element], n: usize, nc: usize
     }
     let n_series = elements.iter().filter(|e| e.series.is_some()).count();
     let mut series_rank = 0;
+    let n_table = elements.iter().filter(|e| e.dynamic.is_some()).count();
+    let mut table_rank = 0;
     for e in elements {
         let g = Coeffs::from_dense(&e.dof_gradient);
         let h = Coeffs::from_dense(&e.road_gradient);
@@ -459,6 +478,7 @@ pub fn build_channels(bodies: &[Body], elements: &[Element], n: usize, nc: usize
                 w: scaled(&h, e.stiffness),
                 wd: scaled(&h, e.damping),
                 s: Coeffs::zeros(0),
+                t: Coeffs::zeros(0),
             },
         };
         let (du, ru, fu) = if e.angular {
@@ -478,10 +498,16 @@ pub fn build_channels(bodies: &[Body], elements: &[Element], n: usize, nc: usize
             quantity: Quantity::Rate,
             form: r,
         });
-        // A tabulated dynamic stiffness's force depends on the frequency: no linear form.
-        if e.dynamic.is_some() {
-            continue;
-        }
+        let f = if e.dynamic.is_some() {
+            // A tabulated dynamic stiffness's force K*(ω)·δ: the `t` row.
+            table_rank += 1;
+            LinearForm {
+                t: Coeffs::from_entries(n_table, [(table_rank - 1, 1.0)]),
+                ..LinearForm::zeros(n, nc)
+            }
+        } else {
+            f
+        };
         out.push(Channel {
             name: format!("{}.force", e.name),
             unit: fu,
