@@ -211,8 +211,13 @@ impl<'m> FrequencyResponse<'m> {
         let n = model.n_dofs();
         let llt = model.mass.llt(Side::Lower).map_err(|_| FrfError::Mass)?;
         let modal = (|| {
-            let ss = crate::model::state_space::StateSpace::from_model(model)
-                .map_err(|_| FrfError::Mass)?;
+            let ss =
+                crate::model::state_space::StateSpace::from_model(model).map_err(|e| match e {
+                    crate::linalg::eigen::EigenError::FrequencyDependent(names) => {
+                        FrfError::FrequencyDependent(names)
+                    }
+                    _ => FrfError::Mass,
+                })?;
             let evd = ss.a.eigen().map_err(|_| FrfError::Eigen)?;
             let v = evd.U().to_owned();
             let lambda: Vec<c64> = evd.S().column_vector().iter().copied().collect();
