@@ -270,6 +270,9 @@ fn joint_energy_fractions(model: &Model, phi: &[f64]) -> Vec<f64> {
 
 /// Full modal analysis of an assembled model.
 pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
+    if let Some(names) = model.frequency_dependent() {
+        return Err(ModalError::FrequencyDependent(names));
+    }
     let n = model.n_dofs();
     let und = undamped(&model.mass, &model.stiffness)?;
     let ss = StateSpace::from_model(model).map_err(|_| ModalError::MassNotPositiveDefinite)?;
@@ -471,6 +474,10 @@ fn complex_shape_summary(
 
 /// Caughey–O'Kelly condition for classical normal modes: `C M⁻¹ K = K M⁻¹ C`.
 pub fn is_classically_damped(model: &Model) -> bool {
+    // Maxwell elements' internal states damp outside C: never proportional.
+    if model.n_internal_states() > 0 {
+        return false;
+    }
     let n = model.n_dofs();
     let Ok(llt) = model.mass.llt(Side::Lower) else {
         return false;
