@@ -753,6 +753,38 @@ fn modal_kernel(
     }
 }
 
+/// A frequency-dependent rate `kd` of element `e` (a Maxwell pair's K*(ω), a table's K*(ω) − k)
+/// into the direct system at one frequency: `kd·g·gᵀ` into `z` (n × n, row-major), `−kd·(h·W)·g`
+/// into the right-hand side `q`; returns the element's road deflection `h·W` (the input phasors
+/// `phi` of `terms`).
+fn add_dynamic_rate(
+    z: &mut [c64],
+    q: &mut [c64],
+    e: &crate::model::Element,
+    kd: c64,
+    terms: &[Term],
+    phi: &[c64],
+) -> c64 {
+    let n = q.len();
+    let g = &e.dof_gradient;
+    let mut hw = c64::new(0.0, 0.0);
+    for (t, term) in terms.iter().enumerate() {
+        for (hj, fj) in e.road_gradient.iter().zip(&term.feed) {
+            hw += phi[t] * (hj * fj);
+        }
+    }
+    for i in 0..n {
+        if g[i] == 0.0 {
+            continue;
+        }
+        for j in 0..n {
+            z[i * n + j] += kd * (g[i] * g[j]);
+        }
+        q[i] -= kd * hw * g[i];
+    }
+    hw
+}
+
 fn direct_kernel(
     model: &Model,
     terms: &[Term],
@@ -807,45 +839,13 @@ fn direct_kernel(
             *qi = s;
         }
         for (ei, (e, s)) in series.iter().enumerate() {
-            let kd = s.dynamic_stiffness(w);
-            let g = &e.dof_gradient;
-            let mut hw = c64::new(0.0, 0.0);
-            for (t, term) in terms.iter().enumerate() {
-                for (hj, fj) in e.road_gradient.iter().zip(&term.feed) {
-                    hw += phi[t] * (hj * fj);
-                }
-            }
-            road_part[ei] = hw;
-            for i in 0..n {
-                if g[i] == 0.0 {
-                    continue;
-                }
-                for j in 0..n {
-                    z[i * n + j] += kd * (g[i] * g[j]);
-                }
-                q[i] -= kd * hw * g[i];
-            }
+            road_part[ei] =
+                add_dynamic_rate(&mut z, &mut q, e, s.dynamic_stiffness(w), terms, &phi);
         }
         for (ti, e) in tabulated.iter().enumerate() {
             let table = e.dynamic.as_ref().expect("filtered");
             let kd = table.at(w) - e.stiffness;
-            let g = &e.dof_gradient;
-            let mut hw = c64::new(0.0, 0.0);
-            for (t, term) in terms.iter().enumerate() {
-                for (hj, fj) in e.road_gradient.iter().zip(&term.feed) {
-                    hw += phi[t] * (hj * fj);
-                }
-            }
-            table_road[ti] = hw;
-            for i in 0..n {
-                if g[i] == 0.0 {
-                    continue;
-                }
-                for j in 0..n {
-                    z[i * n + j] += kd * (g[i] * g[j]);
-                }
-                q[i] -= kd * hw * g[i];
-            }
+            table_road[ti] = add_dynamic_rate(&mut z, &mut q, e, kd, terms, &phi);
         }
         solve_in_place(&mut z, &mut q, n);
         if reads_table {
