@@ -5,6 +5,8 @@
 //! analyses that need a frequency-independent rate, and a fitted rational form against its
 //! closed-form FRF.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use faer::c64;
@@ -15,55 +17,13 @@ use jounce::time::inputs::{Inputs, Profile, RoadInput, SpeedProfile};
 use jounce::time::simulate::{simulate, Method, SimSpec};
 use jounce::Model;
 
-const MB: f64 = 454.5;
-const MW: f64 = 45.45;
-const KT: f64 = 176e3;
+use common::{load, road, KT, MB, MW};
 
-fn load(text: &str) -> Model {
-    Model::from_toml(text).unwrap_or_else(|e| panic!("{}", e.render("model", text)))
-}
-
-/// The quarter car with `mount` between wheel and body.
+/// The quarter car with `mount` (an element's keys) between wheel and body.
 fn quarter_car(mount: &str) -> String {
-    format!(
-        r#"
-[[body]]
-name = "body"
-mass = "{MB} kg"
-dofs = ["z"]
-cg = [0.0, 0.0, 0.6]
-
-[[body]]
-name = "wheel"
-mass = "{MW} kg"
-dofs = ["z"]
-cg = [0.0, 0.0, 0.3]
-
-[[contact]]
-name = "patch"
-x = 0.0
-
-[[element]]
-name = "tire"
-type = "tire"
-from = "road.patch"
-to = "wheel"
-stiffness = "{KT} N/m"
-
-[[element]]
-name = "mount"
-from = "wheel"
-to = "body"
-{mount}
-"#
-    )
-}
-
-fn road() -> Excitation {
-    Excitation::Road {
-        speed: RoadSpeed::Fixed(10.0),
-        tracks: TrackCoupling::InPhase,
-    }
+    common::quarter_car(&format!(
+        "[[element]]\nname = \"mount\"\nfrom = \"wheel\"\nto = \"body\"\n{mount}"
+    ))
 }
 
 fn body_per_road(m: &Model, f: f64) -> c64 {

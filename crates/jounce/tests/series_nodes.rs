@@ -5,65 +5,22 @@
 //! cushion over body tissue (two spring-dampers) against `Z₁Z₂/(Z₁ + Z₂)` in the frequency
 //! domain and, through the time domain, against that FRF.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use faer::c64;
-use jounce::frequency::{
-    Excitation, FrequencyResponse, Method as FrfMethod, RoadSpeed, TrackCoupling,
-};
+use jounce::frequency::{FrequencyResponse, Method as FrfMethod};
 use jounce::model::state_space::StateSpace;
 use jounce::road::shapes::Shape;
 use jounce::time::inputs::{Inputs, Profile, RoadInput, SpeedProfile};
 use jounce::time::simulate::{simulate, Method, SimSpec};
 use jounce::Model;
 
+use common::{load, quarter_car, road, KT, MB, MW};
+
 const MAXWELL_QC: &str = include_str!("../../../examples/quarter-car-maxwell.toml");
 const CUSHION: &str = include_str!("../../../examples/seat-cushion-node.toml");
-
-const MB: f64 = 454.5;
-const MW: f64 = 45.45;
-const KT: f64 = 176e3;
-
-fn load(text: &str) -> Model {
-    Model::from_toml(text).unwrap_or_else(|e| panic!("{}", e.render("model", text)))
-}
-
-fn quarter_car(suspension: &str) -> String {
-    format!(
-        r#"
-[[body]]
-name = "body"
-mass = "{MB} kg"
-dofs = ["z"]
-cg = [0.0, 0.0, 0.6]
-
-[[body]]
-name = "wheel"
-mass = "{MW} kg"
-dofs = ["z"]
-cg = [0.0, 0.0, 0.3]
-
-[[contact]]
-name = "patch"
-x = 0.0
-
-[[element]]
-name = "tire"
-type = "tire"
-from = "road.patch"
-to = "wheel"
-stiffness = "{KT} N/m"
-{suspension}
-"#
-    )
-}
-
-fn road() -> Excitation {
-    Excitation::Road {
-        speed: RoadSpeed::Fixed(10.0),
-        tracks: TrackCoupling::InPhase,
-    }
-}
 
 fn sorted_eigenvalues(m: &Model) -> Vec<c64> {
     let ss = StateSpace::from_model(m).unwrap();
