@@ -355,6 +355,12 @@ fn expm_pade7(a: &Mat<f64>) -> Mat<f64> {
     r
 }
 
+/// Where Newton stagnates on a piecewise-smooth residual (an AFT sample on a law's kink), a
+/// point whose residual is below this fraction of the forcing's is accepted: 10⁻⁷, orders of
+/// magnitude below the aliasing error of a kinked law sampled at N points (≈ 1/N² of the kink's
+/// force jump), so the discretisation loses nothing the point had.
+const KINK_FLOOR: f64 = 1e-7;
+
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
@@ -440,6 +446,7 @@ pub fn continuation(
     // First point: Newton at fixed ω0.
     let mut converged = false;
     let mut p = eval(&x, w0, &mut r)?;
+    let mut prev_res = f64::INFINITY;
     for _ in 0..params.max_iterations {
         iterations += 1;
         let dx = solve(&p.jx, &r).ok_or_else(|| {
@@ -448,20 +455,39 @@ pub fn continuation(
                 "start the continuation at another frequency",
             )
         })?;
+        // Damped Newton: from rest the full step is the linear response, which on a strongly
+        // driven model runs into stops and lift-off, and undamped Newton diverged from there (the
+        // S3-style car at 2.2 Hz). Halve the step (up to 10 times) until the residual decreases.
+        let res0 = norm(&r);
+        let mut alpha = 1.0;
+        let mut trial = vec![0.0; m];
+        for _ in 0..10 {
+            for l in 0..m {
+                trial[l] = x[l] - alpha * dx[l];
+            }
+            aft.residual(&mut sys, &trial, w0, &mut r);
+            if norm(&r) < res0 {
+                break;
+            }
+            alpha *= 0.5;
+        }
         for (a, b) in x.iter_mut().zip(&dx) {
-            *a -= b;
+            *a -= alpha * b;
         }
         p = eval(&x, w0, &mut r)?;
         let xs = norm(&x).max(1e-300);
         // Converged; or stalled at the rounding floor of the residual (a small residual and an
         // update at rounding level).
         let res = norm(&r);
+        // Or stagnated below the kink floor (an AFT sample on a stop's gap or a lift-off).
         if (res <= params.tolerance * rscale && norm(&dx) <= 1e-8 * xs)
             || (res <= 1e-6 * rscale && norm(&dx) <= 1e-12 * xs)
+            || (res <= KINK_FLOOR * rscale && res > 0.5 * prev_res)
         {
             converged = true;
             break;
         }
+        prev_res = res;
     }
     if !converged {
         return Err(NonlinearError::new(
@@ -530,6 +556,8 @@ pub fn continuation(
     let mut ds = params.max_step * 0.1;
     let min_ds = params.max_step * 1e-7;
     let mut current = p;
+    // The last step refused for turning too fast: its length and the tangent's turn.
+    let mut rejected: Option<(f64, f64)> = None;
     while branch.frequency_hz.len() < params.max_points {
         // Predictor.
         let t_x: Vec<f64> = tangent[..m].iter().map(|v| v * xscale).collect();
@@ -558,7 +586,11 @@ pub fn continuation(
             let mut sys = aft.system(omega)?;
             aft.residual(&mut sys, &y, omega, &mut r);
             let res = norm(&r);
-            if !newton && res > 0.5 * last_res {
+            // The residual no longer halves: the chord Jacobian is too far off (switch to
+            // Newton), or, with Newton, the iteration has reached what the piecewise-smooth
+            // residual allows (below).
+            let stagnated = res > 0.5 * last_res;
+            if !newton && stagnated {
                 newton = true;
             }
             if newton {
@@ -588,17 +620,47 @@ pub fn continuation(
                 break;
             };
             let dnorm = norm(&d[..m]) / xscale + d[m].abs() / wspan;
+            // Converged: a small residual and update; or stalled at the rounding floor; or,
+            // where an AFT sample sits on a law's kink (a stop's gap, a lift-off), Newton's
+            // one-sided linearisation alternates between the two sides and neither the residual
+            // nor the update shrinks further: accept there below [`KINK_FLOOR`]. Without this
+            // the continuation stalled on the S3-style car (a stop contact at 1.330 Hz).
             if (res <= params.tolerance * rscale && dnorm <= 1e-9)
                 || (res <= 1e-6 * rscale && dnorm <= 1e-12)
+                || (newton && stagnated && res <= KINK_FLOOR * rscale && dnorm <= 1e-4)
             {
                 ok = true;
                 pt = Some(eval(&y, omega, &mut r)?);
                 break;
             }
-            for l in 0..m {
-                y[l] -= d[l];
+            // Newton with a backtracking line search on the residual: the residual is only
+            // piecewise smooth (kinks of stops and lift-off at the AFT samples), and a full step
+            // computed with one side's Jacobian can overshoot onto the other side and cycle.
+            // Halve the step (up to 5 times) until the residual decreases; the arclength
+            // condition is linear, so any fraction of the step keeps reducing it.
+            let mut alpha = 1.0;
+            if newton {
+                let mut trial = vec![0.0; m];
+                let mut rt = vec![0.0; m];
+                for _ in 0..5 {
+                    for l in 0..m {
+                        trial[l] = y[l] - alpha * d[l];
+                    }
+                    let wt = omega - alpha * d[m];
+                    if wt.is_finite() && wt > 0.0 {
+                        let mut st = aft.system(wt)?;
+                        aft.residual(&mut st, &trial, wt, &mut rt);
+                        if norm(&rt) < res {
+                            break;
+                        }
+                    }
+                    alpha *= 0.5;
+                }
             }
-            omega -= d[m];
+            for l in 0..m {
+                y[l] -= alpha * d[l];
+            }
+            omega -= alpha * d[m];
             if !(omega.is_finite() && omega > 0.0) {
                 break;
             }
@@ -637,11 +699,21 @@ pub fn continuation(
         let tn = norm(&tnew);
         tnew.iter_mut().for_each(|v| *v /= tn);
         let cosang: f64 = tnew.iter().zip(&tangent).map(|(a, b)| a * b).sum();
-        if cosang < 0.99 && ds > min_ds * 10.0 {
+        let angle = cosang.clamp(-1.0, 1.0).acos();
+        // A corner, not a bend: the AFT residual is piecewise smooth (its Jacobian jumps when a
+        // sample crosses a stop's gap or a tire lifts off), so the branch has corners where the
+        // tangent turns by a finite angle however short the step. A bend's turn shrinks with the
+        // step (halving the step halves it); a corner's does not. Accept a corner once a shorter
+        // step turned by at least 3/4 of the longer one's angle, instead of halving down to the
+        // smallest step at every sample crossing.
+        let corner = rejected.is_some_and(|(d0, a0)| ds < d0 && angle >= 0.75 * a0);
+        if cosang < 0.99 && ds > min_ds * 10.0 && !corner {
             // The branch turns too fast for this step: retry shorter.
+            rejected = Some((ds, angle));
             ds *= 0.5;
             continue;
         }
+        rejected = None;
         s_acc += ds;
         tangent = tnew;
         record(&p, tangent[m], s_acc, &mut branch);
