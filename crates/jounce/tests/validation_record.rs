@@ -1429,6 +1429,96 @@ fn s3_step_record() {
 // ---------------------------------------------------------------------------------------------
 // Every number of the record is accounted for
 
+/// The S3-style car of `examples/full-car-7dof-s3.toml` (issue 15), 20 mm road sine, right track
+/// 0.8×, 20 m/s: the down sweep leaves the low branch where harmonic balance says it ends. Two
+/// methods: the fold of the branch continued from 2.2 Hz downwards by harmonic balance (H = 3,
+/// AFT, Floquet stability) and the jump of a time-domain stepped-sine sweep (RK4 at 1 ms, 0.02 Hz
+/// steps, 20 s dwell, the last 10 s measured) from 2.2 Hz down; the table of the record.
+#[test]
+fn s3_car_down_jump_brackets_the_hb_fold() {
+    use jounce::study::hb::HbRequest;
+    use jounce::study::sweep_sine::{SweepDirection, SweepForcing, SweepSineRequest};
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/full-car-7dof-s3.toml"
+    ))
+    .unwrap();
+    let m = Model::from_toml(&src).unwrap();
+    let road: SweepForcing = "sine:amplitude=2cm,speed=20m/s,right=0.8".parse().unwrap();
+    let mut hb = HbRequest::new(road.clone(), 2.2, 1.85);
+    hb.harmonics = 3;
+    hb.outputs = vec!["body.z".into()];
+    let hb = hb.run(&m).unwrap();
+    // One fold in the range: the low branch turns back and goes on unstable.
+    assert_eq!(hb.folds.len(), 1, "{:?}", hb.folds);
+    let fold = hb.folds[0].frequency_hz;
+    quoted("HB fold, Hz", fold, "1.906");
+    let at_fold = (hb.frequency_hz.iter())
+        .position(|f| (f - fold).abs() < 2e-3)
+        .unwrap();
+    assert!(hb.stable[..at_fold.saturating_sub(3)].iter().all(|s| *s));
+    assert!(hb.stable[at_fold + 3..].iter().any(|s| !*s));
+    let step = 0.02;
+    let mut req = SweepSineRequest::new(road, 1.8, 2.2, step);
+    req.direction = SweepDirection::Down;
+    req.dwell = 20.0;
+    req.settle = Some(10.0);
+    req.outputs = vec!["body.z".into()];
+    let sw = req.run(&m).unwrap();
+    // One jump, up onto the large response; the last step on the low branch and the first off
+    // it bracket the fold: within one sweep step.
+    assert_eq!(sw.jumps.len(), 1, "{:?}", sw.jumps);
+    let j = &sw.jumps[0];
+    quoted("last step on the low branch, Hz", j.frequency_hz, "1.92");
+    quoted("first step off it, Hz", j.to_hz, "1.90");
+    quoted(
+        "sweep max |body.z| before the jump, mm",
+        j.from_amplitude * 1e3,
+        "11.8",
+    );
+    quoted(
+        "sweep max |body.z| after the jump, mm",
+        j.to_amplitude * 1e3,
+        "41.5",
+    );
+    assert!(j.to_hz <= fold && fold <= j.frequency_hz && j.frequency_hz - fold <= step);
+    // Along the low branch the two methods give the same max |body.z|: the sweep's steps from
+    // 2.2 Hz to the jump against the HB curve interpolated there.
+    let down = sw.down.as_ref().unwrap();
+    let a_hb = &hb.outputs["body.z"].amplitude;
+    let mut worst = 0.0f64;
+    let mut hb_at_jump = 0.0;
+    for (f, a) in down
+        .frequency_hz
+        .iter()
+        .zip(&down.outputs["body.z"].amplitude)
+    {
+        if *f < j.frequency_hz - 1e-9 {
+            break;
+        }
+        let k = (1..at_fold)
+            .find(|&k| (hb.frequency_hz[k] - f) * (hb.frequency_hz[k - 1] - f) <= 0.0)
+            .unwrap();
+        let (f0, f1) = (hb.frequency_hz[k - 1], hb.frequency_hz[k]);
+        let h = a_hb[k - 1] + (f - f0) / (f1 - f0) * (a_hb[k] - a_hb[k - 1]);
+        let d = (a - h).abs() / h;
+        // Above 2.0 Hz within 1 %; nearer the fold within 2 % (the transient decays slowly near a
+        // fold, so 10 s of settling leave the sweep a little short of the periodic response).
+        assert!(
+            d < if *f >= 2.0 { 0.01 } else { 0.02 },
+            "{f} Hz: sweep {a} m, HB {h} m"
+        );
+        worst = worst.max(d);
+        hb_at_jump = h;
+    }
+    quoted(
+        "HB max |body.z| at the last step, mm",
+        hb_at_jump * 1e3,
+        "12.0",
+    );
+    quoted("largest sweep/HB difference, %", worst * 100.0, "1.3");
+}
+
 /// The record and this file, as compiled: the check below reads both.
 const RECORD: &str = include_str!("../../../docs/validation.md");
 const THIS_FILE: &str = include_str!("validation_record.rs");
@@ -1556,6 +1646,13 @@ fn checked_literals() -> Vec<(String, Vec<String>)> {
 /// section compares with, closed-form arithmetic on those, and measurements recorded elsewhere.
 /// Each must occur in its section; each is listed with why it needs no check here.
 const EXPLAINED: &[(&str, &[(&str, &str)])] = &[
+    (
+        "## Nonlinear frequency response: the S3-style car (issue 15)",
+        &[
+            (INPUT, "20, 0.8, 20, 2.2, 3, 1.85, 1, 0.02, 20, 10, 2.2, 1.92"),
+            (TOLERANCE, "1, 2.0, 2"),
+        ],
+    ),
     (
         "## Modal analysis: two methods",
         &[
