@@ -674,7 +674,7 @@ pub fn continuation(
                         "harmonic balance continuation stalled at {:.6} Hz",
                         current.omega / (2.0 * PI)
                     ),
-                    "use more harmonics or samples, or a smaller forcing",
+                    "start from the other end of the range (above a resonance the branch is often easier to follow into its folds), or use more harmonics or samples, or a smaller forcing",
                 ));
             }
             continue;
