@@ -1,7 +1,7 @@
 //! Parquet recordings for `jounce comfort FILE.parquet` (behind the `parquet` cargo feature):
 //! the axes' columns (DOUBLE or FLOAT, required or optional without nulls), and the sample rate
 //! from `--fs` or a `time_s`/`t_s`/`time` column, fed to the library's
-//! [`RecordingStream`] one row group at a time (memory grows with the row group, not the file).
+//! [`RecordingStream`](jounce::study::comfort::RecordingStream) one row group at a time (memory grows with the row group, not the file).
 
 use std::path::Path;
 
