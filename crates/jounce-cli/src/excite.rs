@@ -37,8 +37,9 @@ pub struct ExciteArgs {
     /// Response form of the outputs.
     #[arg(long, default_value = "as-named", value_parser = ["as-named", "velocity", "acceleration"])]
     pub form: String,
-    /// Phase between sources: `worst` (each source's phase=, default all in phase) or
-    /// `random:SEED`.
+    /// Phase between sources: `worst` (the totals bound every phasing: per output, harmonics of
+    /// different sources at one frequency add by magnitude), `inphase` (each source's phase=,
+    /// default 0: all in phase, which cancels left/right roll) or `random:SEED`.
     #[arg(long, default_value = "worst")]
     pub phasing: String,
     /// Put the powertrain on mounts first: `on=BODY,mass=150kg[,ixx=8kg·m²][,at=X/Y/Z]

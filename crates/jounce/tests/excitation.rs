@@ -355,7 +355,7 @@ fn random_phasing_is_reproducible_and_changes_the_total() {
         phasing,
         ..ExciteRequest::default()
     };
-    let worst = req(Phasing::WorstCase).run(&m).unwrap();
+    let worst = req(Phasing::InPhase).run(&m).unwrap();
     let a = req(Phasing::Random(7)).run(&m).unwrap();
     let b = req(Phasing::Random(7)).run(&m).unwrap();
     assert_eq!(a.total[0].rms, b.total[0].rms);
@@ -427,4 +427,36 @@ fn engine_firing_follows_rpm_and_bad_specs_name_their_key() {
         .unwrap_err();
     assert!(e.to_string().contains("source.corner"), "{e}");
     assert!(e.help.as_deref().unwrap().contains("wheel"));
+}
+
+#[test]
+fn worst_phasing_adds_the_magnitudes_of_left_and_right_so_roll_is_not_cancelled() {
+    let m = presets::load("full-car-7dof").unwrap().unwrap();
+    let req = |corners: &[&str], phasing| ExciteRequest {
+        sources: corners
+            .iter()
+            .map(|c| format!("tire:corner={c},orders=1").parse().unwrap())
+            .collect(),
+        speed_from: 20.0,
+        speed_to: 30.0,
+        speeds: 3,
+        outputs: vec!["body.roll".into()],
+        form: Form::Acceleration,
+        phasing,
+        ..ExciteRequest::default()
+    };
+    let fl = req(&["fl"], Phasing::InPhase).run(&m).unwrap();
+    let fr = req(&["fr"], Phasing::InPhase).run(&m).unwrap();
+    let worst = req(&["fl", "fr"], Phasing::Worst).run(&m).unwrap();
+    let inphase = req(&["fl", "fr"], Phasing::InPhase).run(&m).unwrap();
+    for i in 0..3 {
+        let a = fl.orders[0].outputs[0].magnitude[i];
+        let b = fr.orders[0].outputs[0].magnitude[i];
+        assert!(a > 1e-6, "one corner rolls the body: {a}");
+        // One harmonic: RMS = amplitude/√2; the worst amplitude is |H_fl F| + |H_fr F|.
+        let w = worst.total[0].rms[i] * 2f64.sqrt();
+        assert!((w - (a + b)).abs() <= 1e-9 * (a + b), "{w} vs {}", a + b);
+        // In phase, the symmetric car's left and right roll contributions cancel.
+        assert!(inphase.total[0].rms[i] < 1e-9 * (a + b));
+    }
 }

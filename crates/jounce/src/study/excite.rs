@@ -44,10 +44,16 @@ use crate::time::inputs::ForceInput;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phasing {
-    /// Each source keeps its own `phase=` (default 0: every corner in phase, the worst case for
-    /// the in-phase modes such as heave and wheel hop).
+    /// The worst case per output: harmonics of different sources at one frequency add by
+    /// magnitude (`Σ |Hᵢ Fᵢ|`, the bound of `|Σ Hᵢ Fᵢ|` reached when every phase aligns for that
+    /// output), so the totals bound every phasing. The order tracks keep each source's own
+    /// `phase=`. A time-domain run cannot align every output at once: it uses the sources' own
+    /// phases, as [`Phasing::InPhase`].
     #[default]
-    WorstCase,
+    Worst,
+    /// Each source keeps its own `phase=` (default 0: every corner in phase, the worst case
+    /// for heave and wheel hop only; left/right in phase cancel roll).
+    InPhase,
     /// Every source's phase drawn uniformly in [0, 2π) from ChaCha8 seeded with this value.
     Random(u64),
 }
@@ -55,10 +61,13 @@ pub enum Phasing {
 impl std::str::FromStr for Phasing {
     type Err = Error;
 
-    /// `worst` or `random:SEED`.
+    /// `worst`, `inphase` or `random:SEED`.
     fn from_str(s: &str) -> Result<Phasing> {
         if s == "worst" || s == "worst-case" {
-            return Ok(Phasing::WorstCase);
+            return Ok(Phasing::Worst);
+        }
+        if s == "inphase" || s == "in-phase" {
+            return Ok(Phasing::InPhase);
         }
         if let Some(seed) = s.strip_prefix("random:") {
             if let Ok(n) = seed.parse() {
@@ -68,7 +77,7 @@ impl std::str::FromStr for Phasing {
         Err(Error::invalid_with_help(
             "phasing",
             format!("`{s}` not understood"),
-            "worst or random:SEED (e.g. random:1)",
+            "worst (magnitudes add per output), inphase (each source's phase=) or random:SEED (e.g. random:1)",
         ))
     }
 }
@@ -103,7 +112,7 @@ impl Default for ExciteRequest {
             speeds: 141,
             outputs: Vec::new(),
             form: Form::AsNamed,
-            phasing: Phasing::WorstCase,
+            phasing: Phasing::Worst,
             method: Method::Auto,
         }
     }
@@ -347,7 +356,11 @@ impl ExciteRequest {
                             .zip(&complex)
                             .map(|(t, v)| (t.frequency_hz[i], v[o][i]))
                             .collect();
-                        total_rms(&items)
+                        if self.phasing == Phasing::Worst {
+                            total_rms_worst(&items)
+                        } else {
+                            total_rms(&items)
+                        }
                     })
                     .collect(),
             })
@@ -384,7 +397,7 @@ impl ExciteRequest {
     /// The sources with their phases as [`Self::phasing`] sets them.
     fn phased_sources(&self) -> Vec<Source> {
         match self.phasing {
-            Phasing::WorstCase => self.sources.clone(),
+            Phasing::Worst | Phasing::InPhase => self.sources.clone(),
             Phasing::Random(seed) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 self.sources
@@ -530,6 +543,17 @@ pub fn total_rms(items: &[(f64, c64)]) -> f64 {
         .sqrt()
 }
 
+/// RMS of a sum of harmonics in the worst phasing: those at one frequency add by magnitude
+/// (`Σ |X|`, every phase aligned), then `sqrt(Σ |X|²/2)` over the distinct frequencies as in
+/// [`total_rms`].
+pub fn total_rms_worst(items: &[(f64, c64)]) -> f64 {
+    let aligned: Vec<(f64, c64)> = items
+        .iter()
+        .map(|&(f, z)| (f, c64::new(z.norm(), 0.0)))
+        .collect();
+    total_rms(&aligned)
+}
+
 impl ExciteResult {
     /// Speed at which order track `t` has its largest amplitude of output `o` (m/s) and that
     /// amplitude.
@@ -552,7 +576,8 @@ impl Tabular for ExciteResult {
                 .with_meta(
                     "phasing",
                     Meta::Text(match self.phasing {
-                        Phasing::WorstCase => "worst".into(),
+                        Phasing::Worst => "worst".into(),
+                        Phasing::InPhase => "inphase".into(),
                         Phasing::Random(s) => format!("random:{s}"),
                     }),
                 )
