@@ -139,6 +139,9 @@ pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
         ));
     }
     let r = request.run(model).map_err(|e| fail(&e, arg))?;
+    for n in &r.notes {
+        eprintln!("note: {n}");
+    }
     let tables = r.tables();
     if let (Some(p), "campbell") = (&args.plot, args.plot_kind.as_str()) {
         let c = jounce_plot::Campbell::of_excite(&r, 0);

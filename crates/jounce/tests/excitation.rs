@@ -460,3 +460,60 @@ fn worst_phasing_adds_the_magnitudes_of_left_and_right_so_roll_is_not_cancelled(
         assert!(inphase.total[0].rms[i] < 1e-9 * (a + b));
     }
 }
+
+#[test]
+fn at_standstill_a_rotating_source_shakes_nothing_and_is_no_error() {
+    let m = quarter();
+    let req = |source: &str| ExciteRequest {
+        sources: vec![source.parse().unwrap()],
+        speed_from: 0.0,
+        speed_to: 10.0,
+        speeds: 3,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    };
+    let im = req("imbalance:wheel=wheel,me=20g·cm").run(&m).unwrap();
+    let tire = req("tire:corner=wheel,orders=1..2").run(&m).unwrap();
+    for r in [&im, &tire] {
+        for t in &r.orders {
+            assert_eq!(t.frequency_hz[0], 0.0);
+            assert_eq!(t.outputs[0].magnitude[0], 0.0, "{}", t.label);
+            assert!(t.outputs[0].magnitude[1] > 0.0, "{}", t.label);
+        }
+        assert_eq!(r.total[0].rms[0], 0.0);
+        assert!(r.total[0].rms[2] > 0.0);
+    }
+    // The quarter car's wheel has no x: the fore-aft half of the rotating force is reported.
+    assert_eq!(im.notes.len(), 1, "{:?}", im.notes);
+}
+
+#[test]
+fn components_the_model_cannot_take_are_reported_not_dropped_silently() {
+    // The quarter car's wheel moves in z only: a tractive and a lateral variation and a
+    // dynamic couple have no DOF to act on.
+    let m = quarter();
+    let req = |source: &str| ExciteRequest {
+        sources: vec![source.parse().unwrap()],
+        speed_from: 10.0,
+        speed_to: 20.0,
+        speeds: 2,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    };
+    let r = req("tire:corner=wheel,orders=1..2,tractive=30N,lateral=20N")
+        .run(&m)
+        .unwrap();
+    assert_eq!(r.notes.len(), 2, "{:?}", r.notes);
+    assert!(r.notes[0].contains("tire wheel") && r.notes[0].contains("tractive"));
+    assert!(r.notes[0].contains("no x translation"), "{}", r.notes[0]);
+    assert!(r.notes[1].contains("lateral") && r.notes[1].contains("no y translation"));
+    let r = req("imbalance:wheel=wheel,me=20g·cm,couple=500g·cm²")
+        .run(&m)
+        .unwrap();
+    let joined = r.notes.join("\n");
+    assert!(joined.contains("couple about x") && joined.contains("no rotation about x"));
+    assert!(joined.contains("couple about z") && joined.contains("no rotation about z"));
+    assert!(joined.contains("imbalance force x") && joined.contains("no x translation"));
+    // Nothing left out on a wheel that takes the radial force alone.
+    assert!(req("tire:corner=wheel,orders=1").run(&m).unwrap().notes.is_empty());
+}

@@ -44,6 +44,9 @@ pub struct Harmonic {
     pub frequency_hz: f64,
     /// The forces, each a shape and a complex amplitude.
     pub loads: Vec<Load>,
+    /// Components the source has but the model cannot take (the body lacks the DOF), each a
+    /// sentence naming the source, the component and the missing DOF.
+    pub dropped: Vec<String>,
 }
 
 impl Harmonic {
@@ -702,7 +705,10 @@ fn moment_load(
     })
 }
 
-/// A force along `axis` at the CG of body `b`; `None` when the body cannot move along it.
+/// A force along `axis` at `pos` on body `b` when `wanted` (the source has that component at
+/// all, whatever the speed); `None` when not wanted or when the body cannot move along it (then
+/// a note naming the source, the component and the missing DOF goes to `dropped`).
+#[allow(clippy::too_many_arguments)]
 fn force_load(
     model: &Model,
     b: usize,
@@ -710,9 +716,22 @@ fn force_load(
     axis: usize,
     what: String,
     amp: c64,
+    wanted: bool,
+    dropped: &mut Vec<String>,
 ) -> Option<Load> {
+    if !wanted {
+        return None;
+    }
     let g = point_gradient(&model.bodies()[b], pos, unit(axis), model.n_dofs());
-    (amp.norm() > 0.0 && g.iter().any(|x| *x != 0.0)).then_some(Load {
+    if g.iter().all(|x| *x == 0.0) {
+        dropped.push(format!(
+            "{what} left out: body `{}` has no {} translation",
+            model.bodies()[b].name,
+            AXES[axis]
+        ));
+        return None;
+    }
+    Some(Load {
         what,
         unit: "N",
         generalized: g,
@@ -745,7 +764,10 @@ impl Source {
     }
 
     /// The harmonics this source puts on `model` at `op`. The list (labels, orders, load
-    /// shapes) is the same at every operating point; frequencies and amplitudes change.
+    /// shapes) is the same at every operating point; frequencies and amplitudes change. At 0 Hz
+    /// (standstill for a wheel-driven source) every amplitude is zero: a rotation that does not
+    /// turn shakes nothing. Components the model cannot take are listed in
+    /// [`Harmonic::dropped`].
     pub fn harmonics(&self, model: &Model, op: Operating) -> Result<Vec<Harmonic>> {
         let v = op.speed_mps;
         let n = self.name();
@@ -762,6 +784,7 @@ impl Source {
                     if k == 1 {
                         radial += tire::RUNOUT_TRANSMISSION * kt * t.runout;
                     }
+                    let mut dropped = Vec::new();
                     let loads: Vec<Load> = [
                         (2, radial, ph, "radial"),
                         // Tractive variation of an eccentric wheel comes from its fore-aft
@@ -778,6 +801,8 @@ impl Source {
                             ax,
                             format!("{w} force at {}", body.name),
                             phasor(a, p),
+                            a > 0.0,
+                            &mut dropped,
                         )
                     })
                     .collect();
@@ -787,6 +812,7 @@ impl Source {
                         reference: "wheel",
                         frequency_hz: k as f64 * fw,
                         loads,
+                        dropped,
                     });
                 }
                 hs
@@ -799,6 +825,7 @@ impl Source {
                 let f = driveline::imbalance_force(im.me, w);
                 let c = im.couple * w * w;
                 let p = im.phase;
+                let mut dropped = Vec::new();
                 // Rolling forward, the heavy spot at the top moves forward: vertical
                 // F cos(ωt+p), longitudinal F sin(ωt+p) = F cos(ωt+p−π/2).
                 let mut loads: Vec<Load> = [
@@ -814,18 +841,29 @@ impl Source {
                         ax,
                         format!("{what} at {}", body.name),
                         phasor(a, ph),
+                        im.me > 0.0,
+                        &mut dropped,
                     )
                 })
                 .collect();
                 for (ax, ph) in [(0, p), (2, p - PI / 2.0)] {
+                    if im.couple == 0.0 {
+                        continue;
+                    }
+                    let what = format!("imbalance couple about {} at {}", AXES[ax], body.name);
                     let g = rotation_gradient(body, unit(ax), model.n_dofs());
-                    if im.couple > 0.0 && g.iter().any(|x| *x != 0.0) {
+                    if g.iter().any(|x| *x != 0.0) {
                         loads.push(Load {
-                            what: format!("imbalance couple about {} at {}", AXES[ax], body.name),
+                            what,
                             unit: "N·m",
                             generalized: g,
                             amplitude: phasor(c, ph),
                         });
+                    } else {
+                        dropped.push(format!(
+                            "{what} left out: body `{}` has no rotation about {}",
+                            body.name, AXES[ax]
+                        ));
                     }
                 }
                 vec![Harmonic {
@@ -834,12 +872,14 @@ impl Source {
                     reference: "wheel",
                     frequency_hz: fw,
                     loads,
+                    dropped,
                 }]
             }
             Source::Shaft(s) => {
                 let fp = model.force_point(&s.on, "source.on")?;
                 let fs = speed::shaft_hz(v, s.radius, s.ratio);
                 let f = driveline::imbalance_force(s.me, 2.0 * PI * fs);
+                let mut dropped = Vec::new();
                 // The shaft runs along x: its imbalance force rotates in the y–z plane.
                 let loads = [(2, s.phase, "z"), (1, s.phase - PI / 2.0, "y")]
                     .into_iter()
@@ -851,6 +891,8 @@ impl Source {
                             ax,
                             format!("shaft imbalance force {w}"),
                             phasor(f, ph),
+                            true,
+                            &mut dropped,
                         )
                     })
                     .collect();
@@ -860,6 +902,7 @@ impl Source {
                     reference: "wheel",
                     frequency_hz: fs,
                     loads,
+                    dropped,
                 }]
             }
             Source::UJoint(u) => {
@@ -911,6 +954,7 @@ impl Source {
                     reference: "wheel",
                     frequency_hz: 2.0 * fs,
                     loads,
+                    dropped: Vec::new(),
                 }]
             }
             Source::Engine(e) => {
@@ -977,11 +1021,22 @@ impl Source {
                         reference: "firing",
                         frequency_hz: k as f64 * ff,
                         loads: vec![load],
+                        dropped: Vec::new(),
                     });
                 }
                 hs
             }
         };
+        // A rotation at standstill is no vibration: a harmonic at 0 Hz (wheel, shaft or engine
+        // not turning) has zero amplitude, not a static load.
+        let mut out = out;
+        for h in out.iter_mut().filter(|h| h.frequency_hz <= 0.0) {
+            for l in h.loads.iter_mut() {
+                l.amplitude = c64::new(0.0, 0.0);
+            }
+        }
+        // Which DOFs the source acts on depends on the model only, never on the speed: the
+        // load shapes are the same at every operating point (a zero amplitude included).
         if out.iter().all(|h| h.loads.is_empty()) {
             return Err(InvalidInput::new("source",
                 format!("`{n}` puts no force on any DOF of model `{}`", model.name())).with_help("the body has none of the DOFs the source acts along (tire radial: z; imbalance: z or x)"));

@@ -193,6 +193,9 @@ pub struct ExciteResult {
     pub modes: Vec<ModeLine>,
     /// The frequency-response method used.
     pub method: String,
+    /// What the user should know: source components the model cannot take (named with the
+    /// source, the component and the missing DOF), how the phasing was applied.
+    pub notes: Vec<String>,
 }
 
 impl ExciteRequest {
@@ -267,6 +270,15 @@ impl ExciteRequest {
                 .map(|s| s.harmonics(model, op))
                 .collect::<std::result::Result<Vec<_>, _>>()?;
             per_speed.push(hs);
+        }
+        let mut notes: Vec<String> = Vec::new();
+        for (s, hs) in sources.iter().zip(&per_speed[0]) {
+            for d in hs.iter().flat_map(|h| &h.dropped) {
+                let note = format!("source `{}`: {d}", s.name());
+                if !notes.contains(&note) {
+                    notes.push(note);
+                }
+            }
         }
         let fr = FrequencyResponse::new(model)?;
         let chans: Vec<&crate::model::Channel> = outputs.iter().collect();
@@ -389,6 +401,7 @@ impl ExciteRequest {
                 Method::Direct => "direct".into(),
                 _ => "modal".into(),
             },
+            notes,
         })
     }
 }
