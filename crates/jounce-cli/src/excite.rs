@@ -48,9 +48,11 @@ pub struct ExciteArgs {
     /// docs/excitation.md).
     #[arg(long)]
     pub powertrain: Option<String>,
-    /// Simulate this long (e.g. `10s`) in the time domain with the sources running at the
-    /// first speed of --speed (give one speed: `--speed 90km/h`), instead of order tracking;
-    /// writes the simulation's statistics (and with --comfort ISO 2631 metrics).
+    /// Simulate this long (e.g. `10s`) in the time domain with the sources running at one speed
+    /// (`--speed 90km/h`; a range is refused), instead of order tracking; the model as it is
+    /// (nonlinear laws included). Writes the simulation's statistics (with --comfort the
+    /// ISO 2631 metrics too: in CSV as columns of the statistics); --plot draws the recorded
+    /// channels against time.
     #[arg(long)]
     pub simulate: Option<String>,
     /// Channel recorded by --simulate (repeatable; e.g. `body.z.acc`). Default: every DOF.
@@ -87,7 +89,12 @@ fn fail(e: &jounce::Error, arg: &str) -> CliError {
 }
 
 pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
-    let loaded = linearised(&args.m.model)?;
+    // The order tracking uses the linearisation (said on stderr); a simulation runs the model
+    // as it is, nonlinear laws included.
+    let loaded = match args.simulate {
+        None => linearised(&args.m.model)?,
+        Some(_) => crate::io::load_model(&args.m.model)?,
+    };
     let arg = args.m.model.as_str();
     let mounted = match &args.powertrain {
         None => None,
@@ -120,6 +127,12 @@ pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
                 .map_err(|e| CliError::new(format!("--source {s}: {}", fail(&e.into(), arg).0)))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    if args.simulate.is_some() && a.trim() != b.trim() {
+        return Err(CliError::new(format!(
+            "error: --speed: --simulate runs at one speed, `{}` is a range\n  = help: give one speed, e.g. --speed 90km/h (one run per speed)",
+            args.speed
+        )));
+    }
     let request = ExciteRequest {
         sources,
         speed_from: quantity(a, Dimension::Speed, "speed")?,
@@ -194,6 +207,17 @@ fn simulate(
     if !args.comfort && args.comfort_skip.is_some() {
         return Err(CliError::new("error: --comfort-skip needs --comfort"));
     }
+    let sim_fail = |e: &jounce::Error| {
+        let flags = [
+            ("duration", "--simulate"),
+            ("outputs", "--sim-output"),
+            ("sources", "--source"),
+            ("speed", "--speed"),
+            ("comfort.skip", "--comfort-skip"),
+            ("skip", "--comfort-skip"),
+        ];
+        write::fail(e, Some(arg), &flags)
+    };
     let mut sim = SimulateRequest::new(quantity(duration, Dimension::Time, "simulate")?);
     sim.outputs = args.sim_outputs.clone();
     if args.comfort {
@@ -208,12 +232,32 @@ fn simulate(
     }
     let run = request
         .simulate(model, request.speed_from, 0.0, &sim, &mut |_| {})
-        .map_err(|e| fail(&e, arg))?;
+        .map_err(|e| sim_fail(&e))?;
     let r = SimulateResult {
         model: model.name().to_string(),
-        note: None,
+        note: request.simulate_note(),
         runs: vec![run],
     };
+    if let Some(p) = &args.plot {
+        // The recorded channels against time, as `jounce simulate --plot` draws them.
+        let series = r.series();
+        let curves = plot::curves(&series, |c| c.label.clone());
+        let title = format!(
+            "{} — sources at {} m/s, {} simulation",
+            r.model, request.speed_from, r.runs[0].record.method
+        );
+        let spec = PlotSpec::new(title, "time (s)", "response", PlotSpec::scales(&series));
+        plot::write(p, &spec, &curves, input)?;
+    }
+    if let Some(n) = &r.note {
+        eprintln!("note: {n}");
+    }
+    if args.comfort && matches!(args.m.output.format, crate::Format::Csv) {
+        // One CSV: the statistics, with the comfort metrics of each acceleration channel in
+        // columns of their own (empty for the other channels).
+        let text = write::csv(&with_comfort(&r.statistics(), &r.comfort()))?;
+        return crate::io::write_output(args.m.output.out.as_deref(), &text, input);
+    }
     args.m.output.write(&r, false, input, |_| {
         let stats = r.statistics();
         let mut s = format!("{}\n\n{}", stats.description, write::text(&stats));
@@ -223,4 +267,46 @@ fn simulate(
         }
         s
     })
+}
+
+/// `stats` (rows per variant and channel) with every column of `comfort` but the keys added,
+/// matched on `variant` and `channel`; a channel without metrics gets empty cells.
+fn with_comfort(stats: &jounce::study::Table, comfort: &jounce::study::Table) -> jounce::study::Table {
+    use jounce::study::{Column, Values};
+    let key = |t: &jounce::study::Table, i: usize| {
+        let cell = |n: &str| t.column(n).map_or(String::new(), |c| c.csv_cell(i));
+        (cell("variant"), cell("channel"))
+    };
+    let rows: Vec<Option<usize>> = (0..stats.n_rows())
+        .map(|i| (0..comfort.n_rows()).find(|&j| key(comfort, j) == key(stats, i)))
+        .collect();
+    let mut out = stats.clone();
+    for c in &comfort.columns {
+        if c.name == "variant" || c.name == "channel" {
+            continue;
+        }
+        let values = match &c.values {
+            Values::Text(v) => Values::Text(
+                rows.iter()
+                    .map(|r| r.map_or(String::new(), |j| v[j].clone()))
+                    .collect(),
+            ),
+            _ => {
+                let v = c.reals().unwrap_or_default();
+                Values::Optional(rows.iter().map(|r| r.map(|j| v[j])).collect())
+            }
+        };
+        let name = match c.unit.as_str() {
+            "" => c.name.clone(),
+            u => format!("{} [{u}]", c.name),
+        };
+        out.columns.push(Column {
+            name,
+            label: c.label.clone(),
+            unit: c.unit.clone(),
+            display: c.display,
+            values,
+        });
+    }
+    out
 }

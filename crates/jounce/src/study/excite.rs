@@ -470,6 +470,17 @@ impl ExciteRequest {
         Ok(out)
     }
 
+    /// What a time-domain run of these sources should say about its phasing: `worst` has no
+    /// single time history (each output lines up differently), so the run uses the sources'
+    /// own phases, as `inphase`.
+    pub fn simulate_note(&self) -> Option<String> {
+        (self.phasing == Phasing::Worst && self.sources.len() > 1).then(|| {
+            "phasing worst bounds the order-tracking totals only; this time-domain run uses each \
+             source's own phase= (as --phasing inphase)"
+                .to_string()
+        })
+    }
+
     /// A time-domain simulation with the sources running at one vehicle speed (a run-up taken
     /// at `progress`), added to whatever inputs `sim` has (a road, forces), and ISO 2631 comfort
     /// of the recorded accelerations when `sim.comfort` asks for it. The run starts at rest in
