@@ -517,3 +517,23 @@ fn components_the_model_cannot_take_are_reported_not_dropped_silently() {
     // Nothing left out on a wheel that takes the radial force alone.
     assert!(req("tire:corner=wheel,orders=1").run(&m).unwrap().notes.is_empty());
 }
+
+#[test]
+fn a_tire_table_follows_the_listed_orders_and_must_cover_them() {
+    let amplitudes = |spec: &str| match spec.parse::<Source>().unwrap() {
+        Source::Tire(t) => t.radial,
+        _ => unreachable!(),
+    };
+    // Entry k for the k-th listed order, whatever the first order is.
+    assert_eq!(amplitudes("tire:corner=fl,orders=2..3,radial=10N/20N"), [10.0, 20.0]);
+    assert_eq!(amplitudes("tire:corner=fl,orders=1/4,radial=10N/20N"), [10.0, 20.0]);
+    // One value is the first order's, the others falling by decay: 100·0.5^(k−1).
+    assert_eq!(amplitudes("tire:corner=fl,orders=2..3,radial=100N,decay=0.5"), [50.0, 25.0]);
+    for (spec, n) in [
+        ("tire:corner=fl,orders=1..3,radial=100N/50N", "2 entries for 3 orders"),
+        ("tire:corner=fl,orders=1..2,tractive=1N/2N/3N", "3 entries for 2 orders"),
+    ] {
+        let e = spec.parse::<Source>().unwrap_err().to_string();
+        assert!(e.contains(n) && e.contains("source."), "{e}");
+    }
+}

@@ -208,7 +208,7 @@ pub enum Source {
     Engine(Engine),
 }
 
-const HELP: &str = "sources: tire:corner=C[,orders=1..4][,radial=100N|radial=100N/70N][,decay=0.7]\
+const HELP: &str = "sources: tire:corner=C[,orders=1..4][,radial=100N|radial=A1/A2/… one per listed order][,decay=0.7]\
 [,tractive=N][,lateral=N][,runout=0.5mm][,radius=0.3m][,phase=0deg]; \
 imbalance:wheel=B,me=20g·cm[,couple=500g·cm²][,radius=][,phase=]; \
 shaft:on=B[.P],me=50g·cm,ratio=3.55[,radius=][,phase=]; \
@@ -433,6 +433,17 @@ impl FromStr for Source {
                 };
                 let table = |k: &mut Keys, key: &str, first: f64| -> Result<Vec<f64>> {
                     let t = k.get(key).map_or(Ok(vec![]), |v| forces(key, v))?;
+                    if t.len() > 1 && t.len() != ords.len() {
+                        return Err(bad(
+                            key,
+                            format!(
+                                "the table has {} entries for {} orders ({}): give one per listed order, in their order, or one value (the first order's, the others falling by decay=)",
+                                t.len(),
+                                ords.len(),
+                                ords.iter().map(|o| o.to_string()).collect::<Vec<_>>().join(", ")
+                            ),
+                        ));
+                    }
                     Ok(if t.len() == 1 {
                         tire::order_amplitudes(&ords, t[0], decay, &[])
                     } else {

@@ -18,20 +18,17 @@ pub const DEFAULT_DECAY: f64 = 0.7;
 /// Fraction of `runout × tire stiffness` that reaches the axle as first-order force (S2: 70 %).
 pub const RUNOUT_TRANSMISSION: f64 = 0.7;
 
-/// Amplitudes per order `orders`: the user's table when given (order `k` takes entry `k−1` of
-/// `table`, missing ones decay from the last), else `first · decay^(k−1)`.
+/// Amplitudes per order `orders`: the user's table when given (entry `i` for the `i`-th listed
+/// order: `orders=2..3` with `10N/20N` gives order 2 = 10 N, order 3 = 20 N; the table must
+/// have one entry per order, which the parser checks), else `first · decay^(k−1)` for order `k`
+/// (`first` is the first-order amplitude, whichever orders are listed).
 pub fn order_amplitudes(orders: &[u32], first: f64, decay: f64, table: &[f64]) -> Vec<f64> {
     orders
         .iter()
-        .map(|&k| {
-            let i = k as usize - 1;
-            match table.get(i) {
-                Some(a) => *a,
-                None if !table.is_empty() => {
-                    table[table.len() - 1] * decay.powi((i + 1 - table.len()) as i32)
-                }
-                None => first * decay.powi(i as i32),
-            }
+        .enumerate()
+        .map(|(i, &k)| match table.get(i) {
+            Some(a) => *a,
+            None => first * decay.powi(k as i32 - 1),
         })
         .collect()
 }
@@ -45,7 +42,9 @@ mod tests {
         let a = order_amplitudes(&[1, 2, 3], 100.0, 0.7, &[]);
         assert!((a[0] - 100.0).abs() < 1e-12 && (a[1] - 70.0).abs() < 1e-12);
         assert!((a[2] - 49.0).abs() < 1e-9);
-        let t = order_amplitudes(&[1, 2, 4], 100.0, 0.5, &[80.0, 30.0]);
-        assert_eq!(t, vec![80.0, 30.0, 7.5]);
+        let t = order_amplitudes(&[2, 3], 100.0, 0.5, &[10.0, 20.0]);
+        assert_eq!(t, vec![10.0, 20.0]);
+        let d = order_amplitudes(&[2, 4], 100.0, 0.5, &[]);
+        assert_eq!(d, vec![50.0, 12.5]);
     }
 }
