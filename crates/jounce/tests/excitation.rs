@@ -537,3 +537,30 @@ fn a_tire_table_follows_the_listed_orders_and_must_cover_them() {
         assert!(e.contains(n) && e.contains("source."), "{e}");
     }
 }
+
+#[test]
+fn two_sources_of_one_kind_get_distinct_labels() {
+    let m = presets::load("full-car-7dof").unwrap().unwrap();
+    let r = ExciteRequest {
+        sources: vec![
+            "engine:cylinders=4,rpm=800,on=body".parse().unwrap(),
+            "engine:cylinders=6,rpm=800,on=body".parse().unwrap(),
+            "tire:corner=fl,orders=1".parse().unwrap(),
+        ],
+        speed_from: 10.0,
+        speed_to: 20.0,
+        speeds: 2,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    }
+    .run(&m)
+    .unwrap();
+    let labels: Vec<&str> = r.orders.iter().map(|t| t.label.as_str()).collect();
+    assert_eq!(labels, ["engine #1 firing ×1", "engine #2 firing ×1", "tire fl ×1"]);
+    assert_eq!(r.orders[1].source, "engine #2");
+    let table = &r.tables()[0];
+    let col = table.column("order").unwrap();
+    let cells: std::collections::BTreeSet<String> =
+        (0..table.n_rows()).map(|i| col.csv_cell(i)).collect();
+    assert_eq!(cells.len(), 3);
+}

@@ -249,9 +249,11 @@ impl ExciteRequest {
                 .collect()
         };
         let sources = self.phased_sources();
+        let names = unique_names(&sources);
         let source_phase_deg = sources
             .iter()
-            .map(|s| (s.name(), phase_of(s).to_degrees()))
+            .zip(&names)
+            .map(|(s, n)| (n.clone(), phase_of(s).to_degrees()))
             .collect();
         // harmonics[speed][source] → Vec<Harmonic>
         let n = speeds.len();
@@ -346,8 +348,8 @@ impl ExciteRequest {
                 }
                 complex.push(vals);
                 orders.push(OrderTrack {
-                    label: h0.label.clone(),
-                    source: source.name(),
+                    label: h0.label.replacen(&source.name(), &names[si], 1),
+                    source: names[si].clone(),
                     order: h0.order,
                     reference: h0.reference.to_string(),
                     frequency_hz: freqs,
@@ -444,8 +446,11 @@ impl ExciteRequest {
             progress,
         };
         let mut out = Vec::new();
-        for s in self.phased_sources() {
-            for h in s.harmonics(model, op)? {
+        let sources = self.phased_sources();
+        let names = unique_names(&sources);
+        for (s, name) in sources.iter().zip(&names) {
+            for mut h in s.harmonics(model, op)? {
+                h.label = h.label.replacen(&s.name(), name, 1);
                 let f = h.frequency_hz;
                 for l in h.loads {
                     if l.amplitude.norm() == 0.0 || f <= 0.0 {
@@ -528,6 +533,20 @@ impl ExciteRequest {
             events,
         })
     }
+}
+
+/// Each source's name, made unique: a name that two sources share gets ` #N`, N the source's
+/// position (1-based) in the request (`engine #1`, `engine #2`).
+fn unique_names(sources: &[Source]) -> Vec<String> {
+    let names: Vec<String> = sources.iter().map(Source::name).collect();
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| match names.iter().filter(|m| *m == n).count() {
+            1 => n.clone(),
+            _ => format!("{n} #{}", i + 1),
+        })
+        .collect()
 }
 
 fn phase_of(s: &Source) -> f64 {
