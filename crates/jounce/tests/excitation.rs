@@ -564,3 +564,31 @@ fn two_sources_of_one_kind_get_distinct_labels() {
         (0..table.n_rows()).map(|i| col.csv_cell(i)).collect();
     assert_eq!(cells.len(), 3);
 }
+
+#[test]
+fn the_source_amplitudes_are_reported_per_order_and_speed() {
+    // m·e·ω² with ω = V/r: 20 g·cm = 2e-4 kg·m, r = 0.30 m (the default rolling radius).
+    let m = quarter();
+    let r = ExciteRequest {
+        sources: vec!["imbalance:wheel=wheel,me=20g·cm".parse().unwrap()],
+        speed_from: 10.0,
+        speed_to: 30.0,
+        speeds: 3,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    }
+    .run(&m)
+    .unwrap();
+    let loads = &r.orders[0].loads;
+    assert_eq!(loads.len(), 1, "the quarter car's wheel takes z only");
+    assert_eq!(loads[0].unit, "N");
+    let table = &r.tables()[0];
+    let col = table.column("source_force [N]").unwrap().reals().unwrap();
+    for (i, v) in r.speed_mps.iter().enumerate() {
+        let w = v / 0.30;
+        let f = 2e-4 * w * w;
+        assert!((loads[0].amplitude[i] - f).abs() <= 1e-12 * f, "{v}: {}", loads[0].amplitude[i]);
+        assert!((col[i] - f).abs() <= 1e-12 * f);
+    }
+    assert!(table.column("source_moment [N·m]").unwrap().reals().unwrap()[0].is_nan());
+}

@@ -148,8 +148,22 @@ pub struct OrderTrack {
     pub reference: String,
     /// Frequency per speed, Hz.
     pub frequency_hz: Vec<f64>,
+    /// The source's force or moment amplitudes of this order, per load, per speed (e.g. the
+    /// imbalance force `m·e·ω²`).
+    pub loads: Vec<LoadAmplitude>,
     /// Response of each output.
     pub outputs: Vec<OrderCurve>,
+}
+
+/// The amplitude of one load (force or moment) of an order across the speeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct LoadAmplitude {
+    /// What it is, e.g. `imbalance force z at wheel_fl`.
+    pub what: String,
+    /// `N` or `N·m`.
+    pub unit: String,
+    /// `|amplitude|` per speed.
+    pub amplitude: Vec<f64>,
 }
 
 /// Total of every order: RMS per speed (harmonics at one frequency added as phasors first).
@@ -347,7 +361,21 @@ impl ExciteRequest {
                     )?;
                 }
                 complex.push(vals);
+                let loads = h0
+                    .loads
+                    .iter()
+                    .enumerate()
+                    .map(|(li, l)| LoadAmplitude {
+                        what: l.what.clone(),
+                        unit: l.unit.to_string(),
+                        amplitude: per_speed
+                            .iter()
+                            .map(|p| p[si][hi].loads[li].amplitude.norm())
+                            .collect(),
+                    })
+                    .collect();
                 orders.push(OrderTrack {
+                    loads,
                     label: h0.label.replacen(&source.name(), &names[si], 1),
                     source: names[si].clone(),
                     order: h0.order,
@@ -610,8 +638,8 @@ impl ExciteResult {
 }
 
 impl Tabular for ExciteResult {
-    /// Three tables: `excite` (per speed and order: frequency, amplitude and phase of every
-    /// output), `excite-total` (per speed: RMS of all orders per output) and `excite-modes`.
+    /// Three tables: `excite` (per speed and order: frequency, the source's largest force and
+    /// largest moment amplitude of that order, amplitude and phase of every output), `excite-total` (per speed: RMS of all orders per output) and `excite-modes`.
     fn tables(&self) -> Vec<Table> {
         let meta = |t: Table| {
             t.with_meta("model", Meta::Text(self.model.clone()))
@@ -631,12 +659,23 @@ impl Tabular for ExciteResult {
         let mut kmh = Vec::with_capacity(rows);
         let mut label = Vec::with_capacity(rows);
         let mut freq = Vec::with_capacity(rows);
+        let mut force = Vec::with_capacity(rows);
+        let mut moment = Vec::with_capacity(rows);
         for t in &self.orders {
+            // The largest force and the largest moment amplitude of the order (none: absent).
+            let largest = |unit: &str, i: usize| {
+                (t.loads.iter())
+                    .filter(|l| l.unit == unit)
+                    .map(|l| l.amplitude[i])
+                    .reduce(f64::max)
+            };
             for i in 0..n {
                 speed.push(self.speed_mps[i]);
                 kmh.push(self.speed_mps[i] * 3.6);
                 label.push(t.label.clone());
                 freq.push(t.frequency_hz[i]);
+                force.push(largest("N", i));
+                moment.push(largest("N·m", i));
             }
         }
         let description = format!(
@@ -657,6 +696,20 @@ impl Tabular for ExciteResult {
                 "Hz",
                 Display::Significant(5),
                 freq,
+            )
+            .optional(
+                "source_force [N]",
+                "source force",
+                "N",
+                Display::Sci(4),
+                force,
+            )
+            .optional(
+                "source_moment [N·m]",
+                "source moment",
+                "N·m",
+                Display::Sci(4),
+                moment,
             );
         let n_out = self.orders.first().map_or(0, |t| t.outputs.len());
         for o in 0..n_out {
