@@ -8,7 +8,7 @@ use jounce::excitation::powertrain::Powertrain;
 use jounce::excitation::Source;
 use jounce::frequency::Method;
 use jounce::study::excite::{ExciteRequest, Phasing};
-use jounce::study::simulate::{ComfortOptions, SimulateRequest, SimulateResult};
+use jounce::study::simulate::{ComfortOptions, SimulateRequest};
 use jounce::study::Tabular;
 use jounce::units::Dimension;
 
@@ -230,14 +230,9 @@ fn simulate(
             skip,
         });
     }
-    let run = request
-        .simulate(model, request.speed_from, 0.0, &sim, &mut |_| {})
+    let r = request
+        .simulate_result(model, request.speed_from, 0.0, &sim, &mut |_| {})
         .map_err(|e| sim_fail(&e))?;
-    let r = SimulateResult {
-        model: model.name().to_string(),
-        note: request.simulate_note(),
-        runs: vec![run],
-    };
     if let Some(p) = &args.plot {
         // The recorded channels against time, as `jounce simulate --plot` draws them.
         let series = r.series();
@@ -271,7 +266,10 @@ fn simulate(
 
 /// `stats` (rows per variant and channel) with every column of `comfort` but the keys added,
 /// matched on `variant` and `channel`; a channel without metrics gets empty cells.
-fn with_comfort(stats: &jounce::study::Table, comfort: &jounce::study::Table) -> jounce::study::Table {
+fn with_comfort(
+    stats: &jounce::study::Table,
+    comfort: &jounce::study::Table,
+) -> jounce::study::Table {
     use jounce::study::{Column, Values};
     let key = |t: &jounce::study::Table, i: usize| {
         let cell = |n: &str| t.column(n).map_or(String::new(), |c| c.csv_cell(i));
@@ -309,4 +307,50 @@ fn with_comfort(stats: &jounce::study::Table, comfort: &jounce::study::Table) ->
         });
     }
     out
+}
+
+/// `jounce simulate --source …`: the sources as an [`ExciteRequest`] at the run's one constant
+/// speed (`None` without sources). The sources keep their own `phase=`. Without a road the
+/// speed drives the sources only and is taken out of `sim` (which asks a speed for a road).
+pub fn sources_for_simulate(
+    specs: &[String],
+    sim: &mut SimulateRequest,
+    vary: bool,
+    arg: &str,
+) -> Result<Option<(ExciteRequest, f64)>, CliError> {
+    if specs.is_empty() {
+        return Ok(None);
+    }
+    if vary {
+        return Err(CliError::new(
+            "error: --source: not with --vary (one model per run with sources)\n  = help: run each variant's model file, or use `jounce excite --simulate`",
+        ));
+    }
+    let v = match sim.speed {
+        Some(jounce::study::simulate::SpeedSpec::Constant(v)) => v,
+        _ => {
+            return Err(CliError::new(
+                "error: --source: the sources need one constant --speed\n  = help: e.g. --speed 90km/h (a speed ramp is not supported with sources)",
+            ))
+        }
+    };
+    let sources = specs
+        .iter()
+        .map(|s| {
+            s.parse::<Source>()
+                .map_err(|e| CliError::new(format!("--source {s}: {}", fail(&e.into(), arg).0)))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let request = ExciteRequest {
+        sources,
+        speed_from: v,
+        speed_to: v,
+        speeds: 1,
+        phasing: Phasing::InPhase,
+        ..ExciteRequest::default()
+    };
+    if sim.road.is_none() {
+        sim.speed = None;
+    }
+    Ok(Some((request, v)))
 }

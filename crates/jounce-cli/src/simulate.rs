@@ -114,6 +114,11 @@ pub struct SimulateArgs {
     /// Plot the channels against time to .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// On-board source running during the run (repeatable), written as for `jounce excite`
+    /// (`imbalance:wheel=wheel_fl,me=20g·cm`, `tire:corner=fl,orders=1..4`, …); needs one
+    /// constant --speed (each source's own phase=; see docs/excitation.md).
+    #[arg(long = "source")]
+    pub sources: Vec<String>,
 }
 
 /// A library error with the CLI's flag names (`model` names the input in other messages); the
@@ -255,21 +260,27 @@ fn text(r: &SimulateResult, a: &SimulateArgs) -> String {
 
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let loaded = load_model(&a.model)?;
-    let req = request(a)?;
+    let mut req = request(a)?;
     let runs = match &a.vary {
         None => vec![(String::new(), loaded.model.clone())],
         Some(v) => crate::family::variants(&a.model, &loaded.model, v)?,
     };
+    let sources =
+        crate::excite::sources_for_simulate(&a.sources, &mut req, a.vary.is_some(), &a.model)?;
     let template = "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed} (eta {eta})";
     let started = std::time::Instant::now();
     let result = write::with_progress(runs.len() == 1, 1000, template, |set| {
         // Shown once the run is visibly long.
         let shown = || started.elapsed().as_secs_f64() > 0.5;
-        req.run_family(&runs, &mut |f| {
+        let mut progress = |f: f64| {
             if shown() {
                 set((f * 1000.0) as u64)
             }
-        })
+        };
+        match &sources {
+            None => req.run_family(&runs, &mut progress),
+            Some((x, v)) => x.simulate_result(&runs[0].1, *v, 0.0, &req, &mut progress),
+        }
     });
     let result = result.map_err(|e| lib_error(&e, &a.model))?;
     let input = loaded.path.as_deref();

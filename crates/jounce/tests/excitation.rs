@@ -515,7 +515,11 @@ fn components_the_model_cannot_take_are_reported_not_dropped_silently() {
     assert!(joined.contains("couple about z") && joined.contains("no rotation about z"));
     assert!(joined.contains("imbalance force x") && joined.contains("no x translation"));
     // Nothing left out on a wheel that takes the radial force alone.
-    assert!(req("tire:corner=wheel,orders=1").run(&m).unwrap().notes.is_empty());
+    assert!(req("tire:corner=wheel,orders=1")
+        .run(&m)
+        .unwrap()
+        .notes
+        .is_empty());
 }
 
 #[test]
@@ -525,13 +529,28 @@ fn a_tire_table_follows_the_listed_orders_and_must_cover_them() {
         _ => unreachable!(),
     };
     // Entry k for the k-th listed order, whatever the first order is.
-    assert_eq!(amplitudes("tire:corner=fl,orders=2..3,radial=10N/20N"), [10.0, 20.0]);
-    assert_eq!(amplitudes("tire:corner=fl,orders=1/4,radial=10N/20N"), [10.0, 20.0]);
+    assert_eq!(
+        amplitudes("tire:corner=fl,orders=2..3,radial=10N/20N"),
+        [10.0, 20.0]
+    );
+    assert_eq!(
+        amplitudes("tire:corner=fl,orders=1/4,radial=10N/20N"),
+        [10.0, 20.0]
+    );
     // One value is the first order's, the others falling by decay: 100·0.5^(k−1).
-    assert_eq!(amplitudes("tire:corner=fl,orders=2..3,radial=100N,decay=0.5"), [50.0, 25.0]);
+    assert_eq!(
+        amplitudes("tire:corner=fl,orders=2..3,radial=100N,decay=0.5"),
+        [50.0, 25.0]
+    );
     for (spec, n) in [
-        ("tire:corner=fl,orders=1..3,radial=100N/50N", "2 entries for 3 orders"),
-        ("tire:corner=fl,orders=1..2,tractive=1N/2N/3N", "3 entries for 2 orders"),
+        (
+            "tire:corner=fl,orders=1..3,radial=100N/50N",
+            "2 entries for 3 orders",
+        ),
+        (
+            "tire:corner=fl,orders=1..2,tractive=1N/2N/3N",
+            "3 entries for 2 orders",
+        ),
     ] {
         let e = spec.parse::<Source>().unwrap_err().to_string();
         assert!(e.contains(n) && e.contains("source."), "{e}");
@@ -556,7 +575,10 @@ fn two_sources_of_one_kind_get_distinct_labels() {
     .run(&m)
     .unwrap();
     let labels: Vec<&str> = r.orders.iter().map(|t| t.label.as_str()).collect();
-    assert_eq!(labels, ["engine #1 firing ×1", "engine #2 firing ×1", "tire fl ×1"]);
+    assert_eq!(
+        labels,
+        ["engine #1 firing ×1", "engine #2 firing ×1", "tire fl ×1"]
+    );
     assert_eq!(r.orders[1].source, "engine #2");
     let table = &r.tables()[0];
     let col = table.column("order").unwrap();
@@ -587,8 +609,17 @@ fn the_source_amplitudes_are_reported_per_order_and_speed() {
     for (i, v) in r.speed_mps.iter().enumerate() {
         let w = v / 0.30;
         let f = 2e-4 * w * w;
-        assert!((loads[0].amplitude[i] - f).abs() <= 1e-12 * f, "{v}: {}", loads[0].amplitude[i]);
+        assert!(
+            (loads[0].amplitude[i] - f).abs() <= 1e-12 * f,
+            "{v}: {}",
+            loads[0].amplitude[i]
+        );
         assert!((col[i] - f).abs() <= 1e-12 * f);
     }
-    assert!(table.column("source_moment [N·m]").unwrap().reals().unwrap()[0].is_nan());
+    assert!(table
+        .column("source_moment [N·m]")
+        .unwrap()
+        .reals()
+        .unwrap()[0]
+        .is_nan());
 }

@@ -37,7 +37,7 @@ use crate::excitation::{Harmonic, Operating, Source};
 use crate::frequency::{c64, Excitation, FrequencyResponse, Method, Response};
 use crate::model::Model;
 use crate::study::limits;
-use crate::study::simulate::{NamedEvent, SimulateRequest, SimulateRun};
+use crate::study::simulate::{NamedEvent, SimulateRequest, SimulateResult, SimulateRun};
 use crate::time::inputs::ForceInput;
 
 /// The phase relation between sources (corners).
@@ -511,6 +511,36 @@ impl ExciteRequest {
             "phasing worst bounds the order-tracking totals only; this time-domain run uses each \
              source's own phase= (as --phasing inphase)"
                 .to_string()
+        })
+    }
+
+    /// [`Self::simulate`] as a whole [`SimulateResult`] (what `jounce simulate --source` and
+    /// `jounce excite --simulate` write), its note saying how the phasing was applied and, for
+    /// a nonlinear model, that the laws were evaluated.
+    pub fn simulate_result(
+        &self,
+        model: &Model,
+        speed_mps: f64,
+        progress: f64,
+        sim: &SimulateRequest,
+        progress_of_run: &mut dyn FnMut(f64),
+    ) -> Result<SimulateResult> {
+        let run = self.simulate(model, speed_mps, progress, sim, progress_of_run)?;
+        let notes: Vec<String> = [
+            model.is_nonlinear().then(|| {
+                "nonlinear laws evaluated in the time domain; channels are deviations from the \
+                 static equilibrium"
+                    .to_string()
+            }),
+            self.simulate_note(),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        Ok(SimulateResult {
+            model: model.name().to_string(),
+            note: (!notes.is_empty()).then(|| notes.join("; ")),
+            runs: vec![run],
         })
     }
 
