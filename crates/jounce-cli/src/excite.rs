@@ -8,7 +8,7 @@ use jounce::excitation::powertrain::Powertrain;
 use jounce::excitation::Source;
 use jounce::frequency::Method;
 use jounce::study::excite::{ExciteRequest, Phasing};
-use jounce::study::simulate::{ComfortOptions, SimulateRequest, SimulateResult};
+use jounce::study::simulate::{ComfortOptions, SimulateRequest};
 use jounce::study::Tabular;
 use jounce::units::Dimension;
 
@@ -37,8 +37,9 @@ pub struct ExciteArgs {
     /// Response form of the outputs.
     #[arg(long, default_value = "as-named", value_parser = ["as-named", "velocity", "acceleration"])]
     pub form: String,
-    /// Phase between sources: `worst` (each source's phase=, default all in phase) or
-    /// `random:SEED`.
+    /// Phase between sources: `worst` (the totals bound every phasing: per output, harmonics of
+    /// different sources at one frequency add by magnitude), `inphase` (each source's phase=,
+    /// default 0: all in phase, which cancels left/right roll) or `random:SEED`.
     #[arg(long, default_value = "worst")]
     pub phasing: String,
     /// Put the powertrain on mounts first: `on=BODY,mass=150kg[,ixx=8kg·m²][,at=X/Y/Z]
@@ -47,9 +48,11 @@ pub struct ExciteArgs {
     /// docs/excitation.md).
     #[arg(long)]
     pub powertrain: Option<String>,
-    /// Simulate this long (e.g. `10s`) in the time domain with the sources running at the
-    /// first speed of --speed (give one speed: `--speed 90km/h`), instead of order tracking;
-    /// writes the simulation's statistics (and with --comfort ISO 2631 metrics).
+    /// Simulate this long (e.g. `10s`) in the time domain with the sources running at one speed
+    /// (`--speed 90km/h`; a range is refused), instead of order tracking; the model as it is
+    /// (nonlinear laws included). Writes the simulation's statistics (with --comfort the
+    /// ISO 2631 metrics too: in CSV as columns of the statistics); --plot draws the recorded
+    /// channels against time.
     #[arg(long)]
     pub simulate: Option<String>,
     /// Channel recorded by --simulate (repeatable; e.g. `body.z.acc`). Default: every DOF.
@@ -86,7 +89,12 @@ fn fail(e: &jounce::Error, arg: &str) -> CliError {
 }
 
 pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
-    let loaded = linearised(&args.m.model)?;
+    // The order tracking uses the linearisation (said on stderr); a simulation runs the model
+    // as it is, nonlinear laws included.
+    let loaded = match args.simulate {
+        None => linearised(&args.m.model)?,
+        Some(_) => crate::io::load_model(&args.m.model)?,
+    };
     let arg = args.m.model.as_str();
     let mounted = match &args.powertrain {
         None => None,
@@ -119,6 +127,12 @@ pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
                 .map_err(|e| CliError::new(format!("--source {s}: {}", fail(&e.into(), arg).0)))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    if args.simulate.is_some() && a.trim() != b.trim() {
+        return Err(CliError::new(format!(
+            "error: --speed: --simulate runs at one speed, `{}` is a range\n  = help: give one speed, e.g. --speed 90km/h (one run per speed)",
+            args.speed
+        )));
+    }
     let request = ExciteRequest {
         sources,
         speed_from: quantity(a, Dimension::Speed, "speed")?,
@@ -138,6 +152,9 @@ pub fn run(args: &ExciteArgs) -> Result<(), CliError> {
         ));
     }
     let r = request.run(model).map_err(|e| fail(&e, arg))?;
+    for n in &r.notes {
+        eprintln!("note: {n}");
+    }
     let tables = r.tables();
     if let (Some(p), "campbell") = (&args.plot, args.plot_kind.as_str()) {
         let c = jounce_plot::Campbell::of_excite(&r, 0);
@@ -190,6 +207,17 @@ fn simulate(
     if !args.comfort && args.comfort_skip.is_some() {
         return Err(CliError::new("error: --comfort-skip needs --comfort"));
     }
+    let sim_fail = |e: &jounce::Error| {
+        let flags = [
+            ("duration", "--simulate"),
+            ("outputs", "--sim-output"),
+            ("sources", "--source"),
+            ("speed", "--speed"),
+            ("comfort.skip", "--comfort-skip"),
+            ("skip", "--comfort-skip"),
+        ];
+        write::fail(e, Some(arg), &flags)
+    };
     let mut sim = SimulateRequest::new(quantity(duration, Dimension::Time, "simulate")?);
     sim.outputs = args.sim_outputs.clone();
     if args.comfort {
@@ -202,14 +230,29 @@ fn simulate(
             skip,
         });
     }
-    let run = request
-        .simulate(model, request.speed_from, 0.0, &sim, &mut |_| {})
-        .map_err(|e| fail(&e, arg))?;
-    let r = SimulateResult {
-        model: model.name().to_string(),
-        note: None,
-        runs: vec![run],
-    };
+    let r = request
+        .simulate_result(model, request.speed_from, 0.0, &sim, &mut |_| {})
+        .map_err(|e| sim_fail(&e))?;
+    if let Some(p) = &args.plot {
+        // The recorded channels against time, as `jounce simulate --plot` draws them.
+        let series = r.series();
+        let curves = plot::curves(&series, |c| c.label.clone());
+        let title = format!(
+            "{} — sources at {} m/s, {} simulation",
+            r.model, request.speed_from, r.runs[0].record.method
+        );
+        let spec = PlotSpec::new(title, "time (s)", "response", PlotSpec::scales(&series));
+        plot::write(p, &spec, &curves, input)?;
+    }
+    if let Some(n) = &r.note {
+        eprintln!("note: {n}");
+    }
+    if args.comfort && matches!(args.m.output.format, crate::Format::Csv) {
+        // One CSV: the statistics, with the comfort metrics of each acceleration channel in
+        // columns of their own (empty for the other channels).
+        let text = write::csv(&with_comfort(&r.statistics(), &r.comfort()))?;
+        return crate::io::write_output(args.m.output.out.as_deref(), &text, input);
+    }
     args.m.output.write(&r, false, input, |_| {
         let stats = r.statistics();
         let mut s = format!("{}\n\n{}", stats.description, write::text(&stats));
@@ -219,4 +262,95 @@ fn simulate(
         }
         s
     })
+}
+
+/// `stats` (rows per variant and channel) with every column of `comfort` but the keys added,
+/// matched on `variant` and `channel`; a channel without metrics gets empty cells.
+fn with_comfort(
+    stats: &jounce::study::Table,
+    comfort: &jounce::study::Table,
+) -> jounce::study::Table {
+    use jounce::study::{Column, Values};
+    let key = |t: &jounce::study::Table, i: usize| {
+        let cell = |n: &str| t.column(n).map_or(String::new(), |c| c.csv_cell(i));
+        (cell("variant"), cell("channel"))
+    };
+    let rows: Vec<Option<usize>> = (0..stats.n_rows())
+        .map(|i| (0..comfort.n_rows()).find(|&j| key(comfort, j) == key(stats, i)))
+        .collect();
+    let mut out = stats.clone();
+    for c in &comfort.columns {
+        if c.name == "variant" || c.name == "channel" {
+            continue;
+        }
+        let values = match &c.values {
+            Values::Text(v) => Values::Text(
+                rows.iter()
+                    .map(|r| r.map_or(String::new(), |j| v[j].clone()))
+                    .collect(),
+            ),
+            _ => {
+                let v = c.reals().unwrap_or_default();
+                Values::Optional(rows.iter().map(|r| r.map(|j| v[j])).collect())
+            }
+        };
+        let name = match c.unit.as_str() {
+            "" => c.name.clone(),
+            u => format!("{} [{u}]", c.name),
+        };
+        out.columns.push(Column {
+            name,
+            label: c.label.clone(),
+            unit: c.unit.clone(),
+            display: c.display,
+            values,
+        });
+    }
+    out
+}
+
+/// `jounce simulate --source …`: the sources as an [`ExciteRequest`] at the run's one constant
+/// speed (`None` without sources). The sources keep their own `phase=`. Without a road the
+/// speed drives the sources only and is taken out of `sim` (which asks a speed for a road).
+pub fn sources_for_simulate(
+    specs: &[String],
+    sim: &mut SimulateRequest,
+    vary: bool,
+    arg: &str,
+) -> Result<Option<(ExciteRequest, f64)>, CliError> {
+    if specs.is_empty() {
+        return Ok(None);
+    }
+    if vary {
+        return Err(CliError::new(
+            "error: --source: not with --vary (one model per run with sources)\n  = help: run each variant's model file, or use `jounce excite --simulate`",
+        ));
+    }
+    let v = match sim.speed {
+        Some(jounce::study::simulate::SpeedSpec::Constant(v)) => v,
+        _ => {
+            return Err(CliError::new(
+                "error: --source: the sources need one constant --speed\n  = help: e.g. --speed 90km/h (a speed ramp is not supported with sources)",
+            ))
+        }
+    };
+    let sources = specs
+        .iter()
+        .map(|s| {
+            s.parse::<Source>()
+                .map_err(|e| CliError::new(format!("--source {s}: {}", fail(&e.into(), arg).0)))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let request = ExciteRequest {
+        sources,
+        speed_from: v,
+        speed_to: v,
+        speeds: 1,
+        phasing: Phasing::InPhase,
+        ..ExciteRequest::default()
+    };
+    if sim.road.is_none() {
+        sim.speed = None;
+    }
+    Ok(Some((request, v)))
 }

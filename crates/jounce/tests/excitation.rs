@@ -355,7 +355,7 @@ fn random_phasing_is_reproducible_and_changes_the_total() {
         phasing,
         ..ExciteRequest::default()
     };
-    let worst = req(Phasing::WorstCase).run(&m).unwrap();
+    let worst = req(Phasing::InPhase).run(&m).unwrap();
     let a = req(Phasing::Random(7)).run(&m).unwrap();
     let b = req(Phasing::Random(7)).run(&m).unwrap();
     assert_eq!(a.total[0].rms, b.total[0].rms);
@@ -427,4 +427,199 @@ fn engine_firing_follows_rpm_and_bad_specs_name_their_key() {
         .unwrap_err();
     assert!(e.to_string().contains("source.corner"), "{e}");
     assert!(e.help.as_deref().unwrap().contains("wheel"));
+}
+
+#[test]
+fn worst_phasing_adds_the_magnitudes_of_left_and_right_so_roll_is_not_cancelled() {
+    let m = presets::load("full-car-7dof").unwrap().unwrap();
+    let req = |corners: &[&str], phasing| ExciteRequest {
+        sources: corners
+            .iter()
+            .map(|c| format!("tire:corner={c},orders=1").parse().unwrap())
+            .collect(),
+        speed_from: 20.0,
+        speed_to: 30.0,
+        speeds: 3,
+        outputs: vec!["body.roll".into()],
+        form: Form::Acceleration,
+        phasing,
+        ..ExciteRequest::default()
+    };
+    let fl = req(&["fl"], Phasing::InPhase).run(&m).unwrap();
+    let fr = req(&["fr"], Phasing::InPhase).run(&m).unwrap();
+    let worst = req(&["fl", "fr"], Phasing::Worst).run(&m).unwrap();
+    let inphase = req(&["fl", "fr"], Phasing::InPhase).run(&m).unwrap();
+    for i in 0..3 {
+        let a = fl.orders[0].outputs[0].magnitude[i];
+        let b = fr.orders[0].outputs[0].magnitude[i];
+        assert!(a > 1e-6, "one corner rolls the body: {a}");
+        // One harmonic: RMS = amplitude/√2; the worst amplitude is |H_fl F| + |H_fr F|.
+        let w = worst.total[0].rms[i] * 2f64.sqrt();
+        assert!((w - (a + b)).abs() <= 1e-9 * (a + b), "{w} vs {}", a + b);
+        // In phase, the symmetric car's left and right roll contributions cancel.
+        assert!(inphase.total[0].rms[i] < 1e-9 * (a + b));
+    }
+}
+
+#[test]
+fn at_standstill_a_rotating_source_shakes_nothing_and_is_no_error() {
+    let m = quarter();
+    let req = |source: &str| ExciteRequest {
+        sources: vec![source.parse().unwrap()],
+        speed_from: 0.0,
+        speed_to: 10.0,
+        speeds: 3,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    };
+    let im = req("imbalance:wheel=wheel,me=20g·cm").run(&m).unwrap();
+    let tire = req("tire:corner=wheel,orders=1..2").run(&m).unwrap();
+    for r in [&im, &tire] {
+        for t in &r.orders {
+            assert_eq!(t.frequency_hz[0], 0.0);
+            assert_eq!(t.outputs[0].magnitude[0], 0.0, "{}", t.label);
+            assert!(t.outputs[0].magnitude[1] > 0.0, "{}", t.label);
+        }
+        assert_eq!(r.total[0].rms[0], 0.0);
+        assert!(r.total[0].rms[2] > 0.0);
+    }
+    // The quarter car's wheel has no x: the fore-aft half of the rotating force is reported.
+    assert_eq!(im.notes.len(), 1, "{:?}", im.notes);
+}
+
+#[test]
+fn components_the_model_cannot_take_are_reported_not_dropped_silently() {
+    // The quarter car's wheel moves in z only: a tractive and a lateral variation and a
+    // dynamic couple have no DOF to act on.
+    let m = quarter();
+    let req = |source: &str| ExciteRequest {
+        sources: vec![source.parse().unwrap()],
+        speed_from: 10.0,
+        speed_to: 20.0,
+        speeds: 2,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    };
+    let r = req("tire:corner=wheel,orders=1..2,tractive=30N,lateral=20N")
+        .run(&m)
+        .unwrap();
+    assert_eq!(r.notes.len(), 2, "{:?}", r.notes);
+    assert!(r.notes[0].contains("tire wheel") && r.notes[0].contains("tractive"));
+    assert!(r.notes[0].contains("no x translation"), "{}", r.notes[0]);
+    assert!(r.notes[1].contains("lateral") && r.notes[1].contains("no y translation"));
+    let r = req("imbalance:wheel=wheel,me=20g·cm,couple=500g·cm²")
+        .run(&m)
+        .unwrap();
+    let joined = r.notes.join("\n");
+    assert!(joined.contains("couple about x") && joined.contains("no rotation about x"));
+    assert!(joined.contains("couple about z") && joined.contains("no rotation about z"));
+    assert!(joined.contains("imbalance force x") && joined.contains("no x translation"));
+    // Nothing left out on a wheel that takes the radial force alone.
+    assert!(req("tire:corner=wheel,orders=1")
+        .run(&m)
+        .unwrap()
+        .notes
+        .is_empty());
+}
+
+#[test]
+fn a_tire_table_follows_the_listed_orders_and_must_cover_them() {
+    let amplitudes = |spec: &str| match spec.parse::<Source>().unwrap() {
+        Source::Tire(t) => t.radial,
+        _ => unreachable!(),
+    };
+    // Entry k for the k-th listed order, whatever the first order is.
+    assert_eq!(
+        amplitudes("tire:corner=fl,orders=2..3,radial=10N/20N"),
+        [10.0, 20.0]
+    );
+    assert_eq!(
+        amplitudes("tire:corner=fl,orders=1/4,radial=10N/20N"),
+        [10.0, 20.0]
+    );
+    // One value is the first order's, the others falling by decay: 100·0.5^(k−1).
+    assert_eq!(
+        amplitudes("tire:corner=fl,orders=2..3,radial=100N,decay=0.5"),
+        [50.0, 25.0]
+    );
+    for (spec, n) in [
+        (
+            "tire:corner=fl,orders=1..3,radial=100N/50N",
+            "2 entries for 3 orders",
+        ),
+        (
+            "tire:corner=fl,orders=1..2,tractive=1N/2N/3N",
+            "3 entries for 2 orders",
+        ),
+    ] {
+        let e = spec.parse::<Source>().unwrap_err().to_string();
+        assert!(e.contains(n) && e.contains("source."), "{e}");
+    }
+}
+
+#[test]
+fn two_sources_of_one_kind_get_distinct_labels() {
+    let m = presets::load("full-car-7dof").unwrap().unwrap();
+    let r = ExciteRequest {
+        sources: vec![
+            "engine:cylinders=4,rpm=800,on=body".parse().unwrap(),
+            "engine:cylinders=6,rpm=800,on=body".parse().unwrap(),
+            "tire:corner=fl,orders=1".parse().unwrap(),
+        ],
+        speed_from: 10.0,
+        speed_to: 20.0,
+        speeds: 2,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    }
+    .run(&m)
+    .unwrap();
+    let labels: Vec<&str> = r.orders.iter().map(|t| t.label.as_str()).collect();
+    assert_eq!(
+        labels,
+        ["engine #1 firing ×1", "engine #2 firing ×1", "tire fl ×1"]
+    );
+    assert_eq!(r.orders[1].source, "engine #2");
+    let table = &r.tables()[0];
+    let col = table.column("order").unwrap();
+    let cells: std::collections::BTreeSet<String> =
+        (0..table.n_rows()).map(|i| col.csv_cell(i)).collect();
+    assert_eq!(cells.len(), 3);
+}
+
+#[test]
+fn the_source_amplitudes_are_reported_per_order_and_speed() {
+    // m·e·ω² with ω = V/r: 20 g·cm = 2e-4 kg·m, r = 0.30 m (the default rolling radius).
+    let m = quarter();
+    let r = ExciteRequest {
+        sources: vec!["imbalance:wheel=wheel,me=20g·cm".parse().unwrap()],
+        speed_from: 10.0,
+        speed_to: 30.0,
+        speeds: 3,
+        outputs: vec!["body.z".into()],
+        ..ExciteRequest::default()
+    }
+    .run(&m)
+    .unwrap();
+    let loads = &r.orders[0].loads;
+    assert_eq!(loads.len(), 1, "the quarter car's wheel takes z only");
+    assert_eq!(loads[0].unit, "N");
+    let table = &r.tables()[0];
+    let col = table.column("source_force [N]").unwrap().reals().unwrap();
+    for (i, v) in r.speed_mps.iter().enumerate() {
+        let w = v / 0.30;
+        let f = 2e-4 * w * w;
+        assert!(
+            (loads[0].amplitude[i] - f).abs() <= 1e-12 * f,
+            "{v}: {}",
+            loads[0].amplitude[i]
+        );
+        assert!((col[i] - f).abs() <= 1e-12 * f);
+    }
+    assert!(table
+        .column("source_moment [N·m]")
+        .unwrap()
+        .reals()
+        .unwrap()[0]
+        .is_nan());
 }

@@ -37,17 +37,23 @@ use crate::excitation::{Harmonic, Operating, Source};
 use crate::frequency::{c64, Excitation, FrequencyResponse, Method, Response};
 use crate::model::Model;
 use crate::study::limits;
-use crate::study::simulate::{NamedEvent, SimulateRequest, SimulateRun};
+use crate::study::simulate::{NamedEvent, SimulateRequest, SimulateResult, SimulateRun};
 use crate::time::inputs::ForceInput;
 
 /// The phase relation between sources (corners).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phasing {
-    /// Each source keeps its own `phase=` (default 0: every corner in phase, the worst case for
-    /// the in-phase modes such as heave and wheel hop).
+    /// The worst case per output: harmonics of different sources at one frequency add by
+    /// magnitude (`Σ |Hᵢ Fᵢ|`, the bound of `|Σ Hᵢ Fᵢ|` reached when every phase aligns for that
+    /// output), so the totals bound every phasing. The order tracks keep each source's own
+    /// `phase=`. A time-domain run cannot align every output at once: it uses the sources' own
+    /// phases, as [`Phasing::InPhase`].
     #[default]
-    WorstCase,
+    Worst,
+    /// Each source keeps its own `phase=` (default 0: every corner in phase, the worst case
+    /// for heave and wheel hop only; left/right in phase cancel roll).
+    InPhase,
     /// Every source's phase drawn uniformly in [0, 2π) from ChaCha8 seeded with this value.
     Random(u64),
 }
@@ -55,10 +61,13 @@ pub enum Phasing {
 impl std::str::FromStr for Phasing {
     type Err = Error;
 
-    /// `worst` or `random:SEED`.
+    /// `worst`, `inphase` or `random:SEED`.
     fn from_str(s: &str) -> Result<Phasing> {
         if s == "worst" || s == "worst-case" {
-            return Ok(Phasing::WorstCase);
+            return Ok(Phasing::Worst);
+        }
+        if s == "inphase" || s == "in-phase" {
+            return Ok(Phasing::InPhase);
         }
         if let Some(seed) = s.strip_prefix("random:") {
             if let Ok(n) = seed.parse() {
@@ -68,7 +77,7 @@ impl std::str::FromStr for Phasing {
         Err(Error::invalid_with_help(
             "phasing",
             format!("`{s}` not understood"),
-            "worst or random:SEED (e.g. random:1)",
+            "worst (magnitudes add per output), inphase (each source's phase=) or random:SEED (e.g. random:1)",
         ))
     }
 }
@@ -103,7 +112,7 @@ impl Default for ExciteRequest {
             speeds: 141,
             outputs: Vec::new(),
             form: Form::AsNamed,
-            phasing: Phasing::WorstCase,
+            phasing: Phasing::Worst,
             method: Method::Auto,
         }
     }
@@ -139,8 +148,22 @@ pub struct OrderTrack {
     pub reference: String,
     /// Frequency per speed, Hz.
     pub frequency_hz: Vec<f64>,
+    /// The source's force or moment amplitudes of this order, per load, per speed (e.g. the
+    /// imbalance force `m·e·ω²`).
+    pub loads: Vec<LoadAmplitude>,
     /// Response of each output.
     pub outputs: Vec<OrderCurve>,
+}
+
+/// The amplitude of one load (force or moment) of an order across the speeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct LoadAmplitude {
+    /// What it is, e.g. `imbalance force z at wheel_fl`.
+    pub what: String,
+    /// `N` or `N·m`.
+    pub unit: String,
+    /// `|amplitude|` per speed.
+    pub amplitude: Vec<f64>,
 }
 
 /// Total of every order: RMS per speed (harmonics at one frequency added as phasors first).
@@ -184,6 +207,9 @@ pub struct ExciteResult {
     pub modes: Vec<ModeLine>,
     /// The frequency-response method used.
     pub method: String,
+    /// What the user should know: source components the model cannot take (named with the
+    /// source, the component and the missing DOF), how the phasing was applied.
+    pub notes: Vec<String>,
 }
 
 impl ExciteRequest {
@@ -237,9 +263,11 @@ impl ExciteRequest {
                 .collect()
         };
         let sources = self.phased_sources();
+        let names = unique_names(&sources);
         let source_phase_deg = sources
             .iter()
-            .map(|s| (s.name(), phase_of(s).to_degrees()))
+            .zip(&names)
+            .map(|(s, n)| (n.clone(), phase_of(s).to_degrees()))
             .collect();
         // harmonics[speed][source] → Vec<Harmonic>
         let n = speeds.len();
@@ -258,6 +286,15 @@ impl ExciteRequest {
                 .map(|s| s.harmonics(model, op))
                 .collect::<std::result::Result<Vec<_>, _>>()?;
             per_speed.push(hs);
+        }
+        let mut notes: Vec<String> = Vec::new();
+        for (s, hs) in sources.iter().zip(&per_speed[0]) {
+            for d in hs.iter().flat_map(|h| &h.dropped) {
+                let note = format!("source `{}`: {d}", s.name());
+                if !notes.contains(&note) {
+                    notes.push(note);
+                }
+            }
         }
         let fr = FrequencyResponse::new(model)?;
         let chans: Vec<&crate::model::Channel> = outputs.iter().collect();
@@ -324,9 +361,23 @@ impl ExciteRequest {
                     )?;
                 }
                 complex.push(vals);
+                let loads = h0
+                    .loads
+                    .iter()
+                    .enumerate()
+                    .map(|(li, l)| LoadAmplitude {
+                        what: l.what.clone(),
+                        unit: l.unit.to_string(),
+                        amplitude: per_speed
+                            .iter()
+                            .map(|p| p[si][hi].loads[li].amplitude.norm())
+                            .collect(),
+                    })
+                    .collect();
                 orders.push(OrderTrack {
-                    label: h0.label.clone(),
-                    source: source.name(),
+                    loads,
+                    label: h0.label.replacen(&source.name(), &names[si], 1),
+                    source: names[si].clone(),
                     order: h0.order,
                     reference: h0.reference.to_string(),
                     frequency_hz: freqs,
@@ -347,7 +398,11 @@ impl ExciteRequest {
                             .zip(&complex)
                             .map(|(t, v)| (t.frequency_hz[i], v[o][i]))
                             .collect();
-                        total_rms(&items)
+                        if self.phasing == Phasing::Worst {
+                            total_rms_worst(&items)
+                        } else {
+                            total_rms(&items)
+                        }
                     })
                     .collect(),
             })
@@ -376,6 +431,7 @@ impl ExciteRequest {
                 Method::Direct => "direct".into(),
                 _ => "modal".into(),
             },
+            notes,
         })
     }
 }
@@ -384,7 +440,7 @@ impl ExciteRequest {
     /// The sources with their phases as [`Self::phasing`] sets them.
     fn phased_sources(&self) -> Vec<Source> {
         match self.phasing {
-            Phasing::WorstCase => self.sources.clone(),
+            Phasing::Worst | Phasing::InPhase => self.sources.clone(),
             Phasing::Random(seed) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 self.sources
@@ -418,8 +474,11 @@ impl ExciteRequest {
             progress,
         };
         let mut out = Vec::new();
-        for s in self.phased_sources() {
-            for h in s.harmonics(model, op)? {
+        let sources = self.phased_sources();
+        let names = unique_names(&sources);
+        for (s, name) in sources.iter().zip(&names) {
+            for mut h in s.harmonics(model, op)? {
+                h.label = h.label.replacen(&s.name(), name, 1);
                 let f = h.frequency_hz;
                 for l in h.loads {
                     if l.amplitude.norm() == 0.0 || f <= 0.0 {
@@ -442,6 +501,47 @@ impl ExciteRequest {
             }
         }
         Ok(out)
+    }
+
+    /// What a time-domain run of these sources should say about its phasing: `worst` has no
+    /// single time history (each output lines up differently), so the run uses the sources'
+    /// own phases, as `inphase`.
+    pub fn simulate_note(&self) -> Option<String> {
+        (self.phasing == Phasing::Worst && self.sources.len() > 1).then(|| {
+            "phasing worst bounds the order-tracking totals only; this time-domain run uses each \
+             source's own phase= (as --phasing inphase)"
+                .to_string()
+        })
+    }
+
+    /// [`Self::simulate`] as a whole [`SimulateResult`] (what `jounce simulate --source` and
+    /// `jounce excite --simulate` write), its note saying how the phasing was applied and, for
+    /// a nonlinear model, that the laws were evaluated.
+    pub fn simulate_result(
+        &self,
+        model: &Model,
+        speed_mps: f64,
+        progress: f64,
+        sim: &SimulateRequest,
+        progress_of_run: &mut dyn FnMut(f64),
+    ) -> Result<SimulateResult> {
+        let run = self.simulate(model, speed_mps, progress, sim, progress_of_run)?;
+        let notes: Vec<String> = [
+            model.is_nonlinear().then(|| {
+                "nonlinear laws evaluated in the time domain; channels are deviations from the \
+                 static equilibrium"
+                    .to_string()
+            }),
+            self.simulate_note(),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        Ok(SimulateResult {
+            model: model.name().to_string(),
+            note: (!notes.is_empty()).then(|| notes.join("; ")),
+            runs: vec![run],
+        })
     }
 
     /// A time-domain simulation with the sources running at one vehicle speed (a run-up taken
@@ -493,6 +593,20 @@ impl ExciteRequest {
     }
 }
 
+/// Each source's name, made unique: a name that two sources share gets ` #N`, N the source's
+/// position (1-based) in the request (`engine #1`, `engine #2`).
+fn unique_names(sources: &[Source]) -> Vec<String> {
+    let names: Vec<String> = sources.iter().map(Source::name).collect();
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| match names.iter().filter(|m| *m == n).count() {
+            1 => n.clone(),
+            _ => format!("{n} #{}", i + 1),
+        })
+        .collect()
+}
+
 fn phase_of(s: &Source) -> f64 {
     match s {
         Source::Tire(t) => t.phase,
@@ -530,6 +644,17 @@ pub fn total_rms(items: &[(f64, c64)]) -> f64 {
         .sqrt()
 }
 
+/// RMS of a sum of harmonics in the worst phasing: those at one frequency add by magnitude
+/// (`Σ |X|`, every phase aligned), then `sqrt(Σ |X|²/2)` over the distinct frequencies as in
+/// [`total_rms`].
+pub fn total_rms_worst(items: &[(f64, c64)]) -> f64 {
+    let aligned: Vec<(f64, c64)> = items
+        .iter()
+        .map(|&(f, z)| (f, c64::new(z.norm(), 0.0)))
+        .collect();
+    total_rms(&aligned)
+}
+
 impl ExciteResult {
     /// Speed at which order track `t` has its largest amplitude of output `o` (m/s) and that
     /// amplitude.
@@ -543,8 +668,8 @@ impl ExciteResult {
 }
 
 impl Tabular for ExciteResult {
-    /// Three tables: `excite` (per speed and order: frequency, amplitude and phase of every
-    /// output), `excite-total` (per speed: RMS of all orders per output) and `excite-modes`.
+    /// Three tables: `excite` (per speed and order: frequency, the source's largest force and
+    /// largest moment amplitude of that order, amplitude and phase of every output), `excite-total` (per speed: RMS of all orders per output) and `excite-modes`.
     fn tables(&self) -> Vec<Table> {
         let meta = |t: Table| {
             t.with_meta("model", Meta::Text(self.model.clone()))
@@ -552,7 +677,8 @@ impl Tabular for ExciteResult {
                 .with_meta(
                     "phasing",
                     Meta::Text(match self.phasing {
-                        Phasing::WorstCase => "worst".into(),
+                        Phasing::Worst => "worst".into(),
+                        Phasing::InPhase => "inphase".into(),
                         Phasing::Random(s) => format!("random:{s}"),
                     }),
                 )
@@ -563,12 +689,23 @@ impl Tabular for ExciteResult {
         let mut kmh = Vec::with_capacity(rows);
         let mut label = Vec::with_capacity(rows);
         let mut freq = Vec::with_capacity(rows);
+        let mut force = Vec::with_capacity(rows);
+        let mut moment = Vec::with_capacity(rows);
         for t in &self.orders {
+            // The largest force and the largest moment amplitude of the order (none: absent).
+            let largest = |unit: &str, i: usize| {
+                (t.loads.iter())
+                    .filter(|l| l.unit == unit)
+                    .map(|l| l.amplitude[i])
+                    .reduce(f64::max)
+            };
             for i in 0..n {
                 speed.push(self.speed_mps[i]);
                 kmh.push(self.speed_mps[i] * 3.6);
                 label.push(t.label.clone());
                 freq.push(t.frequency_hz[i]);
+                force.push(largest("N", i));
+                moment.push(largest("N·m", i));
             }
         }
         let description = format!(
@@ -589,6 +726,20 @@ impl Tabular for ExciteResult {
                 "Hz",
                 Display::Significant(5),
                 freq,
+            )
+            .optional(
+                "source_force [N]",
+                "source force",
+                "N",
+                Display::Sci(4),
+                force,
+            )
+            .optional(
+                "source_moment [N·m]",
+                "source moment",
+                "N·m",
+                Display::Sci(4),
+                moment,
             );
         let n_out = self.orders.first().map_or(0, |t| t.outputs.len());
         for o in 0..n_out {
