@@ -184,3 +184,106 @@ fn sweep_sine_refuses_a_missing_excitation_and_a_bad_step() {
     ]);
     assert!(!ok && err.contains("--step"), "{err}");
 }
+
+/// `--plot` of the three commands: the sweep's up and down curves with the jumps, harmonic
+/// balance's stable and unstable branches with the folds, Duffing's series and its differences
+/// against ε, each labelled (SVG texts) and written as PNG too.
+#[test]
+fn sweeps_hb_and_duffing_plot_what_they_found() {
+    let m = model();
+    let dir = m.parent().unwrap().to_path_buf();
+    let svg_texts = |p: &std::path::Path| {
+        let s = std::fs::read_to_string(p).unwrap();
+        assert!(
+            s.starts_with("<svg") || s.contains("<svg"),
+            "{}",
+            p.display()
+        );
+        s
+    };
+    let sweep = dir.join("sweep.svg");
+    let (ok, _, err) = run(&[
+        "sweep-sine",
+        m.to_str().unwrap(),
+        "--force",
+        "mass.z=0.5N",
+        "--from",
+        "1.0",
+        "--to",
+        "1.4",
+        "--step",
+        "0.01",
+        "--dwell",
+        "60",
+        "--dt",
+        "0.02",
+        "--output",
+        "mass.z",
+        "--plot",
+        sweep.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(ok, "{err}");
+    let s = svg_texts(&sweep);
+    for want in [
+        "mass.z up",
+        "mass.z down",
+        "jumps ↑ (up)",
+        "jumps ↓ (down)",
+        "frequency (Hz)",
+        "amplitude (m)",
+    ] {
+        assert!(s.contains(want), "no `{want}` in the sweep plot");
+    }
+    for ext in ["svg", "png"] {
+        let hb = dir.join(format!("hb.{ext}"));
+        let (ok, _, err) = run(&[
+            "hb",
+            m.to_str().unwrap(),
+            "--force",
+            "mass.z=0.5N",
+            "--from",
+            "0.8",
+            "--to",
+            "1.6",
+            "--harmonics",
+            "3",
+            "--output",
+            "mass.z",
+            "--plot",
+            hb.to_str().unwrap(),
+            "--format",
+            "json",
+        ]);
+        assert!(ok, "{err}");
+        if ext == "svg" {
+            let s = svg_texts(&hb);
+            // The Duffing curve between its two folds is unstable.
+            for want in ["mass.z stable", "mass.z unstable", "mass.z folds"] {
+                assert!(s.contains(want), "no `{want}` in the HB plot");
+            }
+        } else {
+            let png = std::fs::read(&hb).unwrap();
+            assert_eq!(&png[1..4], b"PNG");
+            assert!(png.len() > 10_000);
+        }
+    }
+    let scan = dir.join("duffing.svg");
+    let (ok, _, err) = run(&[
+        "duffing",
+        "--pulse",
+        "cosine:a=2,duration=1.5",
+        "--duration",
+        "10",
+        "--epsilon-scan",
+        "0.1,0.3,0.6",
+        "--plot",
+        scan.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let s = svg_texts(&scan);
+    for want in ["λ = 0", "λ = 0.5", "ε", "relative difference"] {
+        assert!(s.contains(want), "no `{want}` in the Duffing plot");
+    }
+}

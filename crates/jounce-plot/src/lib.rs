@@ -48,7 +48,7 @@ pub struct Curve {
     pub unit: String,
     /// Abscissae.
     pub x: Vec<f64>,
-    /// Ordinates.
+    /// Ordinates; a non-finite one is a gap in the line.
     pub y: Vec<f64>,
     /// Phase in degrees at each x, drawn in the phase panel when the spec asks for one.
     pub phase_deg: Option<Vec<f64>>,
@@ -263,7 +263,13 @@ where
         .draw()?;
     for &i in which {
         let style = colour(i).stroke_width(2);
-        chart.draw_series(LineSeries::new(series(&curves[i]), style))?;
+        // A non-finite ordinate is a gap: the line stops there and starts again after it.
+        let points = series(&curves[i]);
+        for run in points.split(|(_, y)| !y.is_finite()) {
+            if !run.is_empty() {
+                chart.draw_series(LineSeries::new(run.iter().copied(), style))?;
+            }
+        }
     }
     Ok(())
 }
@@ -328,10 +334,14 @@ where
             .map(|(_, y)| *y)
             .collect();
         let yr = range(ys, spec.log_y);
+        // Points that cannot be drawn (a non-finite value, a value ≤ 0 on a log axis) are gaps.
         let mag = |c: &Curve| -> Vec<(f64, f64)> {
             (c.x.iter().zip(&c.y))
-                .filter(|(x, y)| ok_x(**x) && y.is_finite() && (!spec.log_y || **y > 0.0))
-                .map(|(x, y)| (*x, if spec.log_y { y.max(yr.0) } else { *y }))
+                .map(|(x, y)| match (ok_x(*x), y.is_finite(), spec.log_y) {
+                    (true, true, false) => (*x, *y),
+                    (true, true, true) if *y > 0.0 => (*x, y.max(yr.0)),
+                    _ => (f64::NAN, f64::NAN),
+                })
                 .collect()
         };
         let label = panel_label(spec, unit, several);

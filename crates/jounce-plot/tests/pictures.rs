@@ -223,3 +223,30 @@ fn an_empty_figure_still_renders_with_axes() {
     assert_eq!((pic.width, pic.height), (900, 610));
     assert!(has(&texts(&svg), "x (m)"));
 }
+
+/// A non-finite ordinate (or abscissa) is a gap: the line stops there and starts again, so a
+/// curve with two gaps is drawn as three lines and no line joins the points around a gap.
+#[test]
+fn a_non_finite_value_breaks_the_line() {
+    let spec = PlotSpec::new("gaps".into(), "x (s)", "y", (false, false));
+    let lines = |y: Vec<f64>| {
+        let x = (0..y.len()).map(|i| i as f64).collect();
+        let s = svg(&spec, &[Curve::new("c", x, y).with_unit("m")]).unwrap();
+        s.matches("<polyline").count()
+    };
+    let whole = lines(vec![0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0]);
+    let gapped = lines(vec![0.0, 1.0, f64::NAN, 1.0, 0.0, f64::INFINITY, 2.0]);
+    assert_eq!(
+        gapped,
+        whole + 2,
+        "{whole} lines whole, {gapped} with two gaps"
+    );
+    let mut x: Vec<f64> = (0..7).map(|i| i as f64).collect();
+    x[3] = f64::NAN;
+    let s = svg(
+        &spec,
+        &[Curve::new("c", x, vec![0.0, 1.0, 2.0, 1.0, 0.0, 1.0, 2.0]).with_unit("m")],
+    )
+    .unwrap();
+    assert_eq!(s.matches("<polyline").count(), whole + 1);
+}
