@@ -637,9 +637,13 @@ pub fn continuation(
             // piecewise smooth (kinks of stops and lift-off at the AFT samples), and a full step
             // computed with one side's Jacobian can overshoot onto the other side and cycle.
             // Halve the step (up to 5 times) until the residual decreases; the arclength
-            // condition is linear, so any fraction of the step keeps reducing it.
+            // condition is linear, so any fraction of the step keeps reducing it. Only once the
+            // residual stopped halving above the kink floor: on a smooth stretch Newton
+            // converges without it, and near the rounding floor no trial can lower the residual,
+            // while each trial costs a linear system and a residual (the W3 car's H = 3 curve
+            // took about twice as long with the search on every Newton step).
             let mut alpha = 1.0;
-            if newton {
+            if newton && stagnated && res > KINK_FLOOR * rscale {
                 let mut trial = vec![0.0; m];
                 let mut rt = vec![0.0; m];
                 for _ in 0..5 {
