@@ -321,15 +321,7 @@ impl Powertrain {
                         "powertrain.on",
                         format!("model `{}` has no body `{}`", model.name(), self.on),
                     )
-                    .with_help(format!(
-                        "bodies: {}, or ground",
-                        model
-                            .bodies()
-                            .iter()
-                            .map(|b| b.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ))
+                    .with_help(format!("bodies: {}, or ground", model.body_names()))
                 })?;
             if self.split {
                 let m = host.mass.as_ref().map(|m| m.get_ref().0).ok_or_else(|| {

@@ -628,12 +628,7 @@ fn wheel_body(model: &Model, name: &str, key: &str) -> Result<usize> {
     )
     .with_help(format!(
         "bodies: {}; contacts: {}",
-        model
-            .bodies()
-            .iter()
-            .map(|b| b.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
+        model.body_names(),
         model
             .contacts()
             .iter()
@@ -663,15 +658,7 @@ fn body_or_err(model: &Model, name: &str, key: &str) -> Result<usize> {
             format!("source.{key}"),
             format!("model `{}` has no body `{name}`", model.name()),
         )
-        .with_help(format!(
-            "bodies: {}",
-            model
-                .bodies()
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
+        .with_help(format!("bodies: {}", model.body_names()))
     })
 }
 

@@ -344,6 +344,15 @@ impl Model {
         &self.bodies
     }
 
+    /// The bodies' names, comma-separated (for the help of a message naming a missing body).
+    pub fn body_names(&self) -> String {
+        self.bodies()
+            .iter()
+            .map(|b| b.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// Road contacts in file order.
     pub fn contacts(&self) -> &[Contact] {
         &self.contacts

@@ -37,7 +37,7 @@ use crate::excitation::{Harmonic, Operating, Source};
 use crate::frequency::{c64, Excitation, FrequencyResponse, Method, Response};
 use crate::model::Model;
 use crate::study::limits;
-use crate::study::simulate::{NamedEvent, SimulateRequest, SimulateResult, SimulateRun};
+use crate::study::simulate::{SimulateRequest, SimulateResult, SimulateRun};
 use crate::time::inputs::ForceInput;
 
 /// The phase relation between sources (corners).
@@ -527,11 +527,9 @@ impl ExciteRequest {
     ) -> Result<SimulateResult> {
         let run = self.simulate(model, speed_mps, progress, sim, progress_of_run)?;
         let notes: Vec<String> = [
-            model.is_nonlinear().then(|| {
-                "nonlinear laws evaluated in the time domain; channels are deviations from the \
-                 static equilibrium"
-                    .to_string()
-            }),
+            model
+                .is_nonlinear()
+                .then(|| super::simulate::NONLINEAR_NOTE.to_string()),
             self.simulate_note(),
         ]
         .into_iter()
@@ -575,15 +573,7 @@ impl ExciteRequest {
             Some(c) => super::simulate::comfort_of(&record, c)?,
             None => Vec::new(),
         };
-        let events = record
-            .events
-            .iter()
-            .map(|e| NamedEvent {
-                time: e.time,
-                element: model.elements.get(e.element).map(|x| x.name.clone()),
-                kind: e.kind,
-            })
-            .collect();
+        let events = super::simulate::named_events(model, &record);
         Ok(SimulateRun {
             variant: format!("sources at {speed_mps} m/s"),
             record,

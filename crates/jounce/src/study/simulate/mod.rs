@@ -407,15 +407,7 @@ impl SimulateRequest {
             Some(c) => comfort_of(&record, c)?,
             None => Vec::new(),
         };
-        let events = record
-            .events
-            .iter()
-            .map(|e| NamedEvent {
-                time: e.time,
-                element: model.elements.get(e.element).map(|x| x.name.clone()),
-                kind: e.kind,
-            })
-            .collect();
+        let events = named_events(model, &record);
         Ok(SimulateRun {
             variant: variant.to_string(),
             record,
@@ -459,7 +451,21 @@ impl SimulateRequest {
     }
 }
 
-const NONLINEAR_NOTE: &str = "nonlinear laws evaluated in the time domain; channels are deviations from the static equilibrium";
+/// The note of a run on a nonlinear model.
+pub(crate) const NONLINEAR_NOTE: &str = "nonlinear laws evaluated in the time domain; channels are deviations from the static equilibrium";
+
+/// A run's events with the names of their elements.
+pub(crate) fn named_events(model: &Model, record: &SimResult) -> Vec<NamedEvent> {
+    record
+        .events
+        .iter()
+        .map(|e| NamedEvent {
+            time: e.time,
+            element: model.elements.get(e.element).map(|x| x.name.clone()),
+            kind: e.kind,
+        })
+        .collect()
+}
 
 /// ISO 2631-1 metrics of the acceleration channels of a run (sample rate 1/output interval).
 pub(crate) fn comfort_of(r: &SimResult, opts: &ComfortOptions) -> Result<Vec<ChannelComfort>> {
