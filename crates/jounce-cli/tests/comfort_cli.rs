@@ -107,9 +107,13 @@ fn memory_does_not_grow_with_the_recording() {
             .unwrap()
     };
     let (a, b) = (rss(&small), rss(&long));
-    // 4× the samples (30 MB more text) may not cost more than 2 MB of extra memory (measured:
-    // 25.87 MB against 25.93 MB; the old test's 20 s file stayed inside the first chunk, 11 MB).
-    assert!(b - a < 2048.0, "{a} KiB vs {b} KiB");
+    // 4× the samples: 30 MB more text, whose numbers held in memory would be 20 MB of f64. The
+    // reader holds two blocks of rows (the one being filtered, the next being parsed on another
+    // thread), so the peak depends on how glibc's per-thread arenas place them, not on the
+    // length: measured 25.9 vs 25.9 MB before the overlap, 26.4 vs 28.6 MB and, on 10, 40 and
+    // 94 MB files, 33.4, 32.7 and 37.4 MB after it. 8 MB is well below any growth with the
+    // length (the old test's 20 s file stayed inside the first chunk, 11 MB).
+    assert!(b - a < 8192.0, "{a} KiB vs {b} KiB");
 }
 
 #[test]
