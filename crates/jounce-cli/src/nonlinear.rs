@@ -327,19 +327,18 @@ fn plot_sweep(path: &Path, r: &SweepSineResult, input: Option<&Path>) -> Result<
     let units: BTreeMap<&str, &str> = (r.up.iter().chain(&r.down))
         .flat_map(|c| c.outputs.iter().map(|(n, o)| (n.as_str(), o.unit.as_str())))
         .collect();
-    for (dir, sign) in [("up", "↑"), ("down", "↓")] {
-        let (mut x, mut y) = (Vec::new(), Vec::new());
-        let mut unit = "";
-        for j in r.jumps.iter().filter(|j| j.direction == dir) {
-            x.extend([j.frequency_hz, j.to_hz, f64::NAN]);
-            y.extend([j.from_amplitude, j.to_amplitude, f64::NAN]);
-            unit = units.get(j.channel.as_str()).copied().unwrap_or("");
-        }
-        // One jump curve per direction and unit is what the legend can show; with several
-        // units the channels of the first jump's unit are marked.
-        if !x.is_empty() {
-            curves.push(Curve::new(format!("jumps {sign} ({dir})"), x, y).with_unit(unit));
-        }
+    // One jump curve per direction and unit, so each jump is drawn in its channel's panel.
+    type Segments = (Vec<f64>, Vec<f64>);
+    let mut jumps: BTreeMap<(&str, &str), Segments> = BTreeMap::new();
+    for j in &r.jumps {
+        let unit = units.get(j.channel.as_str()).copied().unwrap_or("");
+        let (x, y) = jumps.entry((j.direction, unit)).or_default();
+        x.extend([j.frequency_hz, j.to_hz, f64::NAN]);
+        y.extend([j.from_amplitude, j.to_amplitude, f64::NAN]);
+    }
+    for ((dir, unit), (x, y)) in jumps {
+        let sign = if dir == "up" { "↑" } else { "↓" };
+        curves.push(Curve::new(format!("jumps {sign} ({dir})"), x, y).with_unit(unit));
     }
     let spec = PlotSpec::new(
         format!("{}: stepped-sine sweep, max |y| per step", r.model),
