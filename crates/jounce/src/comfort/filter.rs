@@ -98,7 +98,9 @@ fn bilinear(s: &Analog, fs: f64) -> Biquad {
 pub struct WeightingFilter {
     /// Sections.
     pub sections: Vec<Biquad>,
-    state: Vec<[f64; 2]>,
+    /// The sections' states (transposed direct form II), read and written by the lane kernel
+    /// of [`crate::comfort::metrics::push_lanes`].
+    pub(crate) state: Vec<[f64; 2]>,
     /// Sample rate, Hz.
     pub fs: f64,
 }

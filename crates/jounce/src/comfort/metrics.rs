@@ -192,6 +192,226 @@ impl Accumulator {
     }
 }
 
+/// How many accumulators [`push_lanes`] runs side by side: four `f64` lanes, one AVX register.
+pub const LANES: usize = 4;
+
+/// Push rows of unweighted samples through up to [`LANES`] accumulators side by side: lane `l`
+/// of every row into `accs[l]` (lanes past `accs.len()` are ignored).
+///
+/// Every lane does the arithmetic of [`Accumulator::push`] in the same order, so the metrics are
+/// those of the accumulators fed one sample at a time, bit for bit. What changes is the speed:
+/// a weighting cascade and the running metrics are chains of dependent multiply–adds, each
+/// waiting on the one before; the lanes' chains run in one vector instruction each, and the
+/// filter and the metrics in one pass without storing the weighted signal, so a row of four
+/// axes costs about what one axis did. Accumulators that are not in step (a different number
+/// of samples seen, settling time or window) are fed one at a time instead.
+pub fn push_lanes(accs: &mut [Accumulator], rows: &[[f64; LANES]]) {
+    assert!(
+        accs.len() <= LANES,
+        "at most {LANES} accumulators side by side"
+    );
+    let Some(first) = accs.first() else { return };
+    let in_step = accs.iter().all(|a| {
+        a.seen == first.seen
+            && a.skip == first.skip
+            && a.n == first.n
+            && a.window_len == first.window_len
+            && a.window.len() == first.window.len()
+            && a.head == first.head
+    });
+    let sections = accs
+        .iter()
+        .map(|a| a.filter.sections.len())
+        .max()
+        .unwrap_or(0);
+    // Until the settling time has passed and the running window is full, one at a time.
+    let prefix = if in_step && (1..=6).contains(&sections) {
+        (first.skip.saturating_sub(first.seen) + (first.window_len - first.window.len()))
+            .min(rows.len())
+    } else {
+        rows.len()
+    };
+    for (l, acc) in accs.iter_mut().enumerate() {
+        for r in &rows[..prefix] {
+            acc.push(r[l]);
+        }
+    }
+    let rows = &rows[prefix..];
+    if rows.is_empty() {
+        return;
+    }
+    match sections {
+        1 => lanes::<1>(accs, rows),
+        2 => lanes::<2>(accs, rows),
+        3 => lanes::<3>(accs, rows),
+        4 => lanes::<4>(accs, rows),
+        5 => lanes::<5>(accs, rows),
+        _ => lanes::<6>(accs, rows),
+    }
+}
+
+/// The state of [`push_lanes`]' kernel: the filters' coefficients and states and the metrics,
+/// lane by lane (lanes without an accumulator, and sections past a lane's own cascade, are
+/// identity sections whose results are not kept).
+struct Lanes<const N: usize> {
+    coef: [[[f64; LANES]; 5]; N],
+    state: [[[f64; LANES]; 2]; N],
+    n: usize,
+    head: usize,
+    sum2: [f64; LANES],
+    sum4: [f64; LANES],
+    peak: [f64; LANES],
+    ws: [f64; LANES],
+    wmax: [f64; LANES],
+    ex: [f64; LANES],
+    exmax: [f64; LANES],
+    alpha: [f64; LANES],
+    /// The running windows, lane by lane in one ring.
+    ring: Vec<[f64; LANES]>,
+}
+
+/// The kernel of [`push_lanes`] for cascades of at most `N` sections, on rows past the settling
+/// time with full running windows.
+fn lanes<const N: usize>(accs: &mut [Accumulator], rows: &[[f64; LANES]]) {
+    let first = &accs[0];
+    let mut k = Lanes::<N> {
+        coef: [[
+            [1.0; LANES],
+            [0.0; LANES],
+            [0.0; LANES],
+            [0.0; LANES],
+            [0.0; LANES],
+        ]; N],
+        state: [[[0.0; LANES]; 2]; N],
+        n: first.n,
+        head: first.head,
+        sum2: [0.0; LANES],
+        sum4: [0.0; LANES],
+        peak: [0.0; LANES],
+        ws: [0.0; LANES],
+        wmax: [0.0; LANES],
+        ex: [0.0; LANES],
+        exmax: [0.0; LANES],
+        alpha: [0.0; LANES],
+        ring: vec![[0.0; LANES]; first.window_len],
+    };
+    for (l, a) in accs.iter().enumerate() {
+        for (j, (s, st)) in a.filter.sections.iter().zip(&a.filter.state).enumerate() {
+            let c = [s.b[0], s.b[1], s.b[2], s.a[0], s.a[1]];
+            for (dst, v) in k.coef[j].iter_mut().zip(c) {
+                dst[l] = v;
+            }
+            k.state[j][0][l] = st[0];
+            k.state[j][1][l] = st[1];
+        }
+        k.sum2[l] = a.sum2;
+        k.sum4[l] = a.sum4;
+        k.peak[l] = a.peak;
+        k.ws[l] = a.window_sum;
+        k.wmax[l] = a.window_max;
+        k.ex[l] = a.exp_state;
+        k.exmax[l] = a.exp_max;
+        k.alpha[l] = a.exp_alpha;
+        for (r, v) in k.ring.iter_mut().zip(&a.window) {
+            r[l] = *v;
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    if crate::linalg::simd::has_avx2_fma() {
+        // SAFETY: the CPU has AVX2 (checked at run time).
+        unsafe { k.run_avx2(rows) };
+    } else {
+        k.run(rows);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    k.run(rows);
+    for (l, a) in accs.iter_mut().enumerate() {
+        for (j, st) in a.filter.state.iter_mut().enumerate() {
+            *st = [k.state[j][0][l], k.state[j][1][l]];
+        }
+        a.seen += rows.len();
+        a.n = k.n;
+        a.head = k.head;
+        a.sum2 = k.sum2[l];
+        a.sum4 = k.sum4[l];
+        a.peak = k.peak[l];
+        a.window_sum = k.ws[l];
+        a.window_max = k.wmax[l];
+        a.exp_state = k.ex[l];
+        a.exp_max = k.exmax[l];
+        for (v, r) in a.window.iter_mut().zip(&k.ring) {
+            *v = r[l];
+        }
+    }
+}
+
+impl<const N: usize> Lanes<N> {
+    /// [`Lanes::run`] compiled for AVX2 (plain multiplies and adds, no fused ones: the lanes'
+    /// results stay those of the scalar code).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&mut self, rows: &[[f64; LANES]]) {
+        self.run(rows)
+    }
+
+    /// Filter and count `rows`, the operations of [`Accumulator::push`] lane by lane.
+    #[inline(always)]
+    fn run(&mut self, rows: &[[f64; LANES]]) {
+        let coef = self.coef;
+        let mut st = self.state;
+        let (mut n, mut head, wl) = (self.n, self.head, self.ring.len());
+        let (mut sum2, mut sum4, mut peak) = (self.sum2, self.sum4, self.peak);
+        let (mut ws, mut wmax) = (self.ws, self.wmax);
+        let (mut ex, mut exmax, alpha) = (self.ex, self.exmax, self.alpha);
+        let ring = &mut self.ring[..];
+        for row in rows {
+            let mut x = *row;
+            for (c, s) in coef.iter().zip(st.iter_mut()) {
+                let [b0, b1, b2, a1, a2] = c;
+                let mut out = [0.0; LANES];
+                for l in 0..LANES {
+                    out[l] = b0[l] * x[l] + s[0][l];
+                    s[0][l] = b1[l] * x[l] - a1[l] * out[l] + s[1][l];
+                    s[1][l] = b2[l] * x[l] - a2[l] * out[l];
+                }
+                x = out;
+            }
+            n += 1;
+            let old = ring[head];
+            let mut y2 = [0.0; LANES];
+            for l in 0..LANES {
+                y2[l] = x[l] * x[l];
+                sum2[l] += y2[l];
+                sum4[l] += y2[l] * y2[l];
+                peak[l] = peak[l].max(x[l].abs());
+                ws[l] += y2[l];
+                ws[l] -= old[l];
+            }
+            ring[head] = y2;
+            head += 1;
+            if head == wl {
+                head = 0;
+            }
+            if n.is_multiple_of(RESUM) {
+                let (newer, older) = ring.split_at(head);
+                for (l, w) in ws.iter_mut().enumerate() {
+                    *w = older.iter().chain(newer).map(|r| r[l]).sum();
+                }
+            }
+            for l in 0..LANES {
+                wmax[l] = wmax[l].max(ws[l]);
+                ex[l] += alpha[l] * (y2[l] - ex[l]);
+                exmax[l] = exmax[l].max(ex[l]);
+            }
+        }
+        self.state = st;
+        (self.n, self.head) = (n, head);
+        (self.sum2, self.sum4, self.peak) = (sum2, sum4, peak);
+        (self.ws, self.wmax) = (ws, wmax);
+        (self.ex, self.exmax) = (ex, exmax);
+    }
+}
+
 /// Vector sum `√(Σ (kᵢ·aᵢ)²)` (ISO 2631-1 eq. 10).
 pub fn vector_sum(values: &[(f64, f64)]) -> f64 {
     values
@@ -322,6 +542,83 @@ mod tests {
                 b.mtvv
             );
             assert!((b.duration_s - (1_100_000 - 2500) as f64 / fs).abs() < 1e-9);
+        }
+    }
+
+    /// Up to four accumulators side by side (cascades of different lengths, a settling time that
+    /// ends inside a block, the window's re-summing at 2²⁰ samples, blocks of uneven sizes) give
+    /// every metric of the same accumulators fed one sample at a time, bit for bit; so do
+    /// accumulators that are out of step (fed one at a time by `push_lanes` itself).
+    #[test]
+    fn lanes_equal_accumulators_one_sample_at_a_time() {
+        let fs = 1000.0;
+        let n = (1usize << 20) + 40_000;
+        let signal = |lane: usize, i: usize| {
+            let t = i as f64 / fs;
+            (2.0 * PI * (1.0 + lane as f64) * t).sin() * (1.0 + (0.05 * t).sin())
+                + ((i * 7919 + lane * 31) % 97) as f64 / 300.0
+        };
+        let sets: [&[Weighting]; 4] = [
+            &[Weighting::Wd, Weighting::Wd, Weighting::Wk, Weighting::Wf],
+            &[Weighting::Wb, Weighting::Wc, Weighting::We],
+            &[Weighting::Wj],
+            &[Weighting::Wk, Weighting::Wf],
+        ];
+        for (set, ws) in sets.iter().enumerate() {
+            let make = || -> Vec<Accumulator> {
+                ws.iter()
+                    .map(|w| Accumulator::new(WeightingFilter::new(*w, fs).unwrap(), 1.0, 2.5))
+                    .collect()
+            };
+            // Set 3 is out of step: its first accumulator has seen one sample before the rows.
+            let lead = usize::from(set == 3);
+            let mut one = make();
+            for (l, acc) in one.iter_mut().enumerate() {
+                let m = if l == 0 { n } else { n - lead };
+                for i in 0..m {
+                    acc.push(signal(l, i));
+                }
+            }
+            let rows: Vec<[f64; LANES]> = (0..n - lead)
+                .map(|i| {
+                    std::array::from_fn(|l| match l {
+                        0 => signal(0, i + lead),
+                        l if l < ws.len() => signal(l, i),
+                        _ => 7.0,
+                    })
+                })
+                .collect();
+            let mut lanes = make();
+            if lead == 1 {
+                lanes[0].push(signal(0, 0));
+            }
+            let mut start = 0;
+            for len in [1000, 1700, 65_536, 1, 333, 250_000].iter().cycle() {
+                if start == rows.len() {
+                    break;
+                }
+                let end = (start + len).min(rows.len());
+                push_lanes(&mut lanes, &rows[start..end]);
+                start = end;
+            }
+            for (w, (a, b)) in ws.iter().zip(one.iter().zip(&lanes)) {
+                let (a, b) = (a.finish(), b.finish());
+                for (p, q) in [
+                    (a.a_w, b.a_w),
+                    (a.vdv, b.vdv),
+                    (a.mtvv, b.mtvv),
+                    (a.mtvv_exponential, b.mtvv_exponential),
+                    (a.peak, b.peak),
+                    (a.duration_s, b.duration_s),
+                ] {
+                    assert_eq!(
+                        p.to_bits(),
+                        q.to_bits(),
+                        "set {set}, {}: {p} vs {q}",
+                        w.name()
+                    );
+                }
+            }
         }
     }
 

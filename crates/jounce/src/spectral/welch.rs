@@ -98,7 +98,7 @@ pub fn welch(x: &[f64], fs: f64, nperseg: usize, detrend: Detrend) -> Result<Wel
     let stt: f64 = t.iter().map(|v| (v - tm) * (v - tm)).sum();
     for s in 0..segments {
         let seg = &x[s * step..s * step + nperseg];
-        let mean = seg.iter().sum::<f64>() / nperseg as f64;
+        let mean = mean(seg);
         let slope = match detrend {
             Detrend::Constant => 0.0,
             Detrend::Linear => {
@@ -205,6 +205,21 @@ mod tests {
     }
 }
 
+/// The mean of a segment, summed in eight interleaved partial sums (the batch and the streaming
+/// estimate share it, so they round alike): a sum of one running total waits four cycles per
+/// sample, which on a 16 s segment at 1 kHz cost more than its FFT's share.
+fn mean(seg: &[f64]) -> f64 {
+    let mut part = [0.0; 8];
+    let chunks = seg.chunks_exact(8);
+    let rest: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for (p, v) in part.iter_mut().zip(c) {
+            *p += v;
+        }
+    }
+    (part.iter().sum::<f64>() + rest) / seg.len().max(1) as f64
+}
+
 /// Welch's estimate accumulated sample by sample (memory: one segment), for records too long to
 /// hold. Hann window, 50 % overlap, mean removed per segment, density scaling as [`welch`].
 /// Buffers are allocated as samples arrive and the FFT is planned at the first full segment, so
@@ -248,10 +263,16 @@ impl StreamingWelch {
     }
 
     /// Add a block of samples (the same as [`StreamingWelch::push`] on each, in order).
-    pub fn push_block(&mut self, mut xs: &[f64]) {
+    pub fn push_block(&mut self, xs: &[f64]) {
+        self.push_map(xs, |v| *v);
+    }
+
+    /// Add `f` of each item of `xs`, in order (the same as [`StreamingWelch::push`] on each):
+    /// one column of rows, for instance.
+    pub fn push_map<T>(&mut self, mut xs: &[T], f: impl Fn(&T) -> f64) {
         while !xs.is_empty() {
             let take = (self.nperseg - self.buf.len()).min(xs.len());
-            self.buf.extend_from_slice(&xs[..take]);
+            self.buf.extend(xs[..take].iter().map(&f));
             xs = &xs[take..];
             if self.buf.len() == self.nperseg {
                 self.segment();
@@ -274,7 +295,7 @@ impl StreamingWelch {
                 f
             }
         };
-        let mean = self.buf.iter().sum::<f64>() / self.nperseg as f64;
+        let mean = mean(&self.buf);
         for ((d, s), w) in self.scratch_in.iter_mut().zip(&self.buf).zip(&self.window) {
             *d = (s - mean) * w;
         }

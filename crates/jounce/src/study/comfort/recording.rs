@@ -10,7 +10,7 @@ use crate::comfort::assessment::{
 };
 use crate::comfort::filter::WeightingFilter;
 use crate::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES, STATUS_1985};
-use crate::comfort::metrics::{vector_sum, Accumulator, AxisMetrics};
+use crate::comfort::metrics::{push_lanes, vector_sum, Accumulator, AxisMetrics, LANES};
 use crate::comfort::model::{psd_comfort, Band};
 use crate::comfort::recording::{RecordingReader, RowBlock};
 use crate::comfort::weighting::Weighting;
@@ -288,14 +288,18 @@ pub struct RecordingStream {
     req: RecordingRequest,
     fs: f64,
     weightings: Vec<Weighting>,
+    /// The axes' accumulators in the request's order, then Wf on the z axis when there is one.
     accs: Vec<Accumulator>,
+    /// The axis each accumulator takes its samples from.
+    sources: Vec<usize>,
     welches: Vec<StreamingWelch>,
     z_axis: Option<usize>,
-    wf: Option<Accumulator>,
     scale: f64,
     samples: usize,
     largest: Vec<f64>,
-    cols: Vec<Vec<f64>>,
+    /// The current block in m/s², a group of [`LANES`] accumulators' samples side by side per
+    /// row (accumulator `i` in lane `i % LANES` of group `i / LANES`).
+    lanes: Vec<Vec<[f64; LANES]>>,
 }
 
 impl RecordingStream {
@@ -335,10 +339,11 @@ impl RecordingStream {
             .iter()
             .map(|ax| req.weighting.unwrap_or_else(|| Weighting::for_axis(ax)))
             .collect();
-        let accs: Vec<Accumulator> = weightings
+        let mut accs: Vec<Accumulator> = weightings
             .iter()
             .map(|w| Ok(Accumulator::new(filter(*w)?, req.tau, req.skip)))
             .collect::<Result<_, DataError>>()?;
+        let mut sources: Vec<usize> = (0..accs.len()).collect();
         // One-third-octave spectra: a streaming Welch estimate per axis (16 s segments, so the 1 Hz
         // band holds several bins), and Wf on z for the motion-sickness dose.
         let nper = (segment as usize).next_power_of_two();
@@ -348,22 +353,23 @@ impl RecordingStream {
             .map(|_| StreamingWelch::new(fs, nper))
             .collect();
         let z_axis = req.axes.iter().position(|x| is_vertical(x));
-        let wf = match z_axis {
-            Some(_) => Some(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip)),
-            None => None,
-        };
+        if let Some(z) = z_axis {
+            accs.push(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip));
+            sources.push(z);
+        }
+        let groups = accs.len().div_ceil(LANES);
         Ok(RecordingStream {
             req: req.clone(),
             fs,
             weightings,
             accs,
+            sources,
             welches,
             z_axis,
-            wf,
             scale: req.unit.to_si(),
             samples: 0,
             largest: vec![0.0; req.axes.len()],
-            cols: vec![Vec::new(); req.axes.len()],
+            lanes: vec![Vec::new(); groups],
         })
     }
 
@@ -381,22 +387,17 @@ impl RecordingStream {
     /// request's axes (all of the same length; `Err` naming `axes` otherwise).
     pub fn push(&mut self, axes: &[&[f64]]) -> Result<()> {
         let n = axes.first().map_or(0, |a| a.len());
-        if axes.len() != self.accs.len() || axes.iter().any(|a| a.len() != n) {
+        if axes.len() != self.welches.len() || axes.iter().any(|a| a.len() != n) {
             return Err(Error::invalid(
                 "axes",
                 format!(
                     "a block needs {} columns of one length (got {})",
-                    self.accs.len(),
+                    self.welches.len(),
                     axes.len()
                 ),
             ));
         }
-        let scale = self.scale;
-        for ((col, x), big) in self.cols.iter_mut().zip(axes).zip(self.largest.iter_mut()) {
-            col.clear();
-            col.extend(x.iter().map(|v| v * scale));
-            *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
-        }
+        self.gather(n, |i, axis| axes[axis][i]);
         self.push_scaled();
         self.samples += n;
         Ok(())
@@ -405,34 +406,38 @@ impl RecordingStream {
     /// The columns `axis_cols` of a block of rows, scaled to m/s², through every axis (the
     /// caller counts the samples).
     fn push_rows(&mut self, block: &RowBlock, axis_cols: &[usize]) {
-        let scale = self.scale;
-        for ((col, &c), big) in self
-            .cols
-            .iter_mut()
-            .zip(axis_cols)
-            .zip(self.largest.iter_mut())
-        {
-            col.clear();
-            col.extend(block.values.chunks_exact(block.width).map(|r| r[c] * scale));
-            *big = col.iter().fold(*big, |m, v| m.max(v.abs()));
-        }
+        let (v, w) = (&block.values, block.width);
+        self.gather(block.len(), |i, axis| v[i * w + axis_cols[axis]]);
         self.push_scaled();
     }
 
-    /// `self.cols` (in m/s²) through every axis, the axes and the z axis' Wf on threads with
-    /// `parallel`.
-    fn push_scaled(&mut self) {
-        let (accs, welches, cols) = (&mut self.accs, &mut self.welches, &self.cols);
-        let mut axes_work = || for_each_axis(accs, welches, cols);
-        match (self.wf.as_mut(), self.z_axis) {
-            (Some(w), Some(zi)) => {
-                let z = &cols[zi];
-                join(axes_work, || {
-                    w.push_block(z);
-                });
-            }
-            _ => axes_work(),
+    /// `n` rows of samples into `self.lanes`, in m/s²: `value(row, axis)` in the request's
+    /// unit. Also keeps the largest |sample| per axis.
+    fn gather(&mut self, n: usize, value: impl Fn(usize, usize) -> f64) {
+        let scale = self.scale;
+        for (g, rows) in self.lanes.iter_mut().enumerate() {
+            let src = &self.sources[g * LANES..((g + 1) * LANES).min(self.sources.len())];
+            let mut src4 = [src[0]; LANES];
+            src4[..src.len()].copy_from_slice(src);
+            rows.clear();
+            rows.extend((0..n).map(|i| src4.map(|axis| value(i, axis) * scale)));
         }
+        for (axis, big) in self.largest.iter_mut().enumerate() {
+            let l = axis % LANES;
+            *big = self.lanes[axis / LANES]
+                .iter()
+                .fold(*big, |m, r| m.max(r[l].abs()));
+        }
+    }
+
+    /// `self.lanes` (in m/s²) through every accumulator, [`LANES`] at a time, and every axis'
+    /// spectrum; on threads with `parallel`.
+    fn push_scaled(&mut self) {
+        let (accs, welches, lanes) = (&mut self.accs, &mut self.welches, &self.lanes);
+        join(
+            || for_each_group(accs, lanes),
+            || for_each_spectrum(welches, lanes),
+        );
     }
 
     /// The metrics and the assessment of the samples pushed.
@@ -441,13 +446,14 @@ impl RecordingStream {
             req,
             fs,
             weightings,
-            accs,
+            mut accs,
             welches,
-            wf,
+            z_axis,
             samples,
             largest,
             ..
         } = self;
+        let wf = z_axis.and_then(|_| accs.pop());
         let req = &req;
         if samples == 0 {
             return Err(DataError::at(None, "the recording has no data rows").into());
@@ -629,26 +635,35 @@ fn join<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
     (a(), b())
 }
 
-/// A block of samples per axis into its accumulator and its spectrum, the axes on threads with
+/// A block of rows into every group of [`LANES`] accumulators, the groups on threads with
 /// `parallel`.
-fn for_each_axis(accs: &mut [Accumulator], welches: &mut [StreamingWelch], cols: &[Vec<f64>]) {
-    let work = |((acc, wl), col): ((&mut Accumulator, &mut StreamingWelch), &Vec<f64>)| {
-        acc.push_block(col);
-        wl.push_block(col);
+fn for_each_group(accs: &mut [Accumulator], lanes: &[Vec<[f64; LANES]>]) {
+    let work = |(group, rows): (&mut [Accumulator], &Vec<[f64; LANES]>)| push_lanes(group, rows);
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        accs.par_chunks_mut(LANES)
+            .zip(lanes.par_iter())
+            .for_each(work);
+    }
+    #[cfg(not(feature = "parallel"))]
+    accs.chunks_mut(LANES).zip(lanes).for_each(work);
+}
+
+/// A block of rows into every axis' spectrum (axis `a` is lane `a % LANES` of group
+/// `a / LANES`), the axes on threads with `parallel`.
+fn for_each_spectrum(welches: &mut [StreamingWelch], lanes: &[Vec<[f64; LANES]>]) {
+    let work = |(axis, wl): (usize, &mut StreamingWelch)| {
+        let l = axis % LANES;
+        wl.push_map(&lanes[axis / LANES], |r| r[l]);
     };
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        accs.par_iter_mut()
-            .zip(welches.par_iter_mut())
-            .zip(cols.par_iter())
-            .for_each(work);
+        welches.par_iter_mut().enumerate().for_each(work);
     }
     #[cfg(not(feature = "parallel"))]
-    accs.iter_mut()
-        .zip(welches.iter_mut())
-        .zip(cols)
-        .for_each(work);
+    welches.iter_mut().enumerate().for_each(work);
 }
 
 /// The vector sums, the dominant axis and the health and comfort guidance of per-axis metrics.
