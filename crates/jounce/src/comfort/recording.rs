@@ -328,9 +328,11 @@ fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) 
 /// A streamed recording: its column names and its rows of numbers.
 pub struct RecordingReader<R: Read> {
     src: Counting<R>,
-    /// Bytes read and not yet consumed: `buf[pos..]`.
+    /// Bytes read and not yet consumed: `buf[pos..end]` (the buffer past `end` is spare room,
+    /// zeroed once when it grows: refilling it costs no clearing).
     buf: Vec<u8>,
     pos: usize,
+    end: usize,
     eof: bool,
     /// Lines consumed so far.
     line: usize,
@@ -370,6 +372,7 @@ impl<R: Read> RecordingReader<R> {
             },
             buf: Vec::new(),
             pos: 0,
+            end: 0,
             eof: false,
             line: 0,
             rec: csv::StringRecord::new(),
@@ -382,7 +385,7 @@ impl<R: Read> RecordingReader<R> {
         };
         // A UTF-8 byte-order mark before the first line is not part of it.
         r.fill(3)?;
-        if r.buf.starts_with(b"\xEF\xBB\xBF") {
+        if r.buf[..r.end].starts_with(b"\xEF\xBB\xBF") {
             r.pos = 3;
         }
         let line = r
@@ -413,28 +416,26 @@ impl<R: Read> RecordingReader<R> {
 
     /// Read until at least `want` unconsumed bytes are buffered or the input ends.
     fn fill(&mut self, want: usize) -> Result<(), DataError> {
-        if self.buf.len() - self.pos >= want || self.eof {
+        if self.end - self.pos >= want || self.eof {
             return Ok(());
         }
         if self.pos > 0 {
-            self.buf.drain(..self.pos);
+            self.buf.copy_within(self.pos..self.end, 0);
+            self.end -= self.pos;
             self.pos = 0;
         }
-        // Read straight into the buffer's tail (no copy through a staging array).
-        let mut filled = self.buf.len();
-        self.buf.resize(filled.max(want), 0);
-        while filled < want && !self.eof {
-            match self.src.read(&mut self.buf[filled..]) {
+        // Read straight into the buffer's spare room (no copy through a staging array).
+        if self.buf.len() < want {
+            self.buf.resize(want, 0);
+        }
+        while self.end < want && !self.eof {
+            match self.src.read(&mut self.buf[self.end..]) {
                 Ok(0) => self.eof = true,
-                Ok(n) => filled += n,
+                Ok(n) => self.end += n,
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) => {
-                    self.buf.truncate(filled);
-                    return Err(DataError::at(None, format!("cannot read: {e}")));
-                }
+                Err(e) => return Err(DataError::at(None, format!("cannot read: {e}"))),
             }
         }
-        self.buf.truncate(filled);
         Ok(())
     }
 
@@ -444,7 +445,7 @@ impl<R: Read> RecordingReader<R> {
     fn line_end(&mut self, from: usize) -> Result<Option<usize>, DataError> {
         let mut searched = from;
         loop {
-            let rest = &self.buf[self.pos..];
+            let rest = &self.buf[self.pos..self.end];
             if let Some(k) = rest[searched..].iter().position(|&c| c == b'\n') {
                 return Ok(Some(searched + k + 1));
             }
@@ -658,7 +659,7 @@ impl<R: Read> RecordingReader<R> {
     /// (nothing consumed) if a line does not take it.
     fn fast_chunk(&mut self, out: &mut RowBlock) -> Result<bool, DataError> {
         self.fill(CHUNK)?;
-        let rest = &self.buf[self.pos..];
+        let rest = &self.buf[self.pos..self.end];
         let len = match rest.iter().rposition(|&c| c == b'\n') {
             Some(k) if !self.eof => k + 1,
             _ if self.eof => rest.len(),
@@ -811,12 +812,24 @@ mod tests {
             let want: f64 = t.parse().unwrap();
             let got = fast_f64(t.as_bytes()).unwrap_or_else(|| panic!("{t}"));
             assert_eq!(got.to_bits(), want.to_bits(), "{t}");
+            // Followed by more cells, as inside a chunk (the eight digits read at a time may
+            // then run past the number).
+            for tail in [",1234567890", "\n-0.5,0.25", ",e"] {
+                let line = format!("{t}{tail}");
+                let mut p = 0;
+                let got = fast_next(line.as_bytes(), &mut p).unwrap_or_else(|| panic!("{line}"));
+                assert_eq!((got.to_bits(), p), (want.to_bits(), t.len()), "{line}");
+            }
         }
         for bad in [
             "", "-", ".", "e5", "1e", "1.2.3", "1,5", " 1", "nan", "inf", "0x10", "1e+", "-inf",
             "+NaN", "infinity", "1e400", "2e5x", "1 ",
         ] {
             assert!(fast_f64(bad.as_bytes()).is_none(), "{bad:?}");
+            let line = format!("{bad}\n00000000");
+            let mut p = 0;
+            let got = fast_next(line.as_bytes(), &mut p);
+            assert!(got.is_none() || p < bad.len(), "{bad:?}: {got:?}");
         }
     }
 

@@ -397,7 +397,7 @@ impl RecordingStream {
                 ),
             ));
         }
-        self.gather(n, |i, axis| axes[axis][i]);
+        self.gather(n, |axis| axis, |i, axis| axes[axis][i]);
         self.push_scaled();
         self.samples += n;
         Ok(())
@@ -406,27 +406,41 @@ impl RecordingStream {
     /// The columns `axis_cols` of a block of rows, scaled to m/s², through every axis (the
     /// caller counts the samples).
     fn push_rows(&mut self, block: &RowBlock, axis_cols: &[usize]) {
-        let (v, w) = (&block.values, block.width);
-        self.gather(block.len(), |i, axis| v[i * w + axis_cols[axis]]);
+        let w = block.width;
+        self.gather(
+            block.len(),
+            |axis| axis_cols[axis],
+            |i, c| block.values[i * w + c],
+        );
         self.push_scaled();
     }
 
-    /// `n` rows of samples into `self.lanes`, in m/s²: `value(row, axis)` in the request's
-    /// unit. Also keeps the largest |sample| per axis.
-    fn gather(&mut self, n: usize, value: impl Fn(usize, usize) -> f64) {
+    /// `n` rows of samples into `self.lanes`, in m/s²: `value(row, place(axis))` in the
+    /// request's unit. Also keeps the largest |sample| per axis.
+    fn gather(
+        &mut self,
+        n: usize,
+        place: impl Fn(usize) -> usize,
+        value: impl Fn(usize, usize) -> f64,
+    ) {
         let scale = self.scale;
         for (g, rows) in self.lanes.iter_mut().enumerate() {
             let src = &self.sources[g * LANES..((g + 1) * LANES).min(self.sources.len())];
-            let mut src4 = [src[0]; LANES];
-            src4[..src.len()].copy_from_slice(src);
-            rows.clear();
-            rows.extend((0..n).map(|i| src4.map(|axis| value(i, axis) * scale)));
-        }
-        for (axis, big) in self.largest.iter_mut().enumerate() {
-            let l = axis % LANES;
-            *big = self.lanes[axis / LANES]
-                .iter()
-                .fold(*big, |m, r| m.max(r[l].abs()));
+            let mut at = [place(src[0]); LANES];
+            for (a, &axis) in at.iter_mut().zip(src) {
+                *a = place(axis);
+            }
+            rows.resize(n, [0.0; LANES]);
+            let mut big = [0.0f64; LANES];
+            for (i, r) in rows.iter_mut().enumerate() {
+                for l in 0..LANES {
+                    r[l] = value(i, at[l]) * scale;
+                    big[l] = big[l].max(r[l].abs());
+                }
+            }
+            for (l, &axis) in src.iter().enumerate() {
+                self.largest[axis] = self.largest[axis].max(big[l]);
+            }
         }
     }
 
