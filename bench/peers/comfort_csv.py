@@ -71,7 +71,7 @@ def main():
     size = path.stat().st_size
     sos = {w: np.array(json.loads(subprocess.check_output(
         [exe, "weighting", w, "--frequencies", "1", "--fs", "1000", "--format", "json"]))["digital"]["sos"])
-        for w in ("wd", "wk")}
+        for w in ("wd", "wk", "wf")}
 
     def jounce():
         t = time.perf_counter()
@@ -88,12 +88,39 @@ def main():
             a_w.append(float(np.sqrt(np.mean(y * y))))
         return time.perf_counter() - t, a_w
 
-    jt, pt = [], []
+    def peer_same_metrics():
+        # What `jounce comfort` computes, the numpy way: per axis a_w, VDV, MTVV (1 s linear
+        # running RMS by a cumulative sum), the exponential running RMS (first-order lfilter),
+        # crest factor, the 16 s Welch spectrum of the unweighted signal; Wf on z for the
+        # motion-sickness dose.
+        t = time.perf_counter()
+        df = pd.read_csv(path)
+        out = {}
+        n1 = int(fs)
+        alpha = 1.0 / fs
+        for ax, w in (("x", "wd"), ("y", "wd"), ("z", "wk")):
+            a = df[ax].to_numpy()
+            y = scipy.signal.sosfilt(sos[w], a)
+            y2 = y * y
+            c = np.concatenate(([0.0], np.cumsum(y2)))
+            mtvv = float(np.sqrt(np.max(c[n1:] - c[:-n1]) / n1))
+            ex = scipy.signal.lfilter([alpha], [1.0, alpha - 1.0], y2)
+            a_w = float(np.sqrt(np.mean(y2)))
+            out[ax] = dict(a_w=a_w, vdv=float(np.sum(y2 * y2) / fs) ** 0.25, mtvv=mtvv,
+                           mtvv_exp=float(np.sqrt(ex.max())), crest=float(np.abs(y).max() / a_w))
+            scipy.signal.welch(a, fs=fs, nperseg=16384)
+        yf = scipy.signal.sosfilt(sos["wf"], df["z"].to_numpy())
+        out["msdv"] = float(np.sqrt(np.sum(yf * yf) / fs))
+        return time.perf_counter() - t, out
+
+    jt, pt, st = [], [], []
     for _ in range(repeat):  # interleaved, so both see the same load
         s, j = jounce()
         jt.append(s)
         s, p = peer()
         pt.append(s)
+        s, same = peer_same_metrics()
+        st.append(s)
     peer_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     jmin, pmin = min(jt), min(pt)
     print(f"comfort of a CSV: {rows:,} rows x 3 axes, {size / 1e6:.1f} MB, min of {repeat} interleaved runs")
@@ -109,6 +136,16 @@ def main():
         worst = max(worst, rel)
         print(f"  {ax}: a_w jounce {ja:.6f}  peer {p[k]:.6f}  differ {rel * 100:.4f} %")
     print(f"a_w agree within 0.1 %: {'yes' if worst < 1e-3 else 'NO'}")
+    smin = min(st)
+    print(f"same metrics as jounce (pandas + sosfilt + VDV, MTVV, exponential RMS, crest, Welch, Wf):"
+          f" {smin:.3f} s, ratio {smin / jmin:.2f}x  (runs: {', '.join(f'{x:.3f}' for x in st)})")
+    for ax in "xyz":
+        m, q = j["axes"][ax], same[ax]
+        for key, mine in (("vdv", "vdv"), ("mtvv", "mtvv"), ("mtvv_exponential", "mtvv_exp"),
+                          ("crest_factor", "crest")):
+            rel = abs(m[key] - q[mine]) / q[mine]
+            if rel > 1e-3:
+                print(f"  {ax}.{key}: jounce {m[key]:.6f} peer {q[mine]:.6f} differ {rel * 100:.3f} %")
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq
