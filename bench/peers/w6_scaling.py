@@ -61,28 +61,53 @@ def chain_toml(n):
 
 
 def ladder_toml(ndof):
-    nb = max(1, ndof // 2)
-    out = ["[model]", f'name = "ladder-{2 * nb}"',
-           f'description = "W6 ladder: {nb} bodies (z, pitch) in series on two tires"', ""]
-    for i in range(nb):
-        m = 100.0 * (1 + 0.1 * ((i * 7) % 11) / 11)
-        j = 80.0 * (1 + 0.1 * ((i * 3) % 5) / 5)
-        z = 0.3 + 0.01 * i
-        out += ["[[body]]", f'name = "b{i}"', f"mass = {m!r}", f"iyy = {j!r}", 'dofs = ["z", "pitch"]',
-                f"cg = [0.0, 0.0, {z!r}]", f"[body.points]", f"f = [1.0, 0.0, {z!r}]",
-                f"r = [-1.1, 0.0, {z!r}]", ""]
-    out += ["[[contact]]", 'name = "f"', "x = 1.0", "", "[[contact]]", 'name = "r"', "x = -1.1", ""]
-    for end in ("f", "r"):
-        out += ["[[element]]", f'name = "tire_{end}"', 'type = "tire"', f'from = "road.{end}"',
-                f'to = "b0.{end}"', "stiffness = 200000.0", ""]
-    for i in range(1, nb):
-        for end, s in (("f", 1.0), ("r", 1.07)):
-            k = s * 1e5 * (1 + 0.1 * ((i * 5) % 13) / 13)
-            c = s * 400.0 * (1 + 0.5 * ((i * 3) % 7) / 7)
-            out += ["[[element]]", f'name = "s{i}{end}"', 'type = "spring-damper"',
-                    f'from = "b{i - 1}.{end}"', f'to = "b{i}.{end}"', f"stiffness = {k!r}",
-                    f"damping = {c!r}", ""]
-    return "\n".join(out), f"b{nb - 1}.z"
+    """A ladder of rigid bodies, three DOFs each (z, roll, pitch): two rails of L bodies (left and
+    right, 1.5 m apart along x), each body joined to the next one on its rail by a spring-damper at
+    the shared end point (front of one = rear of the other), to its partner on the other rail by a
+    pair of rungs (spring-dampers between inner points 0.5 m ahead of and behind the CGs), and to
+    the road by two tires 0.5 m ahead of and behind its CG (0.3 m outboard, 0.3 m inboard: the CG
+    between them), each on its own contact
+    (delayed by its distance behind the first). N = 6 L DOFs, 4 L contacts; K, C, M are block-banded (bandwidth two bodies)."""
+    nr = max(1, round(ndof / 6))
+    out = ["[model]", f'name = "ladder-{6 * nr}"',
+           f'description = "W6 ladder: 2 x {nr} bodies (z, roll, pitch), rails, rungs, two tires each"', ""]
+    a, z = 0.75, 0.3
+    for i in range(nr):
+        x = -2 * a * i
+        # the left rear rung ends 0.3 m off the CG line, the others 0.5 m: with mirror-equal rungs
+        # a pair could roll as a mechanism (tires and rungs both blind to it)
+        for side, y, yi, yb, yo in (("l", 0.6, 0.1, 0.3, 0.9), ("r", -0.6, -0.1, -0.1, -0.9)):
+            v = (i * 7 + (3 if side == "r" else 0)) % 11
+            m = 100.0 * (1 + 0.1 * v / 11)
+            jx = 8.0 * (1 + 0.2 * ((i * 3) % 5) / 5)
+            jy = 20.0 * (1 + 0.2 * ((i * 5) % 7) / 7)
+            out += ["[[body]]", f'name = "{side}{i}"', f"mass = {m!r}", f"ixx = {jx!r}", f"iyy = {jy!r}",
+                    'dofs = ["z", "roll", "pitch"]', f"cg = [{x!r}, {y!r}, {z!r}]", "[body.points]",
+                    f"f = [{x + a!r}, {y!r}, {z!r}]", f"b = [{x - a!r}, {y!r}, {z!r}]",
+                    f"if = [{x + 0.5!r}, {yi!r}, {z!r}]", f"ib = [{x - 0.5!r}, {yb!r}, {z!r}]", f"tf = [{x + 0.5!r}, {yo!r}, {z!r}]",
+                    f"tb = [{x - 0.5!r}, {2 * y - yo!r}, {z!r}]", ""]
+    for i in range(nr):
+        for side, y in (("l", 0.9), ("r", -0.9)):  # under the tire points tf, tb
+            for e, dx, yc in (("f", 0.5, y), ("b", -0.5, y / 3)):
+                out += ["[[contact]]", f'name = "c{side}{i}{e}"', f"x = {-2 * a * i + dx!r}", f"y = {yc!r}", ""]
+    for i in range(nr):
+        for side in ("l", "r"):
+            for e in ("f", "b"):
+                out += ["[[element]]", f'name = "t{side}{i}{e}"', 'type = "tire"', f'from = "road.c{side}{i}{e}"',
+                        f'to = "{side}{i}.t{e}"', "stiffness = 200000.0", ""]
+            if i > 0:
+                s = 1.0 if side == "l" else 1.07
+                k = s * 1e5 * (1 + 0.1 * ((i * 5) % 13) / 13)
+                c = s * 400.0 * (1 + 0.5 * ((i * 3) % 7) / 7)
+                out += ["[[element]]", f'name = "s{side}{i}"', 'type = "spring-damper"',
+                        f'from = "{side}{i - 1}.b"', f'to = "{side}{i}.f"', f"stiffness = {k!r}",
+                        f"damping = {c!r}", ""]
+        for e, s in (("f", 1.0), ("b", 0.93)):
+            k = s * 5e4 * (1 + 0.1 * ((i * 3) % 11) / 11)
+            c = s * 200.0 * (1 + 0.5 * ((i * 5) % 7) / 7)
+            out += ["[[element]]", f'name = "rung{i}{e}"', 'type = "spring-damper"', f'from = "r{i}.i{e}"',
+                    f'to = "l{i}.i{e}"', f"stiffness = {k!r}", f"damping = {c!r}", ""]
+    return "\n".join(out), f"l{nr - 1}.z"
 
 
 # ---------------------------------------------------------------- timing helpers
@@ -125,13 +150,34 @@ def timed(fn):
     return time.perf_counter() - t, r
 
 
+REPEAT = [1]  # --repeat: the minimum of up to this many runs, while their sum stays under BUDGET
+BUDGET = 20.0
+
+
+def best(fn):
+    """Minimum wall time of `fn` (returning (time, result)) over up to REPEAT[0] runs; the first
+    run's result. Runs stop once the time spent exceeds BUDGET seconds."""
+    t, r = fn()
+    spent, k = t, 1
+    while k < REPEAT[0] and spent + t < BUDGET:
+        t2, _ = fn()
+        t, spent, k = min(t, t2), spent + t2, k + 1
+    return t, r
+
+
 # ---------------------------------------------------------------- peers
 def load_matrices(exe, path, tmp):
     import numpy as np
     out = Path(tmp) / "m.json"
     wall, rss = run_rss([exe, "matrices", str(path), "--format", "json"], out)
-    m = json.loads(out.read_text())
     size = out.stat().st_size
+    # The channels' rows (dense, every channel on every state and input) are most of the file
+    # (1.4 GB for the 1,000-DOF ladder) and the peers do not need them: the keys are sorted, so
+    # "channels" is the first and "contacts" follows it at the top level (2 spaces of indent).
+    import mmap
+    with open(out, "rb") as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+        i = mm.find(b'\n  "contacts": ')
+        m = json.loads(b"{" + mm[i:] if i >= 0 else mm[:])
     out.unlink()
     K, M, C = (np.array(m[k]) for k in ("stiffness", "mass", "damping"))
     Ku, Cu = np.array(m["road_stiffness"]), np.array(m["road_damping"])
@@ -154,19 +200,30 @@ def peer_modes(mt):
     return timed(run)
 
 
-def peer_frf(mt, freqs, out_index):
+def road_delays(mt, speed):
+    """Each contact's delay behind the leading one, (x_front - x)/V (jounce's road input)."""
     import numpy as np
-    from scipy.sparse import csc_matrix
+    x = np.array([c["x"] for c in mt["contacts"]])
+    return (x.max() - x) / speed
+
+
+def peer_frf(mt, freqs, out_index, speed):
+    """Road under every contact, in phase left/right, each delayed by its distance behind the
+    first: solve (K - w^2 M + jwC) q = (Ku + jw Cu) e^{-jw tau} with one sparse LU per frequency."""
+    import numpy as np
+    from scipy.sparse import csc_matrix, csr_matrix
     from scipy.sparse.linalg import splu
     K, M, C = (csc_matrix(mt[k]) for k in ("K", "M", "C"))
-    ku, cu = mt["Ku"].sum(axis=1), mt["Cu"].sum(axis=1)  # every contact in phase (one contact here)
+    Ku, Cu = csr_matrix(mt["Ku"]), csr_matrix(mt["Cu"])
+    tau = road_delays(mt, speed)
 
     def run():
         y = np.empty(len(freqs), dtype=complex)
         for i, f in enumerate(freqs):
             w = 2 * np.pi * f
+            phi = np.exp(-1j * w * tau)
             lu = splu((K - w * w * M + 1j * w * C).tocsc())
-            q = lu.solve(ku + 1j * w * cu)
+            q = lu.solve(Ku @ phi + 1j * w * (Cu @ phi))
             y[i] = q[out_index]
         return y
 
@@ -176,10 +233,10 @@ def peer_frf(mt, freqs, out_index):
 def peer_newmark(mt, dt, steps, road, out_index):
     """Average-acceleration Newmark on M q'' + C q' + K q = Ku w + Cu w' (one sparse LU)."""
     import numpy as np
-    from scipy.sparse import csc_matrix
+    from scipy.sparse import csc_matrix, csr_matrix
     from scipy.sparse.linalg import splu
     K, M, C = (csc_matrix(mt[k]) for k in ("K", "M", "C"))
-    Ku, Cu = mt["Ku"], mt["Cu"]
+    Ku, Cu = csr_matrix(mt["Ku"]), csr_matrix(mt["Cu"])
 
     def run():
         n = K.shape[0]
@@ -204,7 +261,9 @@ def peer_newmark(mt, dt, steps, road, out_index):
 
 # ---------------------------------------------------------------- plot (SVG, no dependency)
 def svg_plot(series, fits, path, title):
-    W, H, L, R, T, B = 760, 520, 70, 200, 40, 50
+    """Log-log lines, one colour per operation, solid for jounce and dashed for the peer, circles
+    for the chain and squares for the ladder; the fitted exponent in the legend."""
+    W, H, L, R, T, B = 900, 560, 70, 290, 40, 50
     xs = [x for s in series.values() for x, _ in s]
     ys = [y for s in series.values() for _, y in s if y > 0]
     if not xs or not ys:
@@ -213,11 +272,12 @@ def svg_plot(series, fits, path, title):
     ly0, ly1 = math.floor(math.log10(min(ys))), math.ceil(math.log10(max(ys)))
     px = lambda x: L + (math.log10(x) - lx0) / max(lx1 - lx0, 1) * (W - L - R)
     py = lambda y: H - B - (math.log10(y) - ly0) / max(ly1 - ly0, 1) * (H - T - B)
-    colors = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
-              "#7f7f7f", "#bcbd22", "#17becf"]
-    o = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
+    colors = {"modes": "#1f77b4", "scipy eigh+eig": "#1f77b4", "modes --below": "#9467bd",
+              "frf": "#d62728", "scipy splu frf": "#d62728", "simulate": "#2ca02c",
+              "scipy Newmark": "#2ca02c", "matrices": "#7f7f7f"}
+    o = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="11">',
          f'<rect width="{W}" height="{H}" fill="white"/>',
-         f'<text x="{W / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>']
+         f'<text x="{(W - R) / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>']
     for e in range(lx0, lx1 + 1):
         x = px(10 ** e)
         o.append(f'<line x1="{x}" y1="{T}" x2="{x}" y2="{H - B}" stroke="#ddd"/>')
@@ -228,17 +288,23 @@ def svg_plot(series, fits, path, title):
         o.append(f'<text x="{L - 6}" y="{y + 4}" text-anchor="end">1e{e} s</text>')
     o.append(f'<text x="{(L + W - R) / 2}" y="{H - 12}" text-anchor="middle">N (DOF)</text>')
     for i, (name, pts) in enumerate(series.items()):
-        col = colors[i % len(colors)]
-        dash = ' stroke-dasharray="5,3"' if name.startswith("scipy") else ""
+        op, _, fam = name.partition(", ")
+        col = colors.get(op, "#000")
+        dash = ' stroke-dasharray="6,3"' if op.startswith("scipy") else ""
         pts = [(x, y) for x, y in pts if y > 0]
         d = " ".join(f"{px(x):.1f},{py(y):.1f}" for x, y in pts)
-        o.append(f'<polyline points="{d}" fill="none" stroke="{col}" stroke-width="2"{dash}/>')
+        o.append(f'<polyline points="{d}" fill="none" stroke="{col}" stroke-width="1.8"{dash}/>')
+        mark = (lambda x, y: f'<rect x="{x - 3:.1f}" y="{y - 3:.1f}" width="6" height="6" fill="white" stroke="{col}" stroke-width="1.5"/>') \
+            if fam == "ladder" else (lambda x, y: f'<circle cx="{x:.1f}" cy="{y:.1f}" r="3" fill="{col}"/>')
         for x, y in pts:
-            o.append(f'<circle cx="{px(x):.1f}" cy="{py(y):.1f}" r="3" fill="{col}"/>')
+            o.append(mark(px(x), py(y)))
         k = fits.get(name)
         label = f"{name} (N^{k:.2f})" if k is not None else name
-        o.append(f'<line x1="{W - R + 10}" y1="{T + 10 + 18 * i}" x2="{W - R + 30}" y2="{T + 10 + 18 * i}" stroke="{col}" stroke-width="2"{dash}/>')
-        o.append(f'<text x="{W - R + 35}" y="{T + 14 + 18 * i}">{label}</text>')
+        ly = T + 10 + 17 * i
+        o.append(f'<line x1="{W - R + 10}" y1="{ly}" x2="{W - R + 34}" y2="{ly}" stroke="{col}" stroke-width="1.8"{dash}/>')
+        o.append(mark(W - R + 22, ly))
+        o.append(f'<text x="{W - R + 40}" y="{ly + 4}">{label}</text>')
+    o.append(f'<text x="{W - R + 10}" y="{T + 22 + 17 * len(series)}">fit: least squares over N &#8805; 100</text>')
     o.append("</svg>")
     Path(path).write_text("\n".join(o) + "\n")
 
@@ -255,123 +321,163 @@ def fit_exponent(pts, nmin=100):
 
 
 # ---------------------------------------------------------------- main
+SERIES = (("modes_s", "modes"), ("scipy_modes_s", "scipy eigh+eig"), ("below_s", "modes --below"),
+          ("frf_s", "frf"), ("scipy_frf_s", "scipy splu frf"), ("simulate_s", "simulate"),
+          ("scipy_newmark_s", "scipy Newmark"), ("matrices_s", "matrices"))
+
+
+def interleaved(fj, fp):
+    """jounce and peer alternately, up to REPEAT[0] times each while both fit in BUDGET; the
+    minimum of each and the first result of each. `fp` may be None (no peer)."""
+    tj, rj = fj()
+    tp, rp = fp() if fp else (None, None)
+    spent, k = tj + (tp or 0.0), 1
+    while k < REPEAT[0] and 2 * spent / k + spent < BUDGET:
+        t2, _ = fj()
+        tj, spent = min(tj, t2), spent + t2
+        if fp:
+            t2, _ = fp()
+            tp, spent = min(tp, t2), spent + t2
+        k += 1
+    return tj, rj, tp, rp, k
+
+
+def run_size(exe, fam, n, tmp, modes_max, peer_modes_max):
+    import numpy as np
+    from scipy import linalg
+    text, out_ch = (chain_toml if fam == "chain" else ladder_toml)(n)
+    path = Path(tmp) / f"{fam}-{n}.toml"
+    path.write_text(text)
+    mt, t_mat, rss_mat, size = load_matrices(exe, path, tmp)
+    ndof = len(mt["dofs"])
+    out_index = mt["dofs"].index(out_ch)
+    r = {"family": fam, "n": ndof, "contacts": len(mt["contacts"]), "matrices_s": t_mat,
+         "matrices_rss_mb": rss_mat, "matrices_json_mb": size / 1e6}
+    jt = lambda cmd: (lambda: run_timed(cmd))
+    # modes (all). CSV: the modes table (frequencies, damping, energy per DOF); the JSON of every
+    # shape of a 2,000-DOF model is 24 M numbers.
+    lam_ref = None
+    if ndof <= modes_max:
+        peer = (lambda: peer_modes(mt)) if ndof <= peer_modes_max else None
+        t_j, out, t_p, pr, k = interleaved(jt([exe, "modes", str(path), "--format", "csv"]), peer)
+        fj = np.sort(csv_column(out, "undamped_hz"))
+        r.update(modes_s=t_j, modes_runs=k)
+        if pr is not None:
+            w2, lam_ref = pr
+            fp = np.sort(np.sqrt(np.maximum(w2, 0)) / (2 * np.pi))
+            r.update(scipy_modes_s=t_p, modes_check=float(np.max(np.abs(fj - fp) / fp.max())))
+    # modes --below F: F between the 10th and 11th undamped modes (from scipy eigh).
+    w2 = linalg.eigh(mt["K"], mt["M"], eigvals_only=True)
+    f_und = np.sqrt(np.maximum(w2, 0)) / (2 * np.pi)
+    if lam_ref is None:
+        r["undamped_check_src"] = "eigh only"
+    k10 = min(10, ndof - 1)
+    F = 0.5 * (f_und[k10 - 1] + f_und[k10]) if ndof > 1 else f_und[0] * 1.01
+    t_b, out, _, _, _ = interleaved(jt([exe, "modes", str(path), "--below", f"{F}Hz", "--format", "csv"]), None)
+    fd = csv_column(out, "damped_hz")
+    zeta = csv_column(out, "damping_ratio")
+    fu = np.sort(csv_column(out, "undamped_hz"))
+    r.update(below_s=t_b, below_modes=len(fd), below_hz=F,
+             below_undamped_check=float(np.max(np.abs(fu - f_und[:len(fu)]) / f_und[len(fu) - 1])))
+    if lam_ref is not None:
+        # poles of the modes below F (from damped frequency and damping ratio) against the full
+        # eigen-solution of numpy (closest pole).
+        worst = 0.0
+        for f_d, z in zip(fd, zeta):
+            wn = 2 * np.pi * f_d / np.sqrt(1 - z * z)
+            lam = complex(-z * wn, 2 * np.pi * f_d)
+            worst = max(worst, float(np.min(np.abs(lam_ref - lam)) / abs(lam)))
+        r["below_check"] = worst
+    # frf: road under every contact (in phase left/right, delayed by x), 1,000 log frequencies.
+    freqs = np.logspace(np.log10(0.1), np.log10(30.0), 1000)
+    t_f, out, t_pf, yp, _ = interleaved(
+        jt([exe, "frf", str(path), "--input", "road", "--speed", "20", "--output", out_ch,
+            "--points", "1000", "--format", "json"]),
+        lambda: peer_frf(mt, freqs, out_index, 20.0))
+    jf = json.loads(out)
+    c = jf["outputs"][out_ch]
+    yj = np.array(c["real"]) + 1j * np.array(c["imag"])
+    r.update(frf_s=t_f, scipy_frf_s=t_pf, frf_method=jf.get("method"),
+             frf_check=float(np.max(np.abs(yj - yp)) / np.max(np.abs(yp))))
+    # simulate: 10 s at 1 ms, sine road of 10 m wavelength, 10 mm, at 20 m/s; every contact on
+    # the same sine, delayed by its distance behind the first (jounce's sine is defined before
+    # the start too: no lead-in).
+    dt, dur, lam_r, amp, V = 1e-3, 10.0, 10.0, 0.01, 20.0
+    steps = int(round(dur / dt))
+    tau = road_delays(mt, V)
+    kr = 2 * np.pi / lam_r
+    road = lambda t: (amp * np.sin(kr * V * (t - tau)), amp * kr * V * np.cos(kr * V * (t - tau)))
+    t_s, out, t_ps, yn, _ = interleaved(
+        jt([exe, "simulate", str(path), "--road", f"sine:wavelength={lam_r}m,amplitude={amp * 1000}mm",
+            "--speed", f"{V}", "--duration", f"{dur}", "--dt", f"{dt}", "--output", out_ch,
+            "--format", "json"]),
+        lambda: peer_newmark(mt, dt, steps, road, out_index))
+    js = json.loads(out)
+    st = js["outputs"][out_ch]
+    # summary statistics of the output against the peer's trace, relative to its peak (jounce's
+    # `exact` is the exact discretisation; Newmark has its period error, so equal only to it)
+    peak = float(np.abs(yn).max())
+    rms_p = float(np.sqrt(np.mean(yn ** 2)))
+    r.update(simulate_s=t_s, simulate_method=js.get("method"), scipy_newmark_s=t_ps,
+             simulate_check=max(abs(st["rms"] - rms_p), abs(st["max"] - yn.max()),
+                                abs(st["min"] - yn.min())) / peak)
+    return r
+
+
 def main():
     ensure_environment()
-    import numpy as np
     from threadpoolctl import threadpool_info
 
     args = sys.argv[1:]
     opt = lambda k, d: args[args.index(k) + 1] if k in args else d
     sizes = [int(s) for s in opt("--sizes", "10,30,100,300,1000,2000").split(",")]
     modes_max = int(opt("--modes-max", "2000"))
+    peer_modes_max = int(opt("--peer-modes-max", str(modes_max)))
+    REPEAT[0] = int(opt("--repeat", "1"))
     family = opt("--family", "chain")
     families = ["chain", "ladder"] if family == "both" else [family]
     exe = jounce_binary()
+    results_path = HERE / "w6_results.json"
     rows = []
-    series = {}
+    if "--append" in args and results_path.exists():
+        rows = json.loads(results_path.read_text())["rows"]
     with tempfile.TemporaryDirectory() as tmp:
         for fam in families:
             for n in sizes:
-                text, out_ch = (chain_toml if fam == "chain" else ladder_toml)(n)
-                path = Path(tmp) / f"{fam}-{n}.toml"
-                path.write_text(text)
-                mt, t_mat, rss_mat, size = load_matrices(exe, path, tmp)
-                ndof = len(mt["dofs"])
-                out_index = mt["dofs"].index(out_ch)
-                r = {"family": fam, "n": ndof, "matrices_s": t_mat, "matrices_rss_mb": rss_mat,
-                     "matrices_json_mb": size / 1e6}
-                # modes (all)
-                if ndof <= modes_max:
-                    # CSV: the modes table (frequencies, damping, energy per DOF); the JSON of every
-                    # shape of a 2,000-DOF model is 24 M numbers.
-                    t_j, out = run_timed([exe, "modes", str(path), "--format", "csv"])
-                    jm = csv_column(out, "undamped_hz")
-                    t_p, (w2, lam) = peer_modes(mt)
-                    fj = np.sort(jm)
-                    fp = np.sort(np.sqrt(np.maximum(w2, 0)) / (2 * np.pi))
-                    r.update(modes_s=t_j, scipy_modes_s=t_p,
-                             modes_check=float(np.max(np.abs(fj - fp) / fp.max())))
-                    lam_ref = lam
-                else:
-                    lam_ref = None
-                # modes --below F: F between the 10th and 11th undamped modes (from scipy eigh).
-                from scipy import linalg
-                w2 = linalg.eigh(mt["K"], mt["M"], eigvals_only=True)
-                f_und = np.sqrt(np.maximum(w2, 0)) / (2 * np.pi)
-                k10 = min(10, ndof - 1)
-                F = 0.5 * (f_und[k10 - 1] + f_und[k10]) if ndof > 1 else f_und[0] * 1.01
-                t_b, out = run_timed([exe, "modes", str(path), "--below", f"{F}Hz", "--format", "csv"])
-                fd = csv_column(out, "damped_hz")
-                zeta = csv_column(out, "damping_ratio")
-                r.update(below_s=t_b, below_modes=len(fd), below_hz=F)
-                if lam_ref is not None:
-                    # poles of the modes below F (from damped frequency and damping ratio)
-                    # against the full eigen-solution of scipy (closest pole).
-                    worst = 0.0
-                    for f_d, z in zip(fd, zeta):
-                        wn = 2 * np.pi * f_d / np.sqrt(1 - z * z)
-                        lam = complex(-z * wn, 2 * np.pi * f_d)
-                        worst = max(worst, float(np.min(np.abs(lam_ref - lam)) / abs(lam)))
-                    r["below_check"] = worst
-                # frf
-                freqs = np.logspace(np.log10(0.1), np.log10(30.0), 1000)
-                t_f, out = run_timed([exe, "frf", str(path), "--input", f"road", "--speed", "20",
-                                       "--output", out_ch, "--points", "1000", "--format", "json"])
-                jf = json.loads(out)
-                c = jf["outputs"][out_ch]
-                yj = np.array(c["real"]) + 1j * np.array(c["imag"])
-                t_pf, yp = peer_frf(mt, freqs, out_index)
-                r.update(frf_s=t_f, scipy_frf_s=t_pf, frf_method=jf.get("method"),
-                         frf_check=float(np.max(np.abs(yj - yp)) / np.max(np.abs(yp))))
-                # simulate: 10 s at 1 ms, sine road of 10 m wavelength, 10 mm, at 20 m/s.
-                dt, dur, lam_r, amp, V = 1e-3, 10.0, 10.0, 0.01, 20.0
-                steps = int(round(dur / dt))
-                try:
-                    t_s, out = run_timed([exe, "simulate", str(path), "--road", f"sine:wavelength={lam_r}m,amplitude={amp * 1000}mm",
-                                           "--speed", f"{V}", "--duration", f"{dur}", "--dt", f"{dt}",
-                                           "--output", out_ch, "--format", "json"])
-                    js = json.loads(out)
-                    r.update(simulate_s=t_s, simulate_method=js.get("method"))
-                    ys = None
-                    for key in ("values", "channels"):
-                        if key in js:
-                            ys = js[key]
-                    r["simulate_keys"] = sorted(js.keys())[:12]
-                except Exception as e:  # noqa: BLE001
-                    r.update(simulate_s=None, simulate_error=str(e)[:200])
-                nc = len(mt["contacts"])
-                road = lambda t: (np.full(nc, amp * np.sin(2 * np.pi * V * t / lam_r)),
-                                  np.full(nc, amp * 2 * np.pi * V / lam_r * np.cos(2 * np.pi * V * t / lam_r)))
-                t_ps, _ = peer_newmark(mt, dt, steps, road, out_index)
-                r["scipy_newmark_s"] = t_ps
-                rows.append(r)
+                r = run_size(exe, fam, n, tmp, modes_max, peer_modes_max)
+                r["date"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+                r["load_average"] = os.getloadavg()
+                rows = [x for x in rows if (x.get("family", "chain"), x["n"]) != (fam, r["n"])] + [r]
                 print(json.dumps(r), file=sys.stderr)
-
-    def col(fam, key):
-        return [(r["n"], r[key]) for r in rows if r["family"] == fam and r.get(key)]
-
-    for fam in families:
-        for key, label in (("modes_s", "modes"), ("scipy_modes_s", "scipy eigh+eig"),
-                           ("below_s", "modes --below"), ("frf_s", "frf"), ("scipy_frf_s", "scipy splu frf"),
-                           ("simulate_s", "simulate"), ("scipy_newmark_s", "scipy Newmark"),
-                           ("matrices_s", "matrices")):
-            pts = col(fam, key)
+    rows.sort(key=lambda x: (x.get("family", "chain"), x["n"]))
+    fams = sorted({x.get("family", "chain") for x in rows})
+    series = {}
+    for fam in fams:
+        for key, label in SERIES:
+            pts = [(x["n"], x[key]) for x in rows if x.get("family", "chain") == fam and x.get(key)]
             if pts:
-                series[f"{label}" if len(families) == 1 else f"{label} ({fam})"] = pts
+                series[label if len(fams) == 1 else f"{label}, {fam}"] = pts
     fits = {name: fit_exponent(pts) for name, pts in series.items()}
     svg_plot(series, fits, HERE / "w6_scaling.svg", "W6: time against model size (log-log)")
     blas = [f"{i.get('internal_api')} {i.get('version')} threads={i.get('num_threads')}" for i in threadpool_info()]
     result = {"rows": rows, "fits": fits, "blas": blas, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
               "cpu": os.cpu_count()}
-    (HERE / "w6_results.json").write_text(json.dumps(result, indent=1) + "\n")
+    results_path.write_text(json.dumps(result, indent=1) + "\n")
     # Markdown table.
     print("| family | N | modes | scipy | modes --below | frf | scipy splu | simulate | scipy Newmark | matrices | RSS MB |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     f = lambda v: "—" if v is None else f"{v:.3g} s"
     for r in rows:
-        print(f"| {r['family']} | {r['n']} | {f(r.get('modes_s'))} | {f(r.get('scipy_modes_s'))} | {f(r.get('below_s'))} | "
-              f"{f(r.get('frf_s'))} | {f(r.get('scipy_frf_s'))} | {f(r.get('simulate_s'))} | {f(r.get('scipy_newmark_s'))} | "
-              f"{f(r.get('matrices_s'))} | {r['matrices_rss_mb']:.0f} |")
+        print(f"| {r.get('family', 'chain')} | {r['n']} | {f(r.get('modes_s'))} | {f(r.get('scipy_modes_s'))} | {f(r.get('below_s'))} | "
+              f"{f(r.get('frf_s'))} | {f(r.get('scipy_frf_s'))} | {f(r.get('simulate_s'))} ({r.get('simulate_method')}) | "
+              f"{f(r.get('scipy_newmark_s'))} | {f(r.get('matrices_s'))} | {r['matrices_rss_mb']:.0f} |")
+    print()
+    print("| family | N | modes vs eigh | --below poles vs eig | --below undamped vs eigh | frf vs splu | simulate vs Newmark |")
+    print("|---|---|---|---|---|---|---|")
+    g = lambda v: "—" if v is None else f"{v:.1e}"
+    for r in rows:
+        print(f"| {r.get('family', 'chain')} | {r['n']} | {g(r.get('modes_check'))} | {g(r.get('below_check'))} | "
+              f"{g(r.get('below_undamped_check'))} | {g(r.get('frf_check'))} | {g(r.get('simulate_check'))} |")
     print()
     for name, k in fits.items():
         if k is not None:
