@@ -6,7 +6,8 @@ use std::path::Path;
 use serde::{Serialize, Serializer};
 
 use jounce::model::presets;
-use jounce::study::matrices::{Channels, Matrices, ModelSummary, Presets};
+use jounce::model::state_space::StateSpace;
+use jounce::study::matrices::{ChannelRows, Channels, Matrices, ModelSummary, Presets};
 use jounce::study::modes::{self, ModesResult};
 use jounce::study::Table;
 
@@ -164,13 +165,20 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
         ));
     }
     let loaded = load_model(arg)?;
-    let m = Matrices::of(&loaded.model).map_err(|e| write::fail(&e, Some(arg), &[]))?;
+    let (m, ss) =
+        Matrices::without_channels(&loaded.model).map_err(|e| write::fail(&e, Some(arg), &[]))?;
     // Streamed: the export of a 1,000-DOF model is hundreds of MB of text; building it as one
-    // `serde_json::Value` and then one string took 2.8 GB. `SortedMatrices` writes the same
-    // bytes (keys sorted, pretty, final newline) as `write::json(&m, true, true)`.
+    // `serde_json::Value` and then one string took 2.8 GB, and holding every channel's dense
+    // rows another 800 MB (W6's 1,000-DOF ladder), so each channel's rows are made as they are
+    // written. `SortedMatrices` writes the same bytes (keys sorted, pretty, final newline) as
+    // `write::json(&Matrices::of(model), true, true)`.
+    let sorted = SortedMatrices {
+        m: &m,
+        channels: ChannelSource::Lazy(loaded.model.channels(), &ss),
+    };
     let write = |w: &mut dyn Write| -> std::io::Result<()> {
         let mut w = std::io::BufWriter::with_capacity(1 << 16, w);
-        serde_json::to_writer_pretty(&mut w, &SortedMatrices(&m))?;
+        serde_json::to_writer_pretty(&mut w, &sorted)?;
         w.write_all(b"\n")?;
         w.flush()
     };
@@ -193,12 +201,34 @@ pub fn matrices(arg: &str, format: Format, out: Option<&Path>) -> Result<(), Cli
 /// [`Matrices`] serialised with every object's keys in alphabetical order (what
 /// `serde_json::to_value` gives), field by field, so nothing larger than one channel's rows is
 /// ever held as a `serde_json::Value`.
-struct SortedMatrices<'a>(&'a Matrices);
+struct SortedMatrices<'a> {
+    m: &'a Matrices,
+    channels: ChannelSource<'a>,
+}
+
+/// Where the channels' rows come from: made one at a time from the state space, or the ones
+/// [`Matrices::of`] holds.
+enum ChannelSource<'a> {
+    Lazy(&'a [jounce::model::Channel], &'a StateSpace),
+    #[cfg(test)]
+    Held,
+}
 
 impl Serialize for SortedMatrices<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::{Error, SerializeMap, SerializeSeq};
-        let m = self.0;
+        let m = self.m;
+        struct Lazy<'b>(&'b [jounce::model::Channel], &'b StateSpace);
+        impl Serialize for Lazy<'_> {
+            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                let mut seq = s.serialize_seq(Some(self.0.len()))?;
+                for c in self.0 {
+                    let rows = ChannelRows::of(self.1, c);
+                    seq.serialize_element(&serde_json::to_value(&rows).map_err(S::Error::custom)?)?;
+                }
+                seq.end()
+            }
+        }
         struct Each<'b, T>(&'b [T]);
         impl<T: Serialize> Serialize for Each<'_, T> {
             fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
@@ -209,8 +239,8 @@ impl Serialize for SortedMatrices<'_> {
                 seq.end()
             }
         }
-        struct StateSpace<'b>(&'b jounce::study::matrices::StateSpaceRows);
-        impl Serialize for StateSpace<'_> {
+        struct StateSpaceMap<'b>(&'b jounce::study::matrices::StateSpaceRows);
+        impl Serialize for StateSpaceMap<'_> {
             fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
                 let r = self.0;
                 let mut map = s.serialize_map(Some(4))?;
@@ -222,7 +252,13 @@ impl Serialize for SortedMatrices<'_> {
             }
         }
         let mut map = s.serialize_map(Some(13))?;
-        map.serialize_entry("channels", &Each(&m.channels))?;
+        match self.channels {
+            ChannelSource::Lazy(channels, ss) => {
+                map.serialize_entry("channels", &Lazy(channels, ss))?
+            }
+            #[cfg(test)]
+            ChannelSource::Held => map.serialize_entry("channels", &Each(&m.channels))?,
+        }
         map.serialize_entry("contacts", &Each(&m.contacts))?;
         map.serialize_entry("damping", &m.damping)?;
         map.serialize_entry("dofs", &m.dofs)?;
@@ -232,7 +268,7 @@ impl Serialize for SortedMatrices<'_> {
         map.serialize_entry("model", &m.model)?;
         map.serialize_entry("road_damping", &m.road_damping)?;
         map.serialize_entry("road_stiffness", &m.road_stiffness)?;
-        map.serialize_entry("state_space", &StateSpace(&m.state_space))?;
+        map.serialize_entry("state_space", &StateSpaceMap(&m.state_space))?;
         map.serialize_entry("stiffness", &m.stiffness)?;
         map.serialize_entry("units", &m.units)?;
         map.end()
@@ -244,15 +280,28 @@ mod tests {
     use super::*;
 
     /// The streamed export is byte for byte the sorted, pretty JSON of the whole result (a field
-    /// added to `Matrices` but not to `SortedMatrices` fails here).
+    /// added to `Matrices` but not to `SortedMatrices` fails here), with the channels' rows
+    /// held or made one at a time.
     #[test]
     fn streamed_matrices_equal_the_sorted_json() {
-        for name in ["quarter-car", "full-car-10dof"] {
+        for name in ["quarter-car", "full-car-10dof", "full-car-7dof-nonlinear"] {
             let model = presets::load(name).unwrap().unwrap();
             let m = Matrices::of(&model).unwrap();
             let whole = write::json(&m, true, true).unwrap();
-            let streamed = serde_json::to_string_pretty(&SortedMatrices(&m)).unwrap() + "\n";
+            let held = SortedMatrices {
+                m: &m,
+                channels: ChannelSource::Held,
+            };
+            let streamed = serde_json::to_string_pretty(&held).unwrap() + "\n";
             assert_eq!(streamed, whole, "{name}");
+            let (bare, ss) = Matrices::without_channels(&model).unwrap();
+            assert!(bare.channels.is_empty());
+            let lazy = SortedMatrices {
+                m: &bare,
+                channels: ChannelSource::Lazy(model.channels(), &ss),
+            };
+            let streamed = serde_json::to_string_pretty(&lazy).unwrap() + "\n";
+            assert_eq!(streamed, whole, "{name} (rows made while writing)");
         }
     }
 }

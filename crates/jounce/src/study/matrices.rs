@@ -183,31 +183,47 @@ pub struct Matrices {
     pub channels: Vec<ChannelRows>,
 }
 
+impl ChannelRows {
+    /// One channel's rows: its linear form and its output row on the state space `ss` of the
+    /// channel's model.
+    pub fn of(ss: &StateSpace, c: &Channel) -> Self {
+        let (state_row, input_row) = ss.output_row(c);
+        ChannelRows {
+            name: c.name.clone(),
+            unit: c.unit,
+            quantity: c.quantity,
+            q: c.form.q.to_dense(),
+            qd: c.form.qd.to_dense(),
+            qdd: c.form.qdd.to_dense(),
+            w: c.form.w.to_dense(),
+            wd: c.form.wd.to_dense(),
+            state_row,
+            input_row,
+        }
+    }
+}
+
 impl Matrices {
     /// The matrices of `model` (the state space needs a positive-definite mass matrix).
     pub fn of(model: &Model) -> Result<Self> {
-        let ss = StateSpace::from_model(model)
-            .map_err(|e| crate::Error::from(e).context("cannot form the state space"))?;
-        let channels = model
+        let (mut m, ss) = Self::without_channels(model)?;
+        m.channels = model
             .channels
             .iter()
-            .map(|c| {
-                let (state_row, input_row) = ss.output_row(c);
-                ChannelRows {
-                    name: c.name.clone(),
-                    unit: c.unit,
-                    quantity: c.quantity,
-                    q: c.form.q.to_dense(),
-                    qd: c.form.qd.to_dense(),
-                    qdd: c.form.qdd.to_dense(),
-                    w: c.form.w.to_dense(),
-                    wd: c.form.wd.to_dense(),
-                    state_row,
-                    input_row,
-                }
-            })
+            .map(|c| ChannelRows::of(&ss, c))
             .collect();
-        Ok(Matrices {
+        Ok(m)
+    }
+
+    /// The matrices with `channels` left empty, and the state space that gives each channel's
+    /// rows ([`ChannelRows::of`]), for a writer that streams them one at a time: the rows are
+    /// dense (5 N + 4 contacts numbers per channel, and there are several channels per element),
+    /// so holding all of them is O(N²): 800 MB for the 1,000-DOF ladder of benchmark W6 (13,020
+    /// channels, 668 road contacts).
+    pub fn without_channels(model: &Model) -> Result<(Self, StateSpace)> {
+        let ss = StateSpace::from_model(model)
+            .map_err(|e| crate::Error::from(e).context("cannot form the state space"))?;
+        let m = Matrices {
             model: model.name.clone(),
             equation: "M q'' + C q' + K q = Ku w + Cu w'; x = [q; q'], u = [w; w']; x' = A x + B u; keys: M = mass, C = damping, K = stiffness, Ku = road_stiffness, Cu = road_damping, A = state_space.a, B = state_space.b",
             units: "SI: kg, kg m^2, N/m, N s/m, m, rad, s",
@@ -225,8 +241,9 @@ impl Matrices {
                 a: mat_rows(&ss.a),
                 b: mat_rows(&ss.b),
             },
-            channels,
-        })
+            channels: Vec::new(),
+        };
+        Ok((m, ss))
     }
 }
 
