@@ -4,26 +4,33 @@ model files (TOML) so that both sides read the same model:
 
   chain  - N bodies of one DOF (z) in series on one tire; masses, stiffnesses and dampings varied
            by a few % (deterministic pattern) so the damping is not proportional.
-  ladder - N/2 bodies of two DOFs (z, pitch) stacked in series by two spring-dampers each (front
-           and rear points), the first on two tires: a block-tridiagonal K, M, C.
+  ladder - 2 x N/6 rigid bodies of three DOFs (z, roll, pitch) on two rails, rungs between the
+           rails, two tires per body on their own contacts (each delayed by its distance behind
+           the first): block-banded K, M, C, and 2N/3 road inputs (see ladder_toml).
 
 For each N the whole `jounce` process is timed (wall clock, as a user runs it; peak RSS from
-wait4) on:
+/usr/bin/time) on:
   modes         all complex modes                  peer: scipy.linalg.eigh(K, M) + numpy eig(A)
   modes-below   `--below F`, the lowest ~10 modes  peer: the same full solution (what scipy gives)
   frf           1,000 log frequencies 0.1-30 Hz,   peer: scipy.sparse splu per frequency
-                one output (last body z)
+                one output (last body z), road       (the same delays)
+                under every contact at 20 m/s
   simulate      10 s at 1 ms, one output, a sine   peer: Newmark average acceleration with one
                 road at 20 m/s                     scipy.sparse splu (what a scipy user would write)
   matrices      `jounce matrices` to a file        (peak RSS; no peer)
 The peers are timed in-process (no start-up), on matrices from `jounce matrices` (same numbers).
-Each jounce result is checked against its peer (relative difference printed).
+Each jounce result is checked against its peer (relative difference printed): frequencies
+against eigh, poles of --below against eig, the FRF against the sparse solve, the simulation's
+min / max / RMS against the Newmark trace (equal to rounding when jounce also uses Newmark).
 
 Writes bench/peers/w6_results.json and a log-log plot of time against N with the fitted exponent
 per operation (bench/peers/w6_scaling.svg; the fit uses N >= 100).
 
 Usage: python3 bench/peers/w6_scaling.py [--sizes 10,30,100,300,1000,2000] [--modes-max 2000]
-       [--family chain|ladder|both] [--quick]
+       [--peer-modes-max N] [--family chain|ladder|both] [--repeat R] [--append]
+  --repeat R   the minimum of up to R interleaved runs of jounce and its peer (while under 20 s)
+  --append     keep the rows of bench/peers/w6_results.json for other sizes and families
+  JOUNCE_EXE=path  time that jounce binary instead of target/release/jounce
 The script creates bench/peers/.venv and installs numpy and scipy into it on first use.
 """
 import json
@@ -125,15 +132,21 @@ def run_timed(cmd):
 
 
 def run_rss(cmd, stdout_path):
-    """Wall time and peak RSS (MB) of one process writing to a file."""
+    """Wall time and peak RSS (MB) of one process writing to a file. The RSS comes from
+    /usr/bin/time (its own small child): ru_maxrss of a child forked from this Python process
+    keeps the parent's high-water mark across exec (893 MB for a 12-DOF export after the
+    1,000-DOF peers ran)."""
+    rss_path = str(stdout_path) + ".rss"
     with open(stdout_path, "wb") as f:
         t = time.perf_counter()
-        p = subprocess.Popen(cmd, stdout=f, stderr=subprocess.PIPE)
-        _, status, ru = os.wait4(p.pid, 0)
+        p = subprocess.run(["/usr/bin/time", "-f", "%M", "-o", rss_path, *cmd], stdout=f,
+                           stderr=subprocess.PIPE)
         wall = time.perf_counter() - t
-    if status != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed")
-    return wall, ru.ru_maxrss / 1024.0
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed: {p.stderr.decode()[:500]}")
+    rss = int(Path(rss_path).read_text().split()[-1]) / 1024.0
+    os.unlink(rss_path)
+    return wall, rss
 
 
 def csv_column(text, name):
@@ -416,11 +429,12 @@ def run_size(exe, fam, n, tmp, modes_max, peer_modes_max):
     st = js["outputs"][out_ch]
     # summary statistics of the output against the peer's trace, relative to its peak (jounce's
     # `exact` is the exact discretisation; Newmark has its period error, so equal only to it)
+    # (the far end of the 1,000-body chain has not moved yet after 10 s: a peak of 0)
     peak = float(np.abs(yn).max())
     rms_p = float(np.sqrt(np.mean(yn ** 2)))
+    diff = max(abs(st["rms"] - rms_p), abs(st["max"] - yn.max()), abs(st["min"] - yn.min()))
     r.update(simulate_s=t_s, simulate_method=js.get("method"), scipy_newmark_s=t_ps,
-             simulate_check=max(abs(st["rms"] - rms_p), abs(st["max"] - yn.max()),
-                                abs(st["min"] - yn.min())) / peak)
+             simulate_peak=peak, simulate_check=diff / peak if peak > 0 else diff)
     return r
 
 
@@ -436,7 +450,8 @@ def main():
     REPEAT[0] = int(opt("--repeat", "1"))
     family = opt("--family", "chain")
     families = ["chain", "ladder"] if family == "both" else [family]
-    exe = jounce_binary()
+    # JOUNCE_EXE: another build of the CLI (e.g. a base commit's, for a before/after run)
+    exe = os.environ.get("JOUNCE_EXE") or jounce_binary()
     results_path = HERE / "w6_results.json"
     rows = []
     if "--append" in args and results_path.exists():
