@@ -4,9 +4,6 @@
 //! dynamic-stiffness element (and of a Maxwell element's force) over 4× the frequencies, in
 //! one chunk, as many as over the first ones.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use jounce::frequency::{
     Excitation, FrequencyResponse, Method as FrfMethod, Response, RoadSpeed, TrackCoupling,
 };
@@ -16,34 +13,11 @@ use jounce::time::integrators::Tolerance;
 use jounce::time::simulate::{simulate, Method, SimSpec};
 use jounce::Model;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::count;
 
 const MAXWELL_QC: &str = include_str!("../../../examples/quarter-car-maxwell.toml");
-
-fn count(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    f();
-    ALLOCATIONS.load(Ordering::Relaxed) - before
-}
 
 // One test function: the counts of parallel tests would mix.
 #[test]

@@ -2,34 +2,14 @@
 //! must make exactly as many allocations (the output buffers are sized up front), for every
 //! integrator, linear and nonlinear.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use jounce::model::presets;
 use jounce::time::inputs::Inputs;
 use jounce::time::integrators::Tolerance;
 use jounce::time::simulate::{simulate, Method, SimSpec};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::count;
 
 /// Allocations of one run; `acc` adds an acceleration channel, which takes the exact method off
 /// its modal path (outputs linear in the state only) onto the dense step.
@@ -49,14 +29,18 @@ fn allocations(model: &str, method: Method, duration: f64, acc: bool) -> usize {
         initial: None,
         settling_band: 0.02,
     };
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let r = simulate(&m, &inputs, &spec, &mut |_| {}).unwrap();
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
-    assert!(
-        r.events.is_empty(),
+    let mut events = 0;
+    let n = count(|| {
+        events = simulate(&m, &inputs, &spec, &mut |_| {})
+            .unwrap()
+            .events
+            .len()
+    });
+    assert_eq!(
+        events, 0,
         "{model}: events allocate; keep this run free of them"
     );
-    after - before
+    n
 }
 
 #[test]
