@@ -1,16 +1,15 @@
 //! `jounce sweep-sine`, `jounce hb` and `jounce duffing`: nonlinear frequency response (issue 15).
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use clap::Args;
-use jounce::study::duffing::{DuffingRequest, DuffingResult};
-use jounce::study::hb::{HbRequest, HbResult};
+use jounce::study::duffing::DuffingRequest;
+use jounce::study::hb::HbRequest;
 use jounce::study::sweep_sine::{SweepForcing, SweepSineRequest, SweepSineResult};
 
 use crate::io::{load_model, CliError};
-use crate::plot::{self, Curve, PlotSpec};
+use crate::plot;
 use crate::{write, Output};
 
 /// A number with an optional unit suffix (`0.5`, `0.5Hz`, `50s`).
@@ -170,7 +169,8 @@ pub fn sweep_sine(a: &SweepSineArgs) -> Result<(), CliError> {
     }
     let r = r.map_err(|e| write::fail(&e, Some(&a.model), FLAGS))?;
     if let Some(p) = &a.plot {
-        plot_sweep(p, &r, loaded.path.as_deref())?;
+        let (spec, curves) = jounce_plot::nonlinear::sweep_sine(&r);
+        plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
     a.output.write(&r, false, loaded.path.as_deref(), |t| {
         format!("{}\n\n{}", write::described(&t[1]), write::text(&t[0]))
@@ -238,7 +238,8 @@ pub fn hb(a: &HbArgs) -> Result<(), CliError> {
         .run(&loaded.model)
         .map_err(|e| write::fail(&e, Some(&a.model), FLAGS))?;
     if let Some(p) = &a.plot {
-        plot_hb(p, &r, loaded.path.as_deref())?;
+        let (spec, curves) = jounce_plot::nonlinear::hb(&r);
+        plot::write(p, &spec, &curves, loaded.path.as_deref())?;
     }
     a.output.write(&r, false, loaded.path.as_deref(), |t| {
         format!("{}\n\n{}", write::described(&t[1]), write::text(&t[0]))
@@ -300,171 +301,10 @@ pub fn duffing(a: &DuffingArgs) -> Result<(), CliError> {
         )
     })?;
     if let Some(p) = &a.plot {
-        plot_duffing(p, &r)?;
+        let (spec, curves) = jounce_plot::nonlinear::duffing(&r);
+        plot::write(p, &spec, &curves, None)?;
     }
     a.output.write(&r, false, None, |t| {
         format!("{}\n\n{}", write::described(&t[1]), write::text(&t[0]))
     })
-}
-
-/// `--plot` of `sweep-sine`: per output, the up and the down amplitudes against the step
-/// frequency, and each jump drawn over its step in a colour of its own.
-fn plot_sweep(path: &Path, r: &SweepSineResult, input: Option<&Path>) -> Result<(), CliError> {
-    let mut curves = Vec::new();
-    for (dir, c) in [("up", &r.up), ("down", &r.down)] {
-        let Some(c) = c else { continue };
-        for (name, o) in &c.outputs {
-            curves.push(
-                Curve::new(
-                    format!("{name} {dir}"),
-                    c.frequency_hz.clone(),
-                    o.amplitude.clone(),
-                )
-                .with_unit(&o.unit),
-            );
-        }
-    }
-    let units: BTreeMap<&str, &str> = (r.up.iter().chain(&r.down))
-        .flat_map(|c| c.outputs.iter().map(|(n, o)| (n.as_str(), o.unit.as_str())))
-        .collect();
-    // One jump curve per direction and unit, so each jump is drawn in its channel's panel.
-    type Segments = (Vec<f64>, Vec<f64>);
-    let mut jumps: BTreeMap<(&str, &str), Segments> = BTreeMap::new();
-    for j in &r.jumps {
-        let unit = units.get(j.channel.as_str()).copied().unwrap_or("");
-        let (x, y) = jumps.entry((j.direction, unit)).or_default();
-        x.extend([j.frequency_hz, j.to_hz, f64::NAN]);
-        y.extend([j.from_amplitude, j.to_amplitude, f64::NAN]);
-    }
-    for ((dir, unit), (x, y)) in jumps {
-        let sign = if dir == "up" { "↑" } else { "↓" };
-        curves.push(Curve::new(format!("jumps {sign} ({dir})"), x, y).with_unit(unit));
-    }
-    let spec = PlotSpec::new(
-        format!("{}: stepped-sine sweep, max |y| per step", r.model),
-        "frequency (Hz)",
-        "amplitude",
-        (false, false),
-    );
-    plot::write(path, &spec, &curves, input)
-}
-
-/// `--plot` of `hb`: per output, the amplitude over a period against frequency, the stable and
-/// the unstable parts of the branch as two curves (sharing their end points), the folds as short
-/// vertical marks.
-fn plot_hb(path: &Path, r: &HbResult, input: Option<&Path>) -> Result<(), CliError> {
-    let f = &r.frequency_hz;
-    let n = f.len();
-    let mut curves = Vec::new();
-    for (name, o) in &r.outputs {
-        let a = &o.amplitude;
-        if r.stable.len() != n {
-            curves.push(Curve::new(name.clone(), f.clone(), a.clone()).with_unit(&o.unit));
-            continue;
-        }
-        let part = |want: bool| -> Vec<f64> {
-            (0..n)
-                .map(|i| {
-                    let on = r.stable[i] == want || (i > 0 && r.stable[i - 1] == want);
-                    if on {
-                        a[i]
-                    } else {
-                        f64::NAN
-                    }
-                })
-                .collect()
-        };
-        curves.push(Curve::new(format!("{name} stable"), f.clone(), part(true)).with_unit(&o.unit));
-        if r.stable.iter().any(|s| !s) {
-            curves.push(
-                Curve::new(format!("{name} unstable"), f.clone(), part(false)).with_unit(&o.unit),
-            );
-        }
-        // A fold's amplitude: the point nearest its frequency among those where the stability
-        // changes (a fold of a forced branch turns it stable ↔ unstable), else among all.
-        let turns: Vec<usize> = (1..n).filter(|&i| r.stable[i] != r.stable[i - 1]).collect();
-        let (mut x, mut y) = (Vec::new(), Vec::new());
-        for fold in &r.folds {
-            let near = |i: &usize| (f[*i] - fold.frequency_hz).abs();
-            let at = if turns.is_empty() {
-                (0..n).min_by(|i, j| near(i).total_cmp(&near(j)))
-            } else {
-                turns
-                    .iter()
-                    .copied()
-                    .min_by(|i, j| near(i).total_cmp(&near(j)))
-            };
-            if let Some(i) = at {
-                x.extend([fold.frequency_hz, fold.frequency_hz, f64::NAN]);
-                y.extend([0.85 * a[i], 1.15 * a[i], f64::NAN]);
-            }
-        }
-        if !x.is_empty() {
-            curves.push(Curve::new(format!("{name} folds"), x, y).with_unit(&o.unit));
-        }
-    }
-    let spec = PlotSpec::new(
-        format!(
-            "{}: harmonic balance, H = {}, max |y| over a period",
-            r.model, r.harmonics
-        ),
-        "frequency (Hz)",
-        "amplitude",
-        (false, false),
-    );
-    plot::write(path, &spec, &curves, input)
-}
-
-/// `--plot` of `duffing`: the RK4 solution, the linear pulse response, the perturbation
-/// solution and the ultraspherical approximations against time; with `--epsilon-scan`, each λ's
-/// difference from RK4 against ε (log scale).
-fn plot_duffing(path: &Path, r: &DuffingResult) -> Result<(), CliError> {
-    let p = &r.responses;
-    let (spec, curves) = if r.epsilon_scan.is_empty() {
-        let t = &p.time;
-        let mut curves = vec![
-            Curve::new("RK4", t.clone(), p.rk4.clone()).with_unit("m"),
-            Curve::new("linear pulse response", t.clone(), p.linear.clone()).with_unit("m"),
-            Curve::new("perturbation F + εx₁", t.clone(), p.perturbation.clone()).with_unit("m"),
-        ];
-        for (l, x) in p.lambdas.iter().zip(&p.approximate) {
-            curves.push(
-                Curve::new(format!("ultraspherical λ = {l}"), t.clone(), x.clone()).with_unit("m"),
-            );
-        }
-        let spec = PlotSpec::new(
-            "Duffing pulse response: RK4 and the ultraspherical approximation".into(),
-            "time (s)",
-            "x",
-            (false, false),
-        );
-        (spec, curves)
-    } else {
-        let mut lambdas: Vec<f64> = Vec::new();
-        for d in &r.epsilon_scan {
-            if !lambdas.contains(&d.lambda) {
-                lambdas.push(d.lambda);
-            }
-        }
-        let curves = lambdas
-            .iter()
-            .map(|&l| {
-                let (x, y) = r
-                    .epsilon_scan
-                    .iter()
-                    .filter(|d| d.lambda == l)
-                    .map(|d| (d.epsilon, d.relative_max_difference))
-                    .unzip();
-                Curve::new(format!("λ = {l}"), x, y).with_unit("1")
-            })
-            .collect();
-        let spec = PlotSpec::new(
-            "Duffing: max |approximate − RK4| / max |RK4| against ε".into(),
-            "ε",
-            "relative difference",
-            (false, true),
-        );
-        (spec, curves)
-    };
-    plot::write(path, &spec, &curves, None)
 }

@@ -14,6 +14,7 @@
 
 mod axis;
 mod campbell;
+pub mod nonlinear;
 
 use std::path::Path;
 use std::sync::Once;
