@@ -303,7 +303,7 @@ fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) 
     let mut lines = std::mem::take(&mut out.lines);
     values.reserve(text.len() / 8);
     let mut p = 0;
-    let mut line = first_line;
+    let mut rows = 0;
     let mut ok = true;
     while p < text.len() {
         if !fast_cells(text, &mut p, width, &mut values) {
@@ -317,9 +317,10 @@ fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut RowBlock) 
                 break;
             }
         }
-        lines.push(line);
-        line += 1;
+        rows += 1;
     }
+    // Every line of the text is a row: the rows' lines follow each other.
+    lines.extend(first_line..first_line + rows);
     out.values = values;
     out.lines = lines;
     ok
