@@ -391,9 +391,9 @@ impl<'m> FrequencyResponse<'m> {
                         modal_kernel(&terms, prep, fs, &mut outs, scratch)
                     }),
                 (None, Some(pencil)) => {
-                    let rows = sparse::output_rows(outputs);
+                    let input = sparse::SparseInput::new(&terms, outputs);
                     work.for_each(|(mut outs, fs)| {
-                        sparse::kernel(pencil, &terms, outputs, &rows, fs, &mut outs)
+                        sparse::kernel(pencil, &terms, &input, fs, &mut outs)
                     })
                 }
                 (None, None) => work.for_each(|(mut outs, fs)| {
@@ -1095,6 +1095,175 @@ mod tests {
                     (a - c).norm() <= tol,
                     "{name} at {f} Hz: sparse {a} modal {c}"
                 );
+            }
+        }
+    }
+
+    /// The W6 ladder (`bench/peers/w6_scaling.py`): 2 × `nr` bodies (z, roll, pitch) on two rails
+    /// joined by rungs, each body on two tires with their own contacts (4 `nr` contacts, 2 `nr`
+    /// distinct delays along x).
+    fn ladder_toml(nr: usize) -> String {
+        use std::fmt::Write;
+        let mut s = String::from("[model]\nname = \"ladder\"\n\n");
+        let (a, z) = (0.75, 0.3);
+        for i in 0..nr {
+            let x = -2.0 * a * i as f64;
+            for (side, y, yi, yb, yo) in [("l", 0.6, 0.1, 0.3, 0.9), ("r", -0.6, -0.1, -0.1, -0.9)]
+            {
+                let v = (i * 7 + if side == "r" { 3 } else { 0 }) % 11;
+                let m = 100.0 * (1.0 + 0.1 * v as f64 / 11.0);
+                let jx = 8.0 * (1.0 + 0.2 * ((i * 3) % 5) as f64 / 5.0);
+                let jy = 20.0 * (1.0 + 0.2 * ((i * 5) % 7) as f64 / 7.0);
+                writeln!(
+                    s,
+                    "[[body]]\nname = \"{side}{i}\"\nmass = {m:?}\nixx = {jx:?}\niyy = {jy:?}\n\
+                     dofs = [\"z\", \"roll\", \"pitch\"]\ncg = [{x:?}, {y:?}, {z:?}]\n[body.points]\n\
+                     f = [{:?}, {y:?}, {z:?}]\nb = [{:?}, {y:?}, {z:?}]\nif = [{:?}, {yi:?}, {z:?}]\n\
+                     ib = [{:?}, {yb:?}, {z:?}]\ntf = [{:?}, {yo:?}, {z:?}]\ntb = [{:?}, {:?}, {z:?}]\n",
+                    x + a,
+                    x - a,
+                    x + 0.5,
+                    x - 0.5,
+                    x + 0.5,
+                    x - 0.5,
+                    2.0 * y - yo
+                )
+                .unwrap();
+            }
+        }
+        for i in 0..nr {
+            for (side, y) in [("l", 0.9), ("r", -0.9)] {
+                for (e, dx, yc) in [("f", 0.5, y), ("b", -0.5, y / 3.0)] {
+                    let x = -2.0 * a * i as f64 + dx;
+                    writeln!(
+                        s,
+                        "[[contact]]\nname = \"c{side}{i}{e}\"\nx = {x:?}\ny = {yc:?}\n"
+                    )
+                    .unwrap();
+                }
+            }
+        }
+        for i in 0..nr {
+            for side in ["l", "r"] {
+                for e in ["f", "b"] {
+                    writeln!(
+                        s,
+                        "[[element]]\nname = \"t{side}{i}{e}\"\ntype = \"tire\"\n\
+                         from = \"road.c{side}{i}{e}\"\nto = \"{side}{i}.t{e}\"\nstiffness = 200000.0\n"
+                    )
+                    .unwrap();
+                }
+                if i > 0 {
+                    let f = if side == "l" { 1.0 } else { 1.07 };
+                    let k = f * 1e5 * (1.0 + 0.1 * ((i * 5) % 13) as f64 / 13.0);
+                    let c = f * 400.0 * (1.0 + 0.5 * ((i * 3) % 7) as f64 / 7.0);
+                    writeln!(
+                        s,
+                        "[[element]]\nname = \"s{side}{i}\"\ntype = \"spring-damper\"\n\
+                         from = \"{side}{}.b\"\nto = \"{side}{i}.f\"\nstiffness = {k:?}\ndamping = {c:?}\n",
+                        i - 1
+                    )
+                    .unwrap();
+                }
+            }
+            for (e, f) in [("f", 1.0), ("b", 0.93)] {
+                let k = f * 5e4 * (1.0 + 0.1 * ((i * 3) % 11) as f64 / 11.0);
+                let c = f * 200.0 * (1.0 + 0.5 * ((i * 5) % 7) as f64 / 7.0);
+                writeln!(
+                    s,
+                    "[[element]]\nname = \"rung{i}{e}\"\ntype = \"spring-damper\"\n\
+                     from = \"r{i}.i{e}\"\nto = \"l{i}.i{e}\"\nstiffness = {k:?}\ndamping = {c:?}\n"
+                )
+                .unwrap();
+            }
+        }
+        s
+    }
+
+    /// Many delayed contacts (the W6 ladder: 80 contacts, 40 distinct delays) on the sparse path
+    /// (sparse input terms, precomputed road feed) equal the dense direct solve and modal
+    /// superposition to 1e-9, and the superposition of the single-contact responses with the
+    /// delays `Δx/V` and track weights computed here from the contact positions.
+    #[test]
+    fn sparse_direct_with_many_delayed_contacts_equals_dense_and_superposition() {
+        let nr = 20;
+        let m = Model::from_toml(&ladder_toml(nr)).unwrap();
+        assert_eq!((m.n_dofs(), m.contacts.len()), (6 * nr, 4 * nr));
+        // Displacement, acceleration, a rail spring, a rung and tires (they read the road).
+        let names = [
+            "l19.z",
+            "r7.roll.acc",
+            "l3.pitch.vel",
+            "sr11.force",
+            "rung5b.force",
+            "tl0f.force",
+            "tr19b.force",
+            "tl10b.force",
+        ];
+        let chans: Vec<&Channel> = names
+            .iter()
+            .map(|c| m.channel(c).unwrap_or_else(|| panic!("no channel {c}")))
+            .collect();
+        let freqs: Vec<f64> = (0..60).map(|i| 0.2 * 1.08f64.powi(i)).collect();
+        let sparse = FrequencyResponse::new(&m).unwrap();
+        assert!(sparse.is_sparse());
+        let dense = FrequencyResponse::dense(&m).unwrap();
+        let v = 20.0;
+        let front = m.contacts.iter().map(|c| c.x).fold(f64::MIN, f64::max);
+        for tracks in [TrackCoupling::InPhase, TrackCoupling::AntiPhase] {
+            let exc = Excitation::Road {
+                speed: RoadSpeed::Fixed(v),
+                tracks,
+            };
+            let terms = exc.terms(&m);
+            assert_eq!(terms.len(), 2 * nr, "one term per distinct delay");
+            let auto = sparse.response(&exc, &chans, &freqs, Method::Auto).unwrap();
+            assert_eq!(auto.method, Method::Direct);
+            let direct = dense
+                .response(&exc, &chans, &freqs, Method::Direct)
+                .unwrap();
+            let modal = dense.response(&exc, &chans, &freqs, Method::Modal).unwrap();
+            // Σ_j weight_j·e^{−jω(x_front − x_j)/V}·H_j(ω), H_j the response to contact j alone.
+            let mut sum = vec![vec![c64::new(0.0, 0.0); freqs.len()]; names.len()];
+            for (j, c) in m.contacts.iter().enumerate() {
+                let h = sparse
+                    .response(&Excitation::Contact(j), &chans, &freqs, Method::Direct)
+                    .unwrap();
+                let wt = match (tracks, c.y > 0.0) {
+                    (TrackCoupling::InPhase, _) | (_, true) => 1.0,
+                    _ => -1.0,
+                };
+                for (o, s) in sum.iter_mut().enumerate() {
+                    for (i, f) in freqs.iter().enumerate() {
+                        let th = -2.0 * std::f64::consts::PI * f * (front - c.x) / v;
+                        s[i] += h.values[o][i] * c64::new(th.cos(), th.sin()) * wt;
+                    }
+                }
+            }
+            for (o, name) in names.iter().enumerate() {
+                let peak = direct.values[o]
+                    .iter()
+                    .map(|z| z.norm())
+                    .fold(0.0, f64::max);
+                assert!(peak > 0.0, "{name} not excited");
+                for (i, f) in freqs.iter().enumerate() {
+                    let (a, b, c) = (auto.values[o][i], direct.values[o][i], modal.values[o][i]);
+                    let tol = 1e-9 * b.norm() + 1e-13 * peak;
+                    assert!(
+                        (a - b).norm() <= tol,
+                        "{tracks:?} {name} at {f} Hz: sparse {a} dense {b}"
+                    );
+                    let d = sum[o][i];
+                    assert!(
+                        (a - d).norm() <= 1e-9 * d.norm() + 1e-12 * peak,
+                        "{tracks:?} {name} at {f} Hz: sparse {a} superposition {d}"
+                    );
+                    let tol = 1e-6 * b.norm() + 1e-9 * peak;
+                    assert!(
+                        (a - c).norm() <= tol,
+                        "{tracks:?} {name} at {f} Hz: sparse {a} modal {c}"
+                    );
+                }
             }
         }
     }

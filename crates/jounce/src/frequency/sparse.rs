@@ -30,7 +30,7 @@ pub(crate) fn pencil_of(model: &Model) -> Option<SparsePencil> {
 }
 
 /// An output's non-zero coefficients on q, q̇, q̈: `(dof, a, b, c)`.
-pub(crate) fn output_rows(outputs: &[&Channel]) -> Vec<Vec<(usize, f64, f64, f64)>> {
+fn output_rows(outputs: &[&Channel]) -> Vec<Vec<(usize, f64, f64, f64)>> {
     outputs
         .iter()
         .map(|ch| {
@@ -50,45 +50,108 @@ pub(crate) fn output_rows(outputs: &[&Channel]) -> Vec<Vec<(usize, f64, f64, f64
         .collect()
 }
 
+/// The input terms and outputs of one response reduced to their non-zeros, once per response:
+/// the per-frequency work is then the sparse LU plus O(non-zeros). A road contact feeds only its
+/// tire's DOFs, so a model with many delayed contacts (one term per distinct delay) has a few
+/// entries per term where the dense vectors of [`Term`] hold N.
+pub(crate) struct SparseInput {
+    /// Term `t`'s generalised force is `entries[starts[t]..starts[t + 1]]`.
+    starts: Vec<usize>,
+    /// `(dof, k, c)`: the force `(k + jω c)·φ_t(ω)` on that DOF.
+    entries: Vec<(usize, f64, f64)>,
+    /// Per output: its coefficients on q, q̇, q̈ (see [`output_rows`]).
+    rows: Vec<Vec<(usize, f64, f64, f64)>>,
+    /// Per output, its direct road feed (channels that read the road, like a tire's force):
+    /// `(t, d, e)` adds `(d + jω e)·φ_t(ω)`, with `d = Σ_j feed_j·w_j`, `e = Σ_j feed_j·ẇ_j` (as
+    /// the modal path's `OutputModal::feed`); terms that do not reach the output are left out.
+    feeds: Vec<Vec<(usize, f64, f64)>>,
+}
+
+impl SparseInput {
+    pub(crate) fn new(terms: &[Term], outputs: &[&Channel]) -> Self {
+        let mut starts = Vec::with_capacity(terms.len() + 1);
+        let mut entries = Vec::new();
+        starts.push(0);
+        for term in terms {
+            entries.extend(
+                term.k
+                    .iter()
+                    .zip(&term.c)
+                    .enumerate()
+                    .filter(|(_, (k, c))| **k != 0.0 || **c != 0.0)
+                    .map(|(i, (k, c))| (i, *k, *c)),
+            );
+            starts.push(entries.len());
+        }
+        // Each term's contacts (usually one or two: those sharing its delay).
+        let contacts: Vec<Vec<(usize, f64)>> = terms
+            .iter()
+            .map(|t| {
+                t.feed
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, f)| **f != 0.0)
+                    .map(|(j, f)| (j, *f))
+                    .collect()
+            })
+            .collect();
+        let feeds = outputs
+            .iter()
+            .map(|ch| {
+                let form = &ch.form;
+                contacts
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(t, cs)| {
+                        let d: f64 = cs.iter().map(|&(j, f)| f * form.w[j]).sum();
+                        let e: f64 = cs.iter().map(|&(j, f)| f * form.wd[j]).sum();
+                        (d != 0.0 || e != 0.0).then_some((t, d, e))
+                    })
+                    .collect()
+            })
+            .collect();
+        SparseInput {
+            starts,
+            entries,
+            rows: output_rows(outputs),
+            feeds,
+        }
+    }
+}
+
 /// The sparse direct kernel over one chunk of frequencies (same outputs as `direct_kernel`).
 pub(crate) fn kernel(
     pencil: &SparsePencil,
     terms: &[Term],
-    outputs: &[&Channel],
-    rows: &[Vec<(usize, f64, f64, f64)>],
+    input: &SparseInput,
     freqs: &[f64],
     out: &mut [&mut [c64]],
 ) {
     let n = pencil.n();
-    let mut q = vec![c64::new(0.0, 0.0); n];
+    let zero = c64::new(0.0, 0.0);
+    let mut q = vec![zero; n];
     let mut vals = Vec::with_capacity(pencil.nnz());
-    let mut phi = vec![c64::new(0.0, 0.0); terms.len()];
+    let mut phi = vec![zero; terms.len()];
     let two_pi = 2.0 * std::f64::consts::PI;
     for (fi, &f) in freqs.iter().enumerate() {
         let w = two_pi * f;
-        for (t, term) in terms.iter().enumerate() {
-            phi[t] = term.phasor(w);
+        for (p, term) in phi.iter_mut().zip(terms) {
+            *p = term.phasor(w);
         }
-        for (i, qi) in q.iter_mut().enumerate() {
-            let mut s = c64::new(0.0, 0.0);
-            for (t, term) in terms.iter().enumerate() {
-                s += c64::new(term.k[i], w * term.c[i]) * phi[t];
+        q.fill(zero);
+        for (t, &p) in phi.iter().enumerate() {
+            for &(i, k, c) in &input.entries[input.starts[t]..input.starts[t + 1]] {
+                q[i] += c64::new(k, w * c) * p;
             }
-            *qi = s;
         }
         pencil.solve_jw_in_place(w, &mut vals, &mut q);
-        for (o, ch) in outputs.iter().enumerate() {
-            let form = &ch.form;
-            let mut y = c64::new(0.0, 0.0);
-            for &(i, a, b, c) in &rows[o] {
+        for (o, (row, feed)) in input.rows.iter().zip(&input.feeds).enumerate() {
+            let mut y = zero;
+            for &(i, a, b, c) in row {
                 y += c64::new(a - w * w * c, w * b) * q[i];
             }
-            for (t, term) in terms.iter().enumerate() {
-                for (j, &fj) in term.feed.iter().enumerate() {
-                    if fj != 0.0 {
-                        y += c64::new(form.w[j], w * form.wd[j]) * (phi[t] * fj);
-                    }
-                }
+            for &(t, d, e) in feed {
+                y += c64::new(d, w * e) * phi[t];
             }
             out[o][fi] = y;
         }
