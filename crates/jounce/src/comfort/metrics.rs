@@ -487,6 +487,18 @@ mod tests {
         assert!((tc - t10).abs() < 0.05, "{tc} vs {t10}");
     }
 
+    /// The metrics of two results side by side.
+    fn metric_pairs(a: &AxisMetrics, b: &AxisMetrics) -> [(f64, f64); 6] {
+        [
+            (a.a_w, b.a_w),
+            (a.vdv, b.vdv),
+            (a.mtvv, b.mtvv),
+            (a.mtvv_exponential, b.mtvv_exponential),
+            (a.peak, b.peak),
+            (a.duration_s, b.duration_s),
+        ]
+    }
+
     /// Blocks of uneven sizes (with a settling time ending inside one, and past the periodic
     /// re-summing of the window at 2²⁰ samples) give the metrics of one sample at a time to
     /// 1e-12; the MTVV equals the largest 1 s window of the weighted signal summed directly.
@@ -516,14 +528,7 @@ mod tests {
             }
             let (a, b) = (one.finish(), blk.finish());
             let rel = |p: f64, q: f64| (p - q).abs() / q.abs();
-            for (p, q) in [
-                (a.a_w, b.a_w),
-                (a.vdv, b.vdv),
-                (a.mtvv, b.mtvv),
-                (a.mtvv_exponential, b.mtvv_exponential),
-                (a.peak, b.peak),
-                (a.duration_s, b.duration_s),
-            ] {
+            for (p, q) in metric_pairs(&a, &b) {
                 assert!(rel(p, q) <= 1e-12, "{}: {p} vs {q}", w.name());
             }
             // The largest mean square over 1,000 counted samples, from prefix sums.
@@ -603,14 +608,7 @@ mod tests {
             }
             for (w, (a, b)) in ws.iter().zip(one.iter().zip(&lanes)) {
                 let (a, b) = (a.finish(), b.finish());
-                for (p, q) in [
-                    (a.a_w, b.a_w),
-                    (a.vdv, b.vdv),
-                    (a.mtvv, b.mtvv),
-                    (a.mtvv_exponential, b.mtvv_exponential),
-                    (a.peak, b.peak),
-                    (a.duration_s, b.duration_s),
-                ] {
+                for (p, q) in metric_pairs(&a, &b) {
                     assert_eq!(
                         p.to_bits(),
                         q.to_bits(),
