@@ -196,13 +196,17 @@ impl Excitation {
         let road_term = |j: usize, weight: f64, delay: Delay| {
             let mut feed = vec![0.0; nc];
             feed[j] = weight;
+            // Column j of Kᵤ and Cᵤ from the sparse matrices (a large model's are not dense).
+            let column = |a: &crate::linalg::sparse::Csc| {
+                let mut v = vec![0.0; n];
+                for (i, x) in a.col(j) {
+                    v[i] = weight * x;
+                }
+                v
+            };
             Term {
-                k: (0..n)
-                    .map(|i| weight * model.road_stiffness[(i, j)])
-                    .collect(),
-                c: (0..n)
-                    .map(|i| weight * model.road_damping[(i, j)])
-                    .collect(),
+                k: column(model.road_stiffness_sparse()),
+                c: column(model.road_damping_sparse()),
                 feed,
                 delay,
             }

@@ -168,7 +168,9 @@ fn nonzero(v: &[f64]) -> bool {
 impl<'m> FrequencyResponse<'m> {
     /// Prepare a model: eigen-decomposition of the state matrix and the modal input matrix.
     pub fn new(model: &'m Model) -> Result<Self, FrfError> {
-        model.mass.llt(Side::Lower).map_err(|_| FrfError::Mass)?;
+        if !model.mass_is_positive_definite() {
+            return Err(FrfError::Mass);
+        }
         // Maxwell elements and tabulated dynamic stiffnesses (frequency-dependent stiffness):
         // the dense direct method only.
         let series = model.n_internal_states() > 0 || model.frequency_dependent().is_some();

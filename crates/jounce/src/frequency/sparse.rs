@@ -21,10 +21,10 @@ pub(crate) fn pencil_of(model: &Model) -> Option<SparsePencil> {
     if model.n_dofs() < SPARSE_MIN_DOFS {
         return None;
     }
-    SparsePencil::new(
-        &model.stiffness,
-        &model.mass,
-        &model.damping,
+    SparsePencil::from_sparse(
+        model.stiffness_sparse(),
+        model.mass_sparse(),
+        model.damping_sparse(),
         SPARSE_DENSITY,
     )
 }

@@ -13,6 +13,191 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{c64, Conj, Mat, MatMut};
 
+/// A real sparse matrix in compressed columns: rows sorted within each column, no duplicates,
+/// no stored zeros. The model layer holds M, K, C and the road-input matrices this way
+/// ([`crate::model::Model::stiffness_sparse`] …), built from each element's non-zero entries.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Csc {
+    nrows: usize,
+    ncols: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl Csc {
+    /// The `nrows × ncols` matrix of the entries `(row, col, value)`; duplicates are summed in
+    /// the order given (a stable sort), entries summing to exactly zero are dropped.
+    pub fn from_triplets(nrows: usize, ncols: usize, mut t: Vec<(usize, usize, f64)>) -> Csc {
+        t.sort_by_key(|&(i, j, _)| (j, i));
+        let mut col_ptr = vec![0usize; ncols + 1];
+        let mut row_idx = Vec::with_capacity(t.len());
+        let mut values = Vec::with_capacity(t.len());
+        let mut k = 0;
+        while k < t.len() {
+            let (i, j, mut v) = t[k];
+            k += 1;
+            while k < t.len() && t[k].0 == i && t[k].1 == j {
+                v += t[k].2;
+                k += 1;
+            }
+            if v != 0.0 {
+                assert!(i < nrows && j < ncols, "entry ({i}, {j}) out of range");
+                row_idx.push(i);
+                values.push(v);
+                col_ptr[j + 1] += 1;
+            }
+        }
+        for j in 0..ncols {
+            col_ptr[j + 1] += col_ptr[j];
+        }
+        Csc {
+            nrows,
+            ncols,
+            col_ptr,
+            row_idx,
+            values,
+        }
+    }
+
+    /// The symmetric `n × n` matrix of its lower-triangle entries `(row ≥ col)`, duplicates
+    /// summed in the order given; the upper triangle is the mirror (exactly symmetric).
+    pub fn symmetric_from_lower(n: usize, lower: Vec<(usize, usize, f64)>) -> Csc {
+        let low = Csc::from_triplets(n, n, lower);
+        let mut full = Vec::with_capacity(2 * low.nnz());
+        for (i, j, v) in low.iter() {
+            debug_assert!(i >= j, "upper entry ({i}, {j}) given as lower");
+            full.push((i, j, v));
+            if i != j {
+                full.push((j, i, v));
+            }
+        }
+        Csc::from_triplets(n, n, full)
+    }
+
+    /// The non-zero entries of a dense matrix.
+    pub fn from_dense(a: &Mat<f64>) -> Csc {
+        let (nrows, ncols) = (a.nrows(), a.ncols());
+        let mut col_ptr = Vec::with_capacity(ncols + 1);
+        let (mut row_idx, mut values) = (Vec::new(), Vec::new());
+        col_ptr.push(0);
+        for j in 0..ncols {
+            for i in 0..nrows {
+                let v = a[(i, j)];
+                if v != 0.0 {
+                    row_idx.push(i);
+                    values.push(v);
+                }
+            }
+            col_ptr.push(row_idx.len());
+        }
+        Csc {
+            nrows,
+            ncols,
+            col_ptr,
+            row_idx,
+            values,
+        }
+    }
+
+    /// The dense matrix.
+    pub fn to_dense(&self) -> Mat<f64> {
+        let mut a = Mat::<f64>::zeros(self.nrows, self.ncols);
+        for (i, j, v) in self.iter() {
+            a[(i, j)] = v;
+        }
+        a
+    }
+
+    /// Number of rows.
+    pub fn nrows(&self) -> usize {
+        self.nrows
+    }
+
+    /// Number of columns.
+    pub fn ncols(&self) -> usize {
+        self.ncols
+    }
+
+    /// Number of stored (non-zero) entries.
+    pub fn nnz(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Column pointers (`ncols + 1`).
+    pub fn col_ptr(&self) -> &[usize] {
+        &self.col_ptr
+    }
+
+    /// Row indices of the stored entries, column by column.
+    pub fn row_idx(&self) -> &[usize] {
+        &self.row_idx
+    }
+
+    /// Values of the stored entries, column by column.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The stored entries of column `j`: `(row, value)`.
+    pub fn col(&self, j: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let r = self.col_ptr[j]..self.col_ptr[j + 1];
+        self.row_idx[r.clone()]
+            .iter()
+            .copied()
+            .zip(self.values[r].iter().copied())
+    }
+
+    /// Every stored entry `(row, col, value)`, column by column.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        (0..self.ncols).flat_map(move |j| self.col(j).map(move |(i, v)| (i, j, v)))
+    }
+
+    /// Entry `(i, j)` (zero when not stored).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let r = self.col_ptr[j]..self.col_ptr[j + 1];
+        match self.row_idx[r.clone()].binary_search(&i) {
+            Ok(k) => self.values[r.start + k],
+            Err(_) => 0.0,
+        }
+    }
+
+    /// The diagonal entries (`min(nrows, ncols)` values).
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.nrows.min(self.ncols))
+            .map(|i| self.get(i, i))
+            .collect()
+    }
+
+    /// Whether every stored entry is on the diagonal.
+    pub fn is_diagonal(&self) -> bool {
+        self.iter().all(|(i, j, _)| i == j)
+    }
+
+    /// The transpose (its column `i` is row `i` of this matrix).
+    pub fn transpose(&self) -> Csc {
+        Csc::from_triplets(
+            self.ncols,
+            self.nrows,
+            self.iter().map(|(i, j, v)| (j, i, v)).collect(),
+        )
+    }
+
+    /// `y = A·x`.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for j in 0..self.ncols {
+            let xj = x[j];
+            if xj == 0.0 {
+                continue;
+            }
+            for (i, v) in self.col(j) {
+                y[i] += v * xj;
+            }
+        }
+    }
+}
+
 /// The pencil's pattern with the values of K, C and M on it, and the symbolic LU.
 pub struct SparsePencil {
     n: usize,
@@ -44,25 +229,39 @@ impl Factor {
 }
 
 impl SparsePencil {
-    /// The pencil of K, M, C (square, same size), or `None` when more than `density` of the
-    /// entries are non-zero (the dense kernels are then the better choice) or the symbolic
+    /// The pencil of dense K, M, C (square, same size), or `None` when more than `density` of
+    /// the entries are non-zero (the dense kernels are then the better choice) or the symbolic
     /// factorisation fails.
     pub fn new(k: &Mat<f64>, m: &Mat<f64>, c: &Mat<f64>, density: f64) -> Option<SparsePencil> {
+        SparsePencil::from_sparse(
+            &Csc::from_dense(k),
+            &Csc::from_dense(m),
+            &Csc::from_dense(c),
+            density,
+        )
+    }
+
+    /// The pencil of sparse K, M, C (square, same size): their union pattern, plus the diagonal;
+    /// `None` as for [`SparsePencil::new`].
+    pub fn from_sparse(k: &Csc, m: &Csc, c: &Csc, density: f64) -> Option<SparsePencil> {
         let n = k.nrows();
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::new();
         let (mut kv, mut mv, mut cv) = (Vec::new(), Vec::new(), Vec::new());
         col_ptr.push(0);
+        let mut rows: Vec<usize> = Vec::new();
         for j in 0..n {
-            for i in 0..n {
-                let (a, b, d) = (k[(i, j)], m[(i, j)], c[(i, j)]);
-                // The diagonal always, so the pattern is never structurally singular.
-                if a != 0.0 || b != 0.0 || d != 0.0 || i == j {
-                    row_idx.push(i);
-                    kv.push(a);
-                    mv.push(b);
-                    cv.push(d);
-                }
+            // The diagonal always, so the pattern is never structurally singular.
+            rows.clear();
+            rows.push(j);
+            rows.extend(k.col(j).chain(m.col(j)).chain(c.col(j)).map(|(i, _)| i));
+            rows.sort_unstable();
+            rows.dedup();
+            for &i in &rows {
+                row_idx.push(i);
+                kv.push(k.get(i, j));
+                mv.push(m.get(i, j));
+                cv.push(c.get(i, j));
             }
             col_ptr.push(row_idx.len());
         }
@@ -80,6 +279,35 @@ impl SparsePencil {
             c: cv,
             symbolic,
         })
+    }
+
+    /// The lower triangle `(row, col, value)` of the real symmetric `a·M + b·C + c·K` on the
+    /// pencil's pattern: Newmark's effective stiffness, for [`ProfileLlt`] or [`SparseLlt`].
+    pub fn real_lower(&self, a: f64, b: f64, c: f64) -> Vec<(usize, usize, f64)> {
+        let mut lower = Vec::with_capacity(self.nnz());
+        for j in 0..self.n {
+            for e in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[e];
+                if i >= j {
+                    lower.push((i, j, a * self.m[e] + b * self.c[e] + c * self.k[e]));
+                }
+            }
+        }
+        lower
+    }
+
+    /// `M·x` for a real `x`, into a real `y`.
+    pub fn mass_times_real(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for j in 0..self.n {
+            let xj = x[j];
+            if xj == 0.0 {
+                continue;
+            }
+            for e in self.col_ptr[j]..self.col_ptr[j + 1] {
+                y[self.row_idx[e]] += self.m[e] * xj;
+            }
+        }
     }
 
     /// Size of the matrices.
@@ -294,6 +522,102 @@ impl SparseLlt {
         let n = b.len();
         let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
         self.0.solve_in_place_with_conj(Conj::No, rhs);
+    }
+}
+
+/// Cholesky `A = L·Lᵀ` of a real symmetric positive definite matrix in its natural order, stored
+/// by rows over each row's profile (from its first non-zero column to the diagonal, contiguous):
+/// the banded matrices of chains and ladders of bodies factor in O(n·b²) and solve in O(n·b)
+/// with contiguous dot products and no permutation or scratch allocation, which matters when
+/// one factor is solved at every time step (Newmark). [`ProfileLlt::new`] declines a matrix
+/// whose profile is much larger than its non-zeros (use [`SparseLlt`], with its fill-reducing
+/// ordering, then).
+pub struct ProfileLlt {
+    first: Vec<usize>,
+    start: Vec<usize>,
+    l: Vec<f64>,
+    inv_diag: Vec<f64>,
+}
+
+impl ProfileLlt {
+    /// Factorise the `n × n` matrix of `lower` (entries `(row, col, value)` on and below the
+    /// diagonal, duplicates summed). `None` if it is not positive definite, or if its profile
+    /// exceeds `8·(n + non-zeros)` entries (a matrix far from banded).
+    pub fn new(n: usize, lower: &[(usize, usize, f64)]) -> Option<ProfileLlt> {
+        let mut first: Vec<usize> = (0..n).collect();
+        for &(i, j, _) in lower {
+            if i >= n || j > i {
+                return None;
+            }
+            first[i] = first[i].min(j);
+        }
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for i in 0..n {
+            start.push(start[i] + (i - first[i] + 1));
+        }
+        if start[n] > 8 * (n + lower.len()) {
+            return None;
+        }
+        let mut l = vec![0.0; start[n]];
+        for &(i, j, v) in lower {
+            l[start[i] + (j - first[i])] += v;
+        }
+        let mut inv_diag = vec![0.0; n];
+        for i in 0..n {
+            let (fi, si) = (first[i], start[i]);
+            for j in fi..i {
+                let (fj, sj) = (first[j], start[j]);
+                let k0 = fi.max(fj);
+                let mut s = l[si + (j - fi)];
+                for k in k0..j {
+                    s -= l[si + (k - fi)] * l[sj + (k - fj)];
+                }
+                l[si + (j - fi)] = s * inv_diag[j];
+            }
+            let mut d = l[si + (i - fi)];
+            for k in fi..i {
+                let x = l[si + (k - fi)];
+                d -= x * x;
+            }
+            if !(d > 0.0) || !d.is_finite() {
+                return None;
+            }
+            let r = d.sqrt();
+            l[si + (i - fi)] = r;
+            inv_diag[i] = 1.0 / r;
+        }
+        Some(ProfileLlt {
+            first,
+            start,
+            l,
+            inv_diag,
+        })
+    }
+
+    /// Solve `A x = b` in place.
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.inv_diag.len();
+        // L y = b, row by row (dot products over the profile).
+        for i in 0..n {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let row = &self.l[si..si + (i - fi)];
+            let mut s = b[i];
+            for (x, y) in row.iter().zip(&b[fi..i]) {
+                s -= x * y;
+            }
+            b[i] = s * self.inv_diag[i];
+        }
+        // Lᵀ x = y, column by column of Lᵀ (row i of L scattered upwards).
+        for i in (0..n).rev() {
+            let xi = b[i] * self.inv_diag[i];
+            b[i] = xi;
+            let (fi, si) = (self.first[i], self.start[i]);
+            let row = &self.l[si..si + (i - fi)];
+            for (y, x) in b[fi..i].iter_mut().zip(row) {
+                *y -= x * xi;
+            }
+        }
     }
 }
 

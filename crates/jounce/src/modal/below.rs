@@ -75,12 +75,16 @@ fn reduced(model: &Model, below_hz: f64) -> Result<Option<ModalResult>, ModalErr
     if wanted == 0 || 2 * r > n || n < 16 {
         return Ok(None);
     }
-    let Some(pencil) = SparsePencil::new(&model.stiffness, &model.mass, &model.damping, DENSITY)
-    else {
+    let Some(pencil) = SparsePencil::from_sparse(
+        model.stiffness_sparse(),
+        model.mass_sparse(),
+        model.damping_sparse(),
+        DENSITY,
+    ) else {
         return Ok(None);
     };
     let phi_r = und.shapes.subcols(0, r).to_owned();
-    let c_r = phi_r.transpose() * (&model.damping * &phi_r);
+    let c_r = phi_r.transpose() * (model.damping() * &phi_r);
     let mut a = Mat::<f64>::zeros(2 * r, 2 * r);
     for i in 0..r {
         a[(i, r + i)] = 1.0;

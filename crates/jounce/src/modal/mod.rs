@@ -328,7 +328,7 @@ fn finish(
     let rigid = |k: usize| {
         model.allow_rigid_body_modes && und.omega2[k] <= 1e-10 * wmax.max(f64::MIN_POSITIVE)
     };
-    let m_phi = &model.mass * &und.shapes;
+    let m_phi = model.mass() * &und.shapes;
     let proj = projections(&model.mass, &m_phi, &und.shapes, &roots);
     let (owner, best_mac) = pair_roots(&proj.mac, &roots, &rigid);
     let mut owned: Vec<Vec<usize>> = vec![Vec::new(); n];
@@ -482,10 +482,10 @@ pub fn is_classically_damped(model: &Model) -> bool {
     let Ok(llt) = model.mass.llt(Side::Lower) else {
         return false;
     };
-    let minv_k = llt.solve(&model.stiffness);
-    let minv_c = llt.solve(&model.damping);
-    let a = &model.damping * &minv_k;
-    let b = &model.stiffness * &minv_c;
+    let minv_k = llt.solve(model.stiffness());
+    let minv_c = llt.solve(model.damping());
+    let a = model.damping() * &minv_k;
+    let b = model.stiffness() * &minv_c;
     let mut diff = 0.0f64;
     let mut size = 0.0f64;
     for i in 0..n {
@@ -592,7 +592,7 @@ mod tests {
             let und = undamped(&model.mass, &model.stiffness).unwrap();
             let wmax = und.omega2.iter().cloned().fold(0.0, f64::max);
             let rigid = |k: usize| und.omega2[k] <= 1e-10 * wmax.max(f64::MIN_POSITIVE);
-            let m_phi = &model.mass * &und.shapes;
+            let m_phi = model.mass() * &und.shapes;
             let proj = projections(&model.mass, &m_phi, &und.shapes, &roots);
             let (o2, b2) = pair_roots(&proj.mac, &roots, &rigid);
             assert_eq!(o2, owner, "{}", model.name());

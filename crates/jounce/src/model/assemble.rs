@@ -11,10 +11,11 @@ use super::laws::{Curve, DamperLaw, ElementLaw, Interpolation, SpringLaw, Stop};
 use super::spec::{BodySpec, ElementSpec, Position, StopSpec, VehicleSpec};
 use super::{
     element_matrices, Body, Contact, Dof, DofRef, Element, ElementKind, ElementMatrices, Endpoint,
-    Model, Series, Track,
+    Model, ModelMatrix, Series, Track,
 };
 use crate::diagnostic::ModelError;
 use crate::linalg::eigen::undamped;
+use crate::linalg::sparse::Csc;
 use crate::units::{parse_quantity, Dimension, STANDARD_GRAVITY};
 
 fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
@@ -1153,7 +1154,7 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         names.claim(&c.name, "contact")?;
         contacts.push(contact_from_spec(c)?);
     }
-    let full_dofs = dofs.clone();
+    let n_full = dofs.len();
     let (dofs, eliminated, joined) = apply_joints(spec, &mut bodies, &contacts, dofs, &mut names)?;
     let n = dofs.len();
     let nc = contacts.len();
@@ -1189,91 +1190,45 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
         }
     }
 
-    // Mass matrix: per body, translations m·I at the CG, rotations the inertia tensor (in the
-    // full DOFs, then reduced by the joints: Tᵀ M T), plus the inerters' b·g·gᵀ.
-    let n_full = full_dofs.len();
-    let mut mass = Mat::<f64>::zeros(n_full, n_full);
-    for b in &bodies {
-        for (i, di) in b.dofs.iter().enumerate() {
-            for (j, dj) in b.dofs.iter().enumerate() {
-                let v = match (di.is_rotation(), dj.is_rotation()) {
-                    (false, false) if di == dj => b.mass,
-                    (true, true) => b.inertia[di.index() - 3][dj.index() - 3],
-                    _ => 0.0,
-                };
-                mass[(b.first_dof + i, b.first_dof + j)] = v;
-            }
-        }
-    }
-    if n != n_full {
-        let mut t = Mat::<f64>::zeros(n_full, n);
-        for b in &bodies {
-            for (k, row) in b.dof_map.iter().enumerate() {
-                for &(j, c) in row {
-                    t[(b.first_dof + k, j)] = c;
+    // M, K, C and the road-input matrices: dense for a small model (the dense kernels' input,
+    // as before), sparse from each element's non-zero entries for a large one (O(non-zeros),
+    // densified only when a dense consumer asks: `ModelMatrix`).
+    let [mass, damping, stiffness, road_stiffness, road_damping] =
+        if n >= super::SPARSE_ASSEMBLY_MIN_DOFS {
+            let m = sparse_matrices(&bodies, &elements, n, nc);
+            for (mname, a) in ["M", "C", "K", "Ku", "Cu"].iter().zip(&m) {
+                if let Some((i, j, _)) = a.iter().find(|(_, _, v)| !v.is_finite()) {
+                    return Err(non_finite(mname, i, j));
                 }
             }
-        }
-        mass = t.transpose() * &mass * &t;
-        // Exact symmetry (the products round differently above and below the diagonal).
-        for i in 0..n {
-            for j in 0..i {
-                let v = 0.5 * (mass[(i, j)] + mass[(j, i)]);
-                mass[(i, j)] = v;
-                mass[(j, i)] = v;
+            m.map(ModelMatrix::from_sparse)
+        } else {
+            let m = dense_matrices(&bodies, &elements, n_full, n, nc);
+            for (mname, a) in ["M", "C", "K", "Ku", "Cu"].iter().zip(&m) {
+                // Values too large to compute with (a 1e308 kg mass, a point 1e308 m away)
+                // overflow to infinity or NaN in the products: refuse the model instead of
+                // computing with them.
+                if let Some((i, j)) = (0..a.nrows())
+                    .flat_map(|i| (0..a.ncols()).map(move |j| (i, j)))
+                    .find(|&(i, j)| !a[(i, j)].is_finite())
+                {
+                    return Err(non_finite(mname, i, j));
+                }
+                if mname.starts_with('K') && mname.len() > 1 || *mname == "Cu" {
+                    continue;
+                }
+                for i in 0..n {
+                    for j in 0..i {
+                        let (x, y) = (a[(i, j)], a[(j, i)]);
+                        assert!(
+                            (x - y).abs() <= 1e-12 * (x.abs() + y.abs()),
+                            "{mname} is not symmetric at ({i},{j}): assembly bug"
+                        );
+                    }
+                }
             }
-        }
-    }
-    for e in elements.iter().filter(|e| e.inertance != 0.0) {
-        let g = &e.dof_gradient;
-        for i in 0..n {
-            for j in 0..n {
-                mass[(i, j)] += e.inertance * g[i] * g[j];
-            }
-        }
-    }
-    let ElementMatrices {
-        stiffness,
-        damping,
-        road_stiffness,
-        road_damping,
-    } = element_matrices(elements.iter().map(|e| (e, e.stiffness, e.damping)), n, nc);
-    for (mname, m) in [
-        ("M", &mass),
-        ("C", &damping),
-        ("K", &stiffness),
-        ("Ku", &road_stiffness),
-        ("Cu", &road_damping),
-    ] {
-        // Values too large to compute with (a 1e308 kg mass, a point 1e308 m away) overflow to
-        // infinity or NaN in the products: refuse the model instead of computing with them.
-        if let Some((i, j)) = (0..m.nrows())
-            .flat_map(|i| (0..m.ncols()).map(move |j| (i, j)))
-            .find(|&(i, j)| !m[(i, j)].is_finite())
-        {
-            return Err(ModelError::at(
-                None,
-                format!(
-                    "the assembled {mname} matrix has a non-finite entry at ({}, {}): a mass, inertia, stiffness, damping or position in the model is too large to compute with",
-                    i + 1,
-                    j + 1
-                ),
-            )
-            .with_help("check the units and magnitudes of the values (e.g. 1e308, or a position in mm written as m)"));
-        }
-        if mname.starts_with('K') && mname.len() > 1 || mname == "Cu" {
-            continue;
-        }
-        for i in 0..n {
-            for j in 0..i {
-                let (a, b) = (m[(i, j)], m[(j, i)]);
-                assert!(
-                    (a - b).abs() <= 1e-12 * (a.abs() + b.abs()),
-                    "{mname} is not symmetric at ({i},{j}): assembly bug"
-                );
-            }
-        }
-    }
+            m.map(ModelMatrix::from_dense)
+        };
 
     // A body that no element touches.
     for (bi, b) in bodies.iter().enumerate() {
@@ -1327,6 +1282,176 @@ pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
     }
     model.warnings.extend(model_warnings(&model));
     Ok(model)
+}
+
+fn non_finite(mname: &str, i: usize, j: usize) -> ModelError {
+    ModelError::at(
+        None,
+        format!(
+            "the assembled {mname} matrix has a non-finite entry at ({}, {}): a mass, inertia, stiffness, damping or position in the model is too large to compute with",
+            i + 1,
+            j + 1
+        ),
+    )
+    .with_help("check the units and magnitudes of the values (e.g. 1e308, or a position in mm written as m)")
+}
+
+/// M, C, K, Kᵤ, Cᵤ assembled dense (`n_full` DOFs before the joints, `n` after).
+///
+/// Mass: per body, translations m·I at the CG, rotations the inertia tensor (in the full DOFs,
+/// then reduced by the joints: Tᵀ M T), plus the inerters' b·g·gᵀ.
+pub(crate) fn dense_matrices(
+    bodies: &[Body],
+    elements: &[Element],
+    n_full: usize,
+    n: usize,
+    nc: usize,
+) -> [Mat<f64>; 5] {
+    let mut mass = Mat::<f64>::zeros(n_full, n_full);
+    for b in bodies {
+        for (i, di) in b.dofs.iter().enumerate() {
+            for (j, dj) in b.dofs.iter().enumerate() {
+                mass[(b.first_dof + i, b.first_dof + j)] = body_mass_entry(b, *di, *dj);
+            }
+        }
+    }
+    if n != n_full {
+        let mut t = Mat::<f64>::zeros(n_full, n);
+        for b in bodies {
+            for (k, row) in b.dof_map.iter().enumerate() {
+                for &(j, c) in row {
+                    t[(b.first_dof + k, j)] = c;
+                }
+            }
+        }
+        mass = t.transpose() * &mass * &t;
+        // Exact symmetry (the products round differently above and below the diagonal).
+        for i in 0..n {
+            for j in 0..i {
+                let v = 0.5 * (mass[(i, j)] + mass[(j, i)]);
+                mass[(i, j)] = v;
+                mass[(j, i)] = v;
+            }
+        }
+    }
+    for e in elements.iter().filter(|e| e.inertance != 0.0) {
+        let g = &e.dof_gradient;
+        for i in 0..n {
+            for j in 0..n {
+                mass[(i, j)] += e.inertance * g[i] * g[j];
+            }
+        }
+    }
+    let ElementMatrices {
+        stiffness,
+        damping,
+        road_stiffness,
+        road_damping,
+    } = element_matrices(elements.iter().map(|e| (e, e.stiffness, e.damping)), n, nc);
+    [mass, damping, stiffness, road_stiffness, road_damping]
+}
+
+/// Entry `(di, dj)` of a body's mass block: m on the translations' diagonal, the inertia tensor
+/// on the rotations.
+fn body_mass_entry(b: &Body, di: Dof, dj: Dof) -> f64 {
+    match (di.is_rotation(), dj.is_rotation()) {
+        (false, false) if di == dj => b.mass,
+        (true, true) => b.inertia[di.index() - 3][dj.index() - 3],
+        _ => 0.0,
+    }
+}
+
+/// M, C, K, Kᵤ, Cᵤ assembled sparse from the bodies' mass blocks (reduced by the joints through
+/// each DOF's `dof_map`) and each element's non-zero gradient entries: O(non-zeros), where the
+/// dense assembly allocates and scans `n × n`. The symmetric matrices are summed on the lower
+/// triangle and mirrored (exactly symmetric). Equal to [`dense_matrices`] to rounding (test).
+pub(crate) fn sparse_matrices(
+    bodies: &[Body],
+    elements: &[Element],
+    n: usize,
+    nc: usize,
+) -> [Csc; 5] {
+    let mut lower = Vec::new();
+    for b in bodies {
+        for (i, di) in b.dofs.iter().enumerate() {
+            for (j, dj) in b.dofs.iter().enumerate() {
+                let v = body_mass_entry(b, *di, *dj);
+                if v == 0.0 {
+                    continue;
+                }
+                for &(a, ca) in &b.dof_map[i] {
+                    for &(c, cc) in &b.dof_map[j] {
+                        if a >= c {
+                            lower.push((a, c, ca * v * cc));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for e in elements.iter().filter(|e| e.inertance != 0.0) {
+        let g = sparse_gradient(&e.dof_gradient);
+        for &(i, gi) in &g {
+            for &(j, gj) in &g {
+                if i >= j {
+                    lower.push((i, j, e.inertance * gi * gj));
+                }
+            }
+        }
+    }
+    let mass = Csc::symmetric_from_lower(n, lower);
+    let [stiffness, damping, road_stiffness, road_damping] =
+        sparse_element_matrices(elements.iter().map(|e| (e, e.stiffness, e.damping)), n, nc);
+    [mass, damping, stiffness, road_stiffness, road_damping]
+}
+
+/// An element gradient's non-zero entries `(index, value)`.
+pub(crate) fn sparse_gradient(g: &[f64]) -> Vec<(usize, f64)> {
+    g.iter()
+        .enumerate()
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(i, x)| (i, *x))
+        .collect()
+}
+
+/// [`element_matrices`] sparse: `[K, C, Kᵤ, Cᵤ]` from each element's non-zero gradient entries
+/// (K and C summed on the lower triangle and mirrored).
+pub(crate) fn sparse_element_matrices<'a>(
+    elements: impl IntoIterator<Item = (&'a Element, f64, f64)>,
+    n: usize,
+    nc: usize,
+) -> [Csc; 4] {
+    let (mut k_low, mut c_low, mut ku, mut cu) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (e, k, c) in elements {
+        let g = sparse_gradient(&e.dof_gradient);
+        let h = sparse_gradient(&e.road_gradient);
+        for &(i, gi) in &g {
+            for &(j, gj) in &g {
+                if i >= j {
+                    if k != 0.0 {
+                        k_low.push((i, j, k * gi * gj));
+                    }
+                    if c != 0.0 {
+                        c_low.push((i, j, c * gi * gj));
+                    }
+                }
+            }
+            for &(j, hj) in h.iter().filter(|(j, _)| *j < nc) {
+                if k != 0.0 {
+                    ku.push((i, j, -(k * gi * hj)));
+                }
+                if c != 0.0 {
+                    cu.push((i, j, -(c * gi * hj)));
+                }
+            }
+        }
+    }
+    [
+        Csc::symmetric_from_lower(n, k_low),
+        Csc::symmetric_from_lower(n, c_low),
+        Csc::from_triplets(n, nc, ku),
+        Csc::from_triplets(n, nc, cu),
+    ]
 }
 
 /// The joints: each direction a constraint row in the full DOFs, eliminated master–slave. Sets
@@ -1488,6 +1613,9 @@ fn apply_joints(
 /// hitch over 3e5 N/m suspensions, λ ≈ 1e-11 — is well above that and is a model, with a
 /// conditioning warning naming the elements; a fixed threshold (1e-9) called it a mechanism.
 fn check_rigid_body_modes(model: &Model, spec: &VehicleSpec) -> Result<Vec<String>, ModelError> {
+    if !model.stiffness.is_dense() && sparse_stiffness_is_definite(model) {
+        return Ok(Vec::new());
+    }
     let k = &model.stiffness;
     let n = k.nrows();
     let d: Vec<f64> = (0..n)
@@ -1607,6 +1735,49 @@ fn check_rigid_body_modes(model: &Model, spec: &VehicleSpec) -> Result<Vec<Strin
     Ok(warnings)
 }
 
+/// The usual case of [`check_rigid_body_modes`] on a sparse-assembled model, in O(non-zeros):
+/// the same scaled `K̃`, `|K̃|ₑ`, rounding bound and shift `τ`, and faer's sparse Cholesky of
+/// `K̃ − τ·I`. `false` sends the model to the dense check (which names the mechanism or warns).
+fn sparse_stiffness_is_definite(model: &Model) -> bool {
+    let k = model.stiffness_sparse();
+    let n = k.nrows();
+    let d: Vec<f64> = k
+        .diagonal()
+        .into_iter()
+        .map(|kii| if kii > 0.0 { 1.0 / kii.sqrt() } else { 1.0 })
+        .collect();
+    let mut lower = Vec::new();
+    for e in &model.elements {
+        let g: Vec<(usize, f64)> = sparse_gradient(&e.dof_gradient)
+            .into_iter()
+            .map(|(i, g)| (i, (g * d[i]).abs()))
+            .collect();
+        let ke = e.stiffness.abs();
+        for &(i, gi) in &g {
+            for &(j, gj) in &g {
+                if i >= j {
+                    lower.push((i, j, ke * gi * gj));
+                }
+            }
+        }
+    }
+    let abs_terms = Csc::symmetric_from_lower(n, lower);
+    let frobenius = abs_terms.values().iter().map(|v| v * v).sum::<f64>().sqrt();
+    // K̃ is symmetric: its absolute row sums are its column sums.
+    let gershgorin = (0..n)
+        .map(|j| k.col(j).map(|(i, v)| (d[i] * v * d[j]).abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let rounding = 64.0 * n as f64 * f64::EPSILON * (frobenius + gershgorin);
+    let tau = rounding.max(1e-8 * gershgorin);
+    let mut shifted: Vec<(usize, usize, f64)> = k
+        .iter()
+        .filter(|&(i, j, _)| i >= j)
+        .map(|(i, j, v)| (i, j, d[i] * v * d[j]))
+        .collect();
+    shifted.extend((0..n).map(|i| (i, i, -tau)));
+    crate::linalg::sparse::SparseLlt::new(n, &shifted).is_some()
+}
+
 /// The stiffness spread of a stiff model, with the stiffest and softest elements named.
 fn stiffness_spread_warning(model: &Model, ratio: f64) -> String {
     let rated: Vec<(&str, f64, &str)> = model
@@ -1676,4 +1847,142 @@ fn model_warnings(model: &Model) -> Vec<String> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod sparse_assembly_tests {
+    use super::{dense_matrices, sparse_matrices};
+    use crate::model::{presets, Model};
+
+    /// The sparse assembly equals the dense one to 1e-12 (relative to each matrix's largest
+    /// entry) on M, C, K, Kᵤ and Cᵤ of `model`.
+    fn sparse_equals_dense(model: &Model) {
+        let (n, nc) = (model.n_dofs(), model.contacts.len());
+        let n_full: usize = model.bodies.iter().map(|b| b.dofs.len()).sum();
+        let dense = dense_matrices(&model.bodies, &model.elements, n_full, n, nc);
+        let sparse = sparse_matrices(&model.bodies, &model.elements, n, nc);
+        let stored = [
+            &model.mass,
+            &model.damping,
+            &model.stiffness,
+            &model.road_stiffness,
+            &model.road_damping,
+        ];
+        for (k, name) in ["M", "C", "K", "Ku", "Cu"].iter().enumerate() {
+            let (d, s) = (&dense[k], &sparse[k]);
+            assert_eq!((d.nrows(), d.ncols()), (s.nrows(), s.ncols()), "{name}");
+            let scale = (0..d.nrows())
+                .flat_map(|i| (0..d.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| d[(i, j)].abs())
+                .fold(0.0, f64::max);
+            for i in 0..d.nrows() {
+                for j in 0..d.ncols() {
+                    let tol = 1e-12 * scale;
+                    assert!(
+                        (d[(i, j)] - s.get(i, j)).abs() <= tol,
+                        "{} {name}({i},{j}): dense {} sparse {}",
+                        model.name(),
+                        d[(i, j)],
+                        s.get(i, j)
+                    );
+                    // What the model holds (dense or sparse, by its size) is the same matrix.
+                    assert!(
+                        (d[(i, j)] - stored[k].sparse().get(i, j)).abs() <= tol,
+                        "{} stored {name}({i},{j})",
+                        model.name()
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sparse_assembly_equals_dense_on_presets_examples_and_a_chain() {
+        for name in presets::names() {
+            sparse_equals_dense(&presets::load(name).unwrap().unwrap());
+        }
+        // Joints (Tᵀ M T), inerters (b·g·gᵀ in M), nodes, Maxwell and dynamic fits, ARBs.
+        for src in [
+            include_str!("../../../../examples/semitrailer.toml"),
+            include_str!("../../../../examples/quarter-car-inerter.toml"),
+            include_str!("../../../../examples/truck-cab-seat.toml"),
+            include_str!("../../../../examples/seat-cushion-node.toml"),
+            include_str!("../../../../examples/quarter-car-maxwell.toml"),
+            include_str!("../../../../examples/full-car-7dof-arb.toml"),
+            include_str!("../../../../examples/engine-mount-dynamic.toml"),
+        ] {
+            sparse_equals_dense(&Model::from_toml(src).unwrap());
+        }
+        let chain = crate::model::builder::test_chain(150, 300.0);
+        assert!(
+            !chain.stiffness.is_dense(),
+            "a 150-DOF chain is assembled sparse"
+        );
+        sparse_equals_dense(&chain);
+    }
+
+    /// A large chain assembled sparse holds the closed-form matrices: M = diag(mᵢ); K, C
+    /// tridiagonal with `Kᵢᵢ = kᵢ + kᵢ₊₁`, `Kᵢ,ᵢ₋₁ = −kᵢ` (k₀ the tyre); Kᵤ = k₀·e₀ (the tyre
+    /// carries the road); nothing dense was made by assembly and its checks.
+    #[test]
+    fn large_chain_is_assembled_sparse_with_the_closed_form_matrices() {
+        let n = 300;
+        let m = crate::model::builder::test_chain(n, 300.0);
+        let k = |i: usize| {
+            if i == 0 {
+                2e5
+            } else if i < n {
+                1e5 * (1.0 + 0.1 * ((i * 5) % 13) as f64 / 13.0)
+            } else {
+                0.0
+            }
+        };
+        let c = |i: usize| {
+            if i == 0 || i >= n {
+                0.0
+            } else {
+                300.0 * (1.0 + 0.5 * ((i * 3) % 7) as f64 / 7.0)
+            }
+        };
+        let (ks, cs, ms) = (m.stiffness_sparse(), m.damping_sparse(), m.mass_sparse());
+        assert_eq!(ks.nnz(), 3 * n - 2);
+        assert_eq!(ms.nnz(), n);
+        for i in 0..n {
+            let mi = 50.0 * (1.0 + 0.1 * ((i * 7) % 11) as f64 / 11.0);
+            assert!((ms.get(i, i) - mi).abs() <= 1e-12 * mi);
+            let kii = k(i) + k(i + 1);
+            assert!((ks.get(i, i) - kii).abs() <= 1e-12 * kii, "K({i},{i})");
+            let cii = c(i) + c(i + 1);
+            assert!((cs.get(i, i) - cii).abs() <= 1e-12 * cii, "C({i},{i})");
+            if i > 0 {
+                for (a, v) in [(ks, -k(i)), (cs, -c(i))] {
+                    assert!((a.get(i, i - 1) - v).abs() <= 1e-12 * v.abs());
+                    assert!((a.get(i - 1, i) - v).abs() <= 1e-12 * v.abs());
+                }
+            }
+        }
+        let ku = m.road_stiffness_sparse();
+        assert_eq!((ku.nrows(), ku.ncols(), ku.nnz()), (n, 1, 1));
+        assert!((ku.get(0, 0) - 2e5).abs() <= 1e-9);
+        assert_eq!(m.road_damping_sparse().nnz(), 0);
+        for a in [&m.mass, &m.damping, &m.stiffness, &m.road_stiffness] {
+            assert!(!a.is_dense(), "assembly densified a matrix");
+        }
+        // On demand, the dense form is the same matrix.
+        assert_eq!(m.stiffness()[(5, 4)], ks.get(5, 4));
+    }
+
+    /// The sparse rigid-body check of a large model still finds a mechanism (a chain without
+    /// its tyre floats) and names its DOFs through the dense path.
+    #[test]
+    fn large_free_chain_is_refused_as_a_mechanism() {
+        let mut spec = crate::model::builder::test_chain(100, 300.0).spec().clone();
+        spec.elements.retain(|e| e.name.get_ref() != "tire");
+        let err = Model::from_spec(&spec).unwrap_err();
+        assert!(
+            err.message.contains("no stiffness path to ground"),
+            "{}",
+            err.message
+        );
+    }
 }

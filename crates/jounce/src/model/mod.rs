@@ -18,9 +18,14 @@ pub mod spec;
 pub mod state_space;
 pub mod statics;
 
+use std::sync::OnceLock;
+
 use faer::Mat;
 use serde::Serialize;
 
+use crate::linalg::sparse::Csc;
+
+pub(crate) use assemble::sparse_element_matrices;
 pub use builder::ModelBuilder;
 pub use channels::{Channel, Coeffs, LinearForm, Quantity};
 pub use dynamic::DynamicTable;
@@ -213,6 +218,69 @@ pub fn element_matrices<'a>(
     m
 }
 
+/// One of the model's matrices: held sparse (compressed columns, from each element's non-zero
+/// entries), dense on demand. A small model (fewer than [`SPARSE_ASSEMBLY_MIN_DOFS`] DOFs) is
+/// assembled dense and holds both from the start; a large one is assembled sparse, and the
+/// dense `n × n` copy is only made (once) when a dense consumer asks for it (`Deref` to
+/// `Mat<f64>`: the dense modal analysis, the exported matrices). The large-model paths (sparse
+/// FRF, Newmark, the rigid-body check) read [`ModelMatrix::sparse`] and never densify.
+#[derive(Debug, Clone)]
+pub struct ModelMatrix {
+    sparse: Csc,
+    dense: OnceLock<Mat<f64>>,
+}
+
+impl ModelMatrix {
+    /// A matrix assembled dense (its sparse form from the non-zero entries).
+    pub(crate) fn from_dense(a: Mat<f64>) -> ModelMatrix {
+        ModelMatrix {
+            sparse: Csc::from_dense(&a),
+            dense: OnceLock::from(a),
+        }
+    }
+
+    /// A matrix assembled sparse (densified on first dense use).
+    pub(crate) fn from_sparse(a: Csc) -> ModelMatrix {
+        ModelMatrix {
+            sparse: a,
+            dense: OnceLock::new(),
+        }
+    }
+
+    /// The sparse form.
+    pub fn sparse(&self) -> &Csc {
+        &self.sparse
+    }
+
+    /// The dense form (made on first use for a large model).
+    pub fn dense(&self) -> &Mat<f64> {
+        self.dense.get_or_init(|| self.sparse.to_dense())
+    }
+
+    /// Whether the dense form exists (a large model's only after a dense consumer asked).
+    pub fn is_dense(&self) -> bool {
+        self.dense.get().is_some()
+    }
+}
+
+impl std::ops::Deref for ModelMatrix {
+    type Target = Mat<f64>;
+    fn deref(&self) -> &Mat<f64> {
+        self.dense()
+    }
+}
+
+impl PartialEq for ModelMatrix {
+    fn eq(&self, other: &ModelMatrix) -> bool {
+        self.sparse == other.sparse
+    }
+}
+
+/// Models with at least this many DOFs are assembled sparse (M, K, C and the road-input matrices
+/// from each element's non-zero gradient entries, O(non-zeros)); below, dense as the small-model
+/// kernels want them.
+pub const SPARSE_ASSEMBLY_MIN_DOFS: usize = 64;
+
 /// One degree of freedom of the assembled model.
 #[derive(Debug, Clone, Serialize)]
 pub struct DofRef {
@@ -256,15 +324,15 @@ pub struct Model {
     /// What assembly found questionable but not wrong (conditioning, static deflections).
     pub(crate) warnings: Vec<String>,
     /// Mass matrix M (n×n), symmetric positive definite.
-    pub(crate) mass: Mat<f64>,
+    pub(crate) mass: ModelMatrix,
     /// Damping matrix C (n×n), symmetric.
-    pub(crate) damping: Mat<f64>,
+    pub(crate) damping: ModelMatrix,
     /// Stiffness matrix K (n×n), symmetric.
-    pub(crate) stiffness: Mat<f64>,
+    pub(crate) stiffness: ModelMatrix,
     /// Road displacement input matrix Kᵤ (n×contacts).
-    pub(crate) road_stiffness: Mat<f64>,
+    pub(crate) road_stiffness: ModelMatrix,
     /// Road velocity input matrix Cᵤ (n×contacts).
-    pub(crate) road_damping: Mat<f64>,
+    pub(crate) road_damping: ModelMatrix,
     /// Every output channel.
     pub(crate) channels: Vec<Channel>,
     /// Static equilibrium under gravity, or why there is none (e.g. rigid-body modes, or a spring
@@ -404,6 +472,45 @@ impl Model {
     /// Road velocity input matrix Cᵤ (n×contacts).
     pub fn road_damping(&self) -> &Mat<f64> {
         &self.road_damping
+    }
+
+    /// Whether M is positive definite: a Cholesky, sparse (a diagonal's signs) for a model
+    /// assembled sparse, dense otherwise.
+    pub fn mass_is_positive_definite(&self) -> bool {
+        if self.mass.is_dense() {
+            return self.mass.llt(faer::Side::Lower).is_ok();
+        }
+        let m = self.mass_sparse();
+        if m.is_diagonal() {
+            return m.diagonal().iter().all(|&x| x > 0.0 && x.is_finite());
+        }
+        let lower: Vec<_> = m.iter().filter(|&(i, j, _)| i >= j).collect();
+        crate::linalg::sparse::SparseLlt::new(m.nrows(), &lower).is_some()
+    }
+
+    /// Mass matrix M, sparse (compressed columns).
+    pub fn mass_sparse(&self) -> &Csc {
+        self.mass.sparse()
+    }
+
+    /// Damping matrix C, sparse.
+    pub fn damping_sparse(&self) -> &Csc {
+        self.damping.sparse()
+    }
+
+    /// Stiffness matrix K, sparse.
+    pub fn stiffness_sparse(&self) -> &Csc {
+        self.stiffness.sparse()
+    }
+
+    /// Road displacement input matrix Kᵤ, sparse.
+    pub fn road_stiffness_sparse(&self) -> &Csc {
+        self.road_stiffness.sparse()
+    }
+
+    /// Road velocity input matrix Cᵤ, sparse.
+    pub fn road_damping_sparse(&self) -> &Csc {
+        self.road_damping.sparse()
     }
 
     /// Every output channel.

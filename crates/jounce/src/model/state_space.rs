@@ -67,8 +67,8 @@ impl StateSpace {
             .map_err(|_| EigenError::MassNotPositiveDefinite)?;
         let minv_k = llt.solve(stiffness);
         let minv_c = llt.solve(damping);
-        let minv_ku = llt.solve(&model.road_stiffness);
-        let minv_cu = llt.solve(&model.road_damping);
+        let minv_ku = llt.solve(model.road_stiffness());
+        let minv_cu = llt.solve(model.road_damping());
         let series: Vec<(usize, super::Series)> =
             model.series_elements().map(|(i, s)| (i, *s)).collect();
         let m = series.len();

@@ -104,14 +104,20 @@ fn large_and_sparse(model: &Model) -> bool {
     if n < NEWMARK_MIN_DOFS || model.n_internal_states() > 0 {
         return false;
     }
-    let (k, m, c) = (model.stiffness(), model.mass(), model.damping());
+    // The union pattern of K, M and C, from the sparse matrices (no dense n × n scan).
+    let (k, m, c) = (
+        model.stiffness_sparse(),
+        model.mass_sparse(),
+        model.damping_sparse(),
+    );
+    let mut rows = Vec::new();
     let mut nnz = 0usize;
     for j in 0..n {
-        for i in 0..n {
-            if k[(i, j)] != 0.0 || m[(i, j)] != 0.0 || c[(i, j)] != 0.0 {
-                nnz += 1;
-            }
-        }
+        rows.clear();
+        rows.extend(k.col(j).chain(m.col(j)).chain(c.col(j)).map(|(i, _)| i));
+        rows.sort_unstable();
+        rows.dedup();
+        nnz += rows.len();
     }
     (nnz as f64) <= 0.25 * (n * n) as f64
 }
