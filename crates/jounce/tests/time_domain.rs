@@ -783,3 +783,32 @@ fn exact_method_modal_path_equals_dense_path() {
     }
     assert!(checked >= 5, "only {checked} linear presets with a road");
 }
+
+/// Newmark average acceleration against the exact discretisation (ZOH of the free response,
+/// exact at any step): second order, so halving the step divides the error by 4 (slope 2 ± 0.15
+/// in log₂), and at 0.1 ms it is within the phase error `(ωh)²/12 · ω·t` of the wheel mode
+/// (≈ 10 Hz, ω ≈ 63 rad/s, 2 s) times its amplitude (≈ 5 mm): ≈ 2e-6 m.
+#[test]
+fn newmark_is_second_order_against_the_exact_discretisation() {
+    let m = preset("quarter-car");
+    let mut s = spec(Method::Exact, 1e-3, 2.0, m.dof_names());
+    s.output_dt = 0.04;
+    s.initial = reference_initial(&m);
+    let exact = run(&m, &no_inputs(), &s);
+    let e1 = free_vibration_error(&m, Method::Newmark, 0.004, &exact);
+    let e2 = free_vibration_error(&m, Method::Newmark, 0.002, &exact);
+    let e3 = free_vibration_error(&m, Method::Newmark, 0.001, &exact);
+    for (a, b) in [(e1, e2), (e2, e3)] {
+        let slope = (a / b).log2();
+        assert!(
+            (slope - 2.0).abs() < 0.15,
+            "newmark slope {slope} ({a}, {b})"
+        );
+    }
+    let fine = free_vibration_error(&m, Method::Newmark, 1e-4, &exact);
+    assert!(fine < 2e-6, "newmark at 0.1 ms: {fine}");
+    assert!(
+        fine < 0.02 * e3,
+        "newmark at 0.1 ms: {fine} against {e3} at 1 ms"
+    );
+}

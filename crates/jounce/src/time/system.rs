@@ -125,6 +125,16 @@ impl System {
             ));
         }
         let n = model.n_dofs();
+        if n >= crate::model::SPARSE_ASSEMBLY_MIN_DOFS && model.mass_sparse().is_diagonal() {
+            return System::diagonal_mass(model, inputs);
+        }
+        System::dense(model, inputs)
+    }
+
+    /// [`System::first_order`] by the dense Cholesky of M and dense element matrices (small
+    /// models, and a large one with a coupled mass matrix).
+    pub(crate) fn dense(model: &Model, inputs: &Inputs) -> Result<System, String> {
+        let n = model.n_dofs();
         let nc = model.contacts.len();
         let llt = model
             .mass
@@ -238,6 +248,112 @@ impl System {
             terms,
             ext: vec![0.0; 2 * n + 2 * nc],
             f0: (0..n).map(|i| f0[(i, 0)]).collect(),
+            n,
+            nc,
+            minv_forces,
+            nonlinear,
+            n_switches,
+            inputs: bound,
+            w: vec![0.0; nc],
+            wd: vec![0.0; nc],
+            p: vec![0.0; nf],
+            evaluations: 0,
+        })
+    }
+
+    /// [`System::first_order`] for a diagonal mass matrix from the sparse matrices: `M⁻¹` is a
+    /// row scaling, the linear elements' K, C, Kᵤ, Cᵤ are assembled from their non-zero gradient
+    /// entries, and nothing `n × n` is formed (O(non-zeros), where the dense path factors M and
+    /// scans four `n × n` matrices). The same system as [`System::dense`] to rounding (test).
+    pub(crate) fn diagonal_mass(model: &Model, inputs: &Inputs) -> Result<System, String> {
+        let n = model.n_dofs();
+        let nc = model.contacts.len();
+        let m = model.mass_sparse().diagonal();
+        if m.iter().any(|&x| !(x > 0.0)) {
+            return Err("the mass matrix is not positive definite".to_string());
+        }
+        let mut f = statics::gravity_force(model);
+        let mut nonlinear = Vec::new();
+        let mut n_switches = 0;
+        for (ei, e) in model.elements.iter().enumerate() {
+            let g = sparse(&e.dof_gradient);
+            if e.law.is_linear() {
+                for &(a, ga) in &g {
+                    f[a] -= ga * e.law.preload;
+                }
+            } else {
+                nonlinear.push(Nonlinear {
+                    element: ei,
+                    minv_g: g.iter().map(|&(i, x)| (i, x / m[i])).collect(),
+                    g,
+                    h: sparse(&e.road_gradient),
+                    law: e.law.clone(),
+                    first_switch: n_switches,
+                });
+                n_switches += e.law.n_switches();
+            }
+        }
+        let [k, c, ku, cu] = crate::model::sparse_element_matrices(
+            model
+                .elements
+                .iter()
+                .filter(|e| e.law.is_linear())
+                .map(|e| (e, e.stiffness, e.damping)),
+            n,
+            nc,
+        );
+        // Row i of each block is column i of its transpose (K and C are symmetric).
+        let (kur, cur) = (ku.transpose(), cu.transpose());
+        let mut rows = vec![0];
+        let mut terms = Vec::new();
+        for i in 0..n {
+            let blocks = [
+                (&k, 0, -1.0),
+                (&c, n, -1.0),
+                (&kur, 2 * n, 1.0),
+                (&cur, 2 * n + nc, 1.0),
+            ];
+            for (mat, offset, sign) in blocks {
+                for (j, v) in mat.col(i) {
+                    terms.push((offset + j, sign * (v / m[i])));
+                }
+            }
+            rows.push(terms.len());
+        }
+        let bound = BoundInputs::new(model, inputs);
+        let mut minv_forces = Vec::new();
+        for fi in &bound.forces {
+            if fi.generalized.len() != n {
+                return Err(format!(
+                    "force input `{}` has {} generalised components for a model with {n} DOFs",
+                    fi.label,
+                    fi.generalized.len()
+                ));
+            }
+            minv_forces.push((0..n).map(|i| fi.generalized[i] / m[i]).collect());
+        }
+        let nf = bound.forces.len();
+        let mut series = Vec::new();
+        for (ei, sr) in model.series_elements() {
+            let e = &model.elements[ei];
+            let g = sparse(&e.dof_gradient);
+            series.push(SeriesState {
+                name: e.name.clone(),
+                minv_gk: g
+                    .iter()
+                    .map(|&(i, x)| (i, x * sr.stiffness / m[i]))
+                    .collect(),
+                g,
+                h: sparse(&e.road_gradient),
+                rate: sr.stiffness / sr.damping,
+            });
+        }
+        Ok(System {
+            series,
+            rows,
+            terms,
+            ext: vec![0.0; 2 * n + 2 * nc],
+            f0: (0..n).map(|i| f[i] / m[i]).collect(),
             n,
             nc,
             minv_forces,
@@ -489,5 +605,92 @@ impl System {
             }
         }
         (usize::MAX, "?")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::System;
+    use crate::model::{presets, Model};
+    use crate::road::shapes::Shape;
+    use crate::time::inputs::Inputs;
+
+    fn road() -> Inputs {
+        Inputs::shape_road(
+            Shape::Sine {
+                wavelength: 7.0,
+                amplitude: 0.01,
+            },
+            0.8,
+            15.0,
+        )
+    }
+
+    /// The diagonal-mass system (sparse, no `n × n` matrix) and the dense one (Cholesky of M,
+    /// dense element matrices) are the same equations of motion: accelerations, Maxwell rates
+    /// and the linear state space to 1e-12, on the presets (nonlinear laws included), a Maxwell
+    /// model and a large chain.
+    #[test]
+    fn diagonal_mass_system_equals_the_dense_system() {
+        let mut models: Vec<Model> = presets::names()
+            .into_iter()
+            .map(|p| presets::load(p).unwrap().unwrap())
+            .collect();
+        models.push(
+            Model::from_toml(include_str!(
+                "../../../../examples/quarter-car-maxwell.toml"
+            ))
+            .unwrap(),
+        );
+        models.push(crate::model::builder::test_chain(90, 300.0));
+        let inputs = road();
+        let mut checked = 0;
+        for m in models.iter().filter(|m| m.mass_sparse().is_diagonal()) {
+            let mut s = System::diagonal_mass(m, &inputs).unwrap();
+            let mut d = System::dense(m, &inputs).unwrap();
+            let len = s.n_states();
+            assert_eq!(len, d.n_states());
+            for k in 0..4 {
+                // A state near the geometry, different in every component.
+                let x: Vec<f64> = (0..len)
+                    .map(|i| 0.01 * ((i * 7 + k * 3) % 11) as f64 - 0.05)
+                    .collect();
+                let t = 0.137 * k as f64;
+                let (mut a, mut b) = (vec![0.0; len], vec![0.0; len]);
+                s.rhs(t, &x, &mut a);
+                d.rhs(t, &x, &mut b);
+                let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for i in 0..len {
+                    assert!(
+                        (a[i] - b[i]).abs() <= 1e-12 * scale,
+                        "{} state {i}: sparse {} dense {}",
+                        m.name(),
+                        a[i],
+                        b[i]
+                    );
+                }
+            }
+            if let (Some((a1, b1)), Some((a2, b2))) =
+                (s.linear_state_space(), d.linear_state_space())
+            {
+                for (x, y) in [(&a1, &a2), (&b1, &b2)] {
+                    let scale = (0..y.nrows())
+                        .flat_map(|i| (0..y.ncols()).map(move |j| (i, j)))
+                        .fold(0.0f64, |m, (i, j)| m.max(y[(i, j)].abs()));
+                    for i in 0..y.nrows() {
+                        for j in 0..y.ncols() {
+                            assert!((x[(i, j)] - y[(i, j)]).abs() <= 1e-12 * scale);
+                        }
+                    }
+                }
+            }
+            checked += 1;
+        }
+        assert!(checked >= 8, "only {checked} models have a diagonal mass");
+        // A large model with a diagonal mass takes the sparse path by default (the dense system
+        // above densified the one in the list).
+        let chain = crate::model::builder::test_chain(90, 300.0);
+        let _ = System::first_order(&chain, &inputs).unwrap();
+        assert!(!chain.mass.is_dense() && !chain.stiffness.is_dense());
     }
 }
