@@ -525,8 +525,8 @@ impl SparseLlt {
     }
 }
 
-/// Cholesky `A = L·Lᵀ` of a real symmetric positive definite matrix in its natural order, stored
-/// by rows over each row's profile (from its first non-zero column to the diagonal, contiguous):
+/// Cholesky `A = L·Lᵀ` (kept as `L'·D·L'ᵀ`, `L'` unit) of a real symmetric positive definite
+/// matrix in its natural order, stored by rows over each row's profile (from its first non-zero column to the diagonal, contiguous):
 /// the banded matrices of chains and ladders of bodies factor in O(n·b²) and solve in O(n·b)
 /// with contiguous dot products and no permutation or scratch allocation, which matters when
 /// one factor is solved at every time step (Newmark). [`ProfileLlt::new`] declines a matrix
@@ -535,8 +535,14 @@ impl SparseLlt {
 pub struct ProfileLlt {
     first: Vec<usize>,
     start: Vec<usize>,
+    /// The unit lower factor's rows over their profiles (the diagonal slot unused).
     l: Vec<f64>,
-    inv_diag: Vec<f64>,
+    /// `D⁻¹`.
+    inv_d: Vec<f64>,
+    /// For a tridiagonal matrix (every row's profile one entry left of the diagonal at most),
+    /// `L'ᵢ,ᵢ₋₁` for i = 0..=n (zero at both ends): its substitutions keep the previous value
+    /// in a register instead of reading it back from memory. Empty otherwise.
+    sub: Vec<f64>,
 }
 
 impl ProfileLlt {
@@ -587,18 +593,60 @@ impl ProfileLlt {
             l[si + (i - fi)] = r;
             inv_diag[i] = 1.0 / r;
         }
+        // As L·D·Lᵀ with a unit L (L'ᵢⱼ = Lᵢⱼ/Lⱼⱼ, D = diag(L)²): each substitution is then
+        // one multiply-add per entry on the chain of dependent rows, the scaling by D⁻¹ a
+        // separate (vectorised) pass.
+        for i in 0..n {
+            let (fi, si) = (first[i], start[i]);
+            for j in fi..i {
+                l[si + (j - fi)] *= inv_diag[j];
+            }
+        }
+        let inv_d = inv_diag.iter().map(|x| x * x).collect();
+        let sub = if (0..n).all(|i| i - first[i] <= 1) {
+            (0..=n)
+                .map(|i| {
+                    if i > 0 && i < n && first[i] + 1 == i {
+                        l[start[i]]
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Some(ProfileLlt {
             first,
             start,
             l,
-            inv_diag,
+            inv_d,
+            sub,
         })
     }
 
     /// Solve `A x = b` in place.
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let n = self.inv_diag.len();
-        // L y = b, row by row (dot products over the profile).
+        let n = self.inv_d.len();
+        assert_eq!(b.len(), n, "right-hand side of the wrong length");
+        if !self.sub.is_empty() {
+            let sub = &self.sub[..n + 1];
+            let mut prev = 0.0;
+            for (x, l) in b.iter_mut().zip(sub) {
+                prev = *x - l * prev;
+                *x = prev;
+            }
+            for (x, d) in b.iter_mut().zip(&self.inv_d) {
+                *x *= d;
+            }
+            let mut next = 0.0;
+            for (x, l) in b.iter_mut().zip(&sub[1..]).rev() {
+                next = *x - l * next;
+                *x = next;
+            }
+            return;
+        }
+        // L' y = b, row by row (dot products over the profile).
         for i in 0..n {
             let (fi, si) = (self.first[i], self.start[i]);
             let row = &self.l[si..si + (i - fi)];
@@ -606,12 +654,14 @@ impl ProfileLlt {
             for (x, y) in row.iter().zip(&b[fi..i]) {
                 s -= x * y;
             }
-            b[i] = s * self.inv_diag[i];
+            b[i] = s;
         }
-        // Lᵀ x = y, column by column of Lᵀ (row i of L scattered upwards).
+        for (x, d) in b.iter_mut().zip(&self.inv_d) {
+            *x *= d;
+        }
+        // L'ᵀ x = D⁻¹ y, column by column of L'ᵀ (row i of L' scattered upwards).
         for i in (0..n).rev() {
-            let xi = b[i] * self.inv_diag[i];
-            b[i] = xi;
+            let xi = b[i];
             let (fi, si) = (self.first[i], self.start[i]);
             let row = &self.l[si..si + (i - fi)];
             for (y, x) in b[fi..i].iter_mut().zip(row) {
@@ -672,5 +722,59 @@ mod llt_tests {
         // A free chain (no ground spring) is singular: refused.
         let free: Vec<_> = lower.into_iter().skip(1).collect();
         assert!(super::SparseLlt::new(n, &free).is_none());
+    }
+
+    /// The profile Cholesky solves what the dense LU solves (residual and solution to 1e-12)
+    /// for a tridiagonal (the register path), a pentadiagonal and an irregular banded matrix;
+    /// it declines an indefinite matrix and one far from banded (an arrow pointing left: the
+    /// profile is n²/2 for 2n non-zeros).
+    #[test]
+    fn profile_cholesky_equals_the_dense_solve() {
+        use faer::linalg::solvers::Solve;
+        let n = 120;
+        for band in [1usize, 2, 5] {
+            let mut lower = Vec::new();
+            for i in 0..n {
+                // Diagonally dominant: SPD.
+                lower.push((i, i, 10.0 + (i % 7) as f64));
+                for d in 1..=band.min(i) {
+                    // Irregular profile for band 5: some entries absent.
+                    if band == 5 && (i + d) % 3 == 0 {
+                        continue;
+                    }
+                    lower.push((i, i - d, -1.0 + 0.1 * ((i * d) % 5) as f64));
+                }
+            }
+            let llt = super::ProfileLlt::new(n, &lower).expect("banded SPD");
+            assert_eq!(llt.sub.is_empty(), band != 1);
+            let mut a = faer::Mat::<f64>::zeros(n, n);
+            for &(i, j, v) in &lower {
+                a[(i, j)] += v;
+                if i != j {
+                    a[(j, i)] += v;
+                }
+            }
+            let b: Vec<f64> = (0..n).map(|i| ((i * 13) % 17) as f64 - 8.0).collect();
+            let mut x = b.clone();
+            llt.solve_in_place(&mut x);
+            let rhs = faer::Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
+            let y = a.partial_piv_lu().solve(&rhs);
+            for i in 0..n {
+                let r: f64 = (0..n).map(|j| a[(i, j)] * x[j]).sum::<f64>() - b[i];
+                assert!(
+                    r.abs() < 1e-12 * 20.0 * 8.0,
+                    "band {band} residual {i}: {r}"
+                );
+                assert!((x[i] - y[(i, 0)]).abs() < 1e-12, "band {band} x{i}");
+            }
+        }
+        // Indefinite.
+        let bad = [(0, 0, 1.0), (1, 0, 2.0), (1, 1, 1.0)];
+        assert!(super::ProfileLlt::new(2, &bad).is_none());
+        // An arrow: every row coupled to DOF 0.
+        let mut arrow: Vec<_> = (0..n).map(|i| (i, i, 4.0 * n as f64)).collect();
+        arrow.extend((1..n).map(|i| (i, 0, 1.0)));
+        assert!(super::ProfileLlt::new(n, &arrow).is_none());
+        assert!(super::SparseLlt::new(n, &arrow).is_some());
     }
 }

@@ -138,9 +138,15 @@ impl Newmark {
         let nominal = (t1 - self.t - self.h).abs() <= 1e-9 * self.h;
         let h = if nominal { self.h } else { t1 - self.t };
         let (b, g) = (0.25 * h * h, 0.5 * h);
-        for i in 0..self.n {
-            self.qp[i] = self.q[i] + h * self.v[i] + b * self.a[i];
-            self.vp[i] = self.v[i] + g * self.a[i];
+        for (((qp, vp), q), (v, a)) in self
+            .qp
+            .iter_mut()
+            .zip(self.vp.iter_mut())
+            .zip(&self.q)
+            .zip(self.v.iter().zip(&self.a))
+        {
+            *qp = q + h * v + b * a;
+            *vp = v + g * a;
         }
         sys.accel(t1, &self.qp, &self.vp, &mut self.r);
         // M q̈* = (M + (h/2)C + (h²/4)K) a⁺ = (h²/4) T(2/h) a⁺. A shortened last step (an
@@ -174,9 +180,15 @@ impl Newmark {
             }
             None => self.a.fill(f64::NAN),
         }
-        for i in 0..self.n {
-            self.q[i] = self.qp[i] + b * self.a[i];
-            self.v[i] = self.vp[i] + g * self.a[i];
+        for (((q, v), qp), (vp, a)) in self
+            .q
+            .iter_mut()
+            .zip(self.v.iter_mut())
+            .zip(&self.qp)
+            .zip(self.vp.iter().zip(&self.a))
+        {
+            *q = qp + b * a;
+            *v = vp + g * a;
         }
         self.t = t1;
         self.stats.steps += 1;
