@@ -586,7 +586,7 @@ impl ProfileLlt {
                 let x = l[si + (k - fi)];
                 d -= x * x;
             }
-            if !(d > 0.0) || !d.is_finite() {
+            if d.is_nan() || d <= 0.0 || !d.is_finite() {
                 return None;
             }
             let r = d.sqrt();

@@ -269,7 +269,7 @@ impl System {
         let n = model.n_dofs();
         let nc = model.contacts.len();
         let m = model.mass_sparse().diagonal();
-        if m.iter().any(|&x| !(x > 0.0)) {
+        if m.iter().any(|&x| x.is_nan() || x <= 0.0) {
             return Err("the mass matrix is not positive definite".to_string());
         }
         let mut f = statics::gravity_force(model);

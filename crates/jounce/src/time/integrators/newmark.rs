@@ -47,7 +47,7 @@ pub struct Newmark {
 enum Solver {
     Profile(ProfileLlt),
     Cholesky(SparseLlt),
-    Lu(Factor),
+    Lu(Box<Factor>),
 }
 
 /// `y = M·x`.
@@ -76,7 +76,7 @@ impl Solver {
         }
         let mut vals = Vec::with_capacity(pencil.nnz());
         pencil.values_into(c64::new(2.0 / h, 0.0), &mut vals);
-        pencil.factor_values(&vals).map(Solver::Lu)
+        pencil.factor_values(&vals).map(|f| Solver::Lu(Box::new(f)))
     }
 }
 
