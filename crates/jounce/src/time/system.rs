@@ -415,7 +415,7 @@ impl System {
 
     /// Accelerations `q̈` at time `t` for displacements `q`, velocities `v` and the Maxwell
     /// springs' compressions `s` (one per element, empty without them).
-    #[inline]
+    #[inline(always)]
     pub fn accel_with(&mut self, t: f64, q: &[f64], v: &[f64], s: &[f64], a: &mut [f64]) {
         self.evaluations += 1;
         let (n, nc) = (self.n, self.nc);
