@@ -46,7 +46,7 @@ impl Probe {
 
     /// The channel's value at state `x = [q; q̇]` (then the Maxwell states, if any) with
     /// accelerations `acc` and road `w`, `ẇ`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn value(
         &self,
         model: &Model,
