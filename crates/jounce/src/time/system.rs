@@ -102,6 +102,41 @@ pub(crate) fn sparse(v: &[f64]) -> Vec<(usize, f64)> {
         .collect()
 }
 
+/// How [`System`] applies M⁻¹: by the Cholesky factor of a dense M, or as a division by a
+/// diagonal one.
+enum MassInverse<'a> {
+    Dense(faer::linalg::solvers::Llt<f64>),
+    Diagonal(&'a [f64]),
+}
+
+impl MassInverse<'_> {
+    /// `M⁻¹ v`.
+    fn apply(&self, v: &[f64]) -> Vec<f64> {
+        match self {
+            MassInverse::Dense(llt) => {
+                let b = Mat::<f64>::from_fn(v.len(), 1, |i, _| v[i]);
+                let x = llt.solve(&b);
+                (0..v.len()).map(|i| x[(i, 0)]).collect()
+            }
+            MassInverse::Diagonal(m) => v.iter().zip(m.iter()).map(|(x, m)| x / m).collect(),
+        }
+    }
+
+    /// `M⁻¹ g` of a sparse `g` (length `n`), its non-zeros.
+    fn apply_sparse(&self, g: &[(usize, f64)], n: usize) -> Vec<(usize, f64)> {
+        match self {
+            MassInverse::Dense(_) => {
+                let mut v = vec![0.0; n];
+                for &(i, x) in g {
+                    v[i] = x;
+                }
+                sparse(&self.apply(&v))
+            }
+            MassInverse::Diagonal(m) => g.iter().map(|&(i, x)| (i, x / m[i])).collect(),
+        }
+    }
+}
+
 impl System {
     /// Compile a model with its inputs for a state `x = [q; q̇]`. Elements with linear laws go
     /// into matrices; the rest are evaluated by their law. A model with Maxwell elements is
@@ -140,36 +175,7 @@ impl System {
             .mass
             .llt(Side::Lower)
             .map_err(|_| "the mass matrix is not positive definite".to_string())?;
-        let mut f = Mat::<f64>::zeros(n, 1);
-        for (i, v) in statics::gravity_force(model).into_iter().enumerate() {
-            f[(i, 0)] = v;
-        }
-        let mut nonlinear = Vec::new();
-        let mut n_switches = 0;
-        for (ei, e) in model.elements.iter().enumerate() {
-            let g = &e.dof_gradient;
-            if e.law.is_linear() {
-                // Its rates are in K and C below; only the preload is a constant force.
-                for a in 0..n {
-                    f[(a, 0)] -= g[a] * e.law.preload;
-                }
-            } else {
-                let gm = Mat::<f64>::from_fn(n, 1, |i, _| g[i]);
-                let mg = llt.solve(&gm);
-                nonlinear.push(Nonlinear {
-                    element: ei,
-                    g: sparse(g),
-                    h: sparse(&e.road_gradient),
-                    minv_g: (0..n)
-                        .map(|i| (i, mg[(i, 0)]))
-                        .filter(|(_, x)| *x != 0.0)
-                        .collect(),
-                    law: e.law.clone(),
-                    first_switch: n_switches,
-                });
-                n_switches += e.law.n_switches();
-            }
-        }
+        let minv = MassInverse::Dense(llt);
         // A linear law's rates are its own (`stiffness`/`damping` are its linearisation).
         let lin = element_matrices(
             model
@@ -183,15 +189,17 @@ impl System {
         // M⁻¹ times the matrices: a row scaling when M is diagonal (point masses, the usual
         // case; on a 2,000-DOF chain the dense solves cost seconds), the Cholesky solve if not.
         let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || model.mass[(i, j)] == 0.0));
-        let minv = |b: &Mat<f64>| -> Mat<f64> {
-            if diagonal {
-                Mat::<f64>::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / model.mass[(i, i)])
-            } else {
-                llt.solve(b)
+        let solve = |b: &Mat<f64>| -> Mat<f64> {
+            match (&minv, diagonal) {
+                (_, true) => {
+                    Mat::<f64>::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / model.mass[(i, i)])
+                }
+                (MassInverse::Dense(llt), false) => llt.solve(b),
+                (MassInverse::Diagonal(_), false) => unreachable!("a dense M here"),
             }
         };
-        let (ak, ac) = (minv(&lin.stiffness), minv(&lin.damping));
-        let (bw, bwd) = (minv(&lin.road_stiffness), minv(&lin.road_damping));
+        let (ak, ac) = (solve(&lin.stiffness), solve(&lin.damping));
+        let (bw, bwd) = (solve(&lin.road_stiffness), solve(&lin.road_damping));
         let mut rows = vec![0];
         let mut terms = Vec::new();
         for i in 0..n {
@@ -210,55 +218,7 @@ impl System {
             }
             rows.push(terms.len());
         }
-        let f0 = llt.solve(&f);
-        let bound = BoundInputs::new(model, inputs);
-        let mut minv_forces = Vec::new();
-        for fi in &bound.forces {
-            if fi.generalized.len() != n {
-                return Err(format!(
-                    "force input `{}` has {} generalised components for a model with {n} DOFs",
-                    fi.label,
-                    fi.generalized.len()
-                ));
-            }
-            let gm = Mat::<f64>::from_fn(n, 1, |i, _| fi.generalized[i]);
-            let s = llt.solve(&gm);
-            minv_forces.push((0..n).map(|i| s[(i, 0)]).collect());
-        }
-        let nf = bound.forces.len();
-        let mut series = Vec::new();
-        for (ei, sr) in model.series_elements() {
-            let e = &model.elements[ei];
-            let gk = Mat::<f64>::from_fn(n, 1, |i, _| e.dof_gradient[i] * sr.stiffness);
-            let mg = llt.solve(&gk);
-            series.push(SeriesState {
-                name: e.name.clone(),
-                g: sparse(&e.dof_gradient),
-                h: sparse(&e.road_gradient),
-                minv_gk: (0..n)
-                    .map(|i| (i, mg[(i, 0)]))
-                    .filter(|(_, x)| *x != 0.0)
-                    .collect(),
-                rate: sr.stiffness / sr.damping,
-            });
-        }
-        Ok(System {
-            series,
-            rows,
-            terms,
-            ext: vec![0.0; 2 * n + 2 * nc],
-            f0: (0..n).map(|i| f0[(i, 0)]).collect(),
-            n,
-            nc,
-            minv_forces,
-            nonlinear,
-            n_switches,
-            inputs: bound,
-            w: vec![0.0; nc],
-            wd: vec![0.0; nc],
-            p: vec![0.0; nf],
-            evaluations: 0,
-        })
+        System::compile(model, inputs, &minv, rows, terms)
     }
 
     /// [`System::first_order`] for a diagonal mass matrix from the sparse matrices: `M⁻¹` is a
@@ -271,27 +231,6 @@ impl System {
         let m = model.mass_sparse().diagonal();
         if m.iter().any(|&x| x.is_nan() || x <= 0.0) {
             return Err("the mass matrix is not positive definite".to_string());
-        }
-        let mut f = statics::gravity_force(model);
-        let mut nonlinear = Vec::new();
-        let mut n_switches = 0;
-        for (ei, e) in model.elements.iter().enumerate() {
-            let g = sparse(&e.dof_gradient);
-            if e.law.is_linear() {
-                for &(a, ga) in &g {
-                    f[a] -= ga * e.law.preload;
-                }
-            } else {
-                nonlinear.push(Nonlinear {
-                    element: ei,
-                    minv_g: g.iter().map(|&(i, x)| (i, x / m[i])).collect(),
-                    g,
-                    h: sparse(&e.road_gradient),
-                    law: e.law.clone(),
-                    first_switch: n_switches,
-                });
-                n_switches += e.law.n_switches();
-            }
         }
         let [k, c, ku, cu] = crate::model::sparse_element_matrices(
             model
@@ -320,6 +259,43 @@ impl System {
             }
             rows.push(terms.len());
         }
+        System::compile(model, inputs, &MassInverse::Diagonal(&m), rows, terms)
+    }
+
+    /// The rest of a system once the linear rows `M⁻¹[−K −C Kᵤ Cᵤ]` are known (`rows`, `terms`):
+    /// the constant force (gravity less the linear laws' preloads), the nonlinear elements, the
+    /// force inputs and the Maxwell states, each through `minv`.
+    fn compile(
+        model: &Model,
+        inputs: &Inputs,
+        minv: &MassInverse,
+        rows: Vec<usize>,
+        terms: Vec<(usize, f64)>,
+    ) -> Result<System, String> {
+        let n = model.n_dofs();
+        let nc = model.contacts.len();
+        let mut f = statics::gravity_force(model);
+        let mut nonlinear = Vec::new();
+        let mut n_switches = 0;
+        for (ei, e) in model.elements.iter().enumerate() {
+            let g = sparse(&e.dof_gradient);
+            if e.law.is_linear() {
+                // Its rates are in the rows; only the preload is a constant force.
+                for &(a, ga) in &g {
+                    f[a] -= ga * e.law.preload;
+                }
+            } else {
+                nonlinear.push(Nonlinear {
+                    element: ei,
+                    minv_g: minv.apply_sparse(&g, n),
+                    g,
+                    h: sparse(&e.road_gradient),
+                    law: e.law.clone(),
+                    first_switch: n_switches,
+                });
+                n_switches += e.law.n_switches();
+            }
+        }
         let bound = BoundInputs::new(model, inputs);
         let mut minv_forces = Vec::new();
         for fi in &bound.forces {
@@ -330,19 +306,17 @@ impl System {
                     fi.generalized.len()
                 ));
             }
-            minv_forces.push((0..n).map(|i| fi.generalized[i] / m[i]).collect());
+            minv_forces.push(minv.apply(&fi.generalized));
         }
         let nf = bound.forces.len();
         let mut series = Vec::new();
         for (ei, sr) in model.series_elements() {
             let e = &model.elements[ei];
             let g = sparse(&e.dof_gradient);
+            let gk: Vec<(usize, f64)> = g.iter().map(|&(i, x)| (i, x * sr.stiffness)).collect();
             series.push(SeriesState {
                 name: e.name.clone(),
-                minv_gk: g
-                    .iter()
-                    .map(|&(i, x)| (i, x * sr.stiffness / m[i]))
-                    .collect(),
+                minv_gk: minv.apply_sparse(&gk, n),
                 g,
                 h: sparse(&e.road_gradient),
                 rate: sr.stiffness / sr.damping,
@@ -353,7 +327,7 @@ impl System {
             rows,
             terms,
             ext: vec![0.0; 2 * n + 2 * nc],
-            f0: (0..n).map(|i| f[i] / m[i]).collect(),
+            f0: minv.apply(&f),
             n,
             nc,
             minv_forces,
