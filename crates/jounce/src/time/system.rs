@@ -175,7 +175,6 @@ impl System {
             .mass
             .llt(Side::Lower)
             .map_err(|_| "the mass matrix is not positive definite".to_string())?;
-        let minv = MassInverse::Dense(llt);
         // A linear law's rates are its own (`stiffness`/`damping` are its linearisation).
         let lin = element_matrices(
             model
@@ -190,12 +189,10 @@ impl System {
         // case; on a 2,000-DOF chain the dense solves cost seconds), the Cholesky solve if not.
         let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || model.mass[(i, j)] == 0.0));
         let solve = |b: &Mat<f64>| -> Mat<f64> {
-            match (&minv, diagonal) {
-                (_, true) => {
-                    Mat::<f64>::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / model.mass[(i, i)])
-                }
-                (MassInverse::Dense(llt), false) => llt.solve(b),
-                (MassInverse::Diagonal(_), false) => unreachable!("a dense M here"),
+            if diagonal {
+                Mat::<f64>::from_fn(b.nrows(), b.ncols(), |i, j| b[(i, j)] / model.mass[(i, i)])
+            } else {
+                llt.solve(b)
             }
         };
         let (ak, ac) = (solve(&lin.stiffness), solve(&lin.damping));
@@ -218,7 +215,7 @@ impl System {
             }
             rows.push(terms.len());
         }
-        System::compile(model, inputs, &minv, rows, terms)
+        System::compile(model, inputs, &MassInverse::Dense(llt), rows, terms)
     }
 
     /// [`System::first_order`] for a diagonal mass matrix from the sparse matrices: `M⁻¹` is a
