@@ -5,6 +5,7 @@
 //! recordings ([`recording`]). The studies built on them are in [`crate::study::comfort`].
 
 pub mod assessment;
+mod fast_csv;
 pub mod filter;
 pub mod iso2631_1985;
 pub mod metrics;
