@@ -64,3 +64,38 @@ pub(crate) mod prelude {
     }
     impl<I: Iterator> ParallelIterator for I {}
 }
+
+/// Matrices of at least this dimension are decomposed by faer on all of rayon's threads
+/// ([`faer_par`]); below, on the calling thread. Measured on the 2-core W6 machine
+/// (BENCHMARKS.md, "`modes` on two threads"): see there for the choice.
+pub(crate) const FAER_PARALLEL_MIN_DIM: usize = 512;
+
+/// The parallelism for one of faer's dense decompositions (or products) of dimension `dim`:
+/// `Par::rayon(0)` (rayon's pool, created once for the process) from
+/// [`FAER_PARALLEL_MIN_DIM`] on when there is more than one thread, `Par::Seq` otherwise and
+/// always without the `parallel` feature. The many small problems of the frequency and time
+/// paths (10–100 DOFs) therefore never reach rayon from faer.
+pub(crate) fn faer_par(dim: usize) -> faer::Par {
+    faer_sequential_by_default();
+    #[cfg(feature = "parallel")]
+    {
+        if dim >= FAER_PARALLEL_MIN_DIM && current_num_threads() > 1 {
+            return faer::Par::rayon(0);
+        }
+    }
+    let _ = dim;
+    faer::Par::Seq
+}
+
+/// faer's calls that take no `Par` (`&a * &b`, `llt`, `partial_piv_lu`, `eigen`, …) read faer's
+/// global parallelism, which is `Par::rayon(0)` as soon as faer's `rayon` feature is on (it is,
+/// with `parallel`, for the large decompositions of [`faer_par`]). jounce sets it to `Par::Seq`
+/// once, the first time a model is assembled or a parallelism is chosen, so that the small
+/// problems solved in the frequency and time hot paths (often inside rayon's own workers) stay
+/// on the calling thread, as they were before; the large ones pass [`faer_par`] explicitly.
+/// An application that wants faer's default back for its own calls sets it after that
+/// (`faer::set_global_parallelism`); jounce's large decompositions do not depend on it.
+pub(crate) fn faer_sequential_by_default() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| faer::set_global_parallelism(faer::Par::Seq));
+}

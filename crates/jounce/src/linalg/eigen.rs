@@ -2,7 +2,19 @@
 //! symmetric eigenproblem), below the model: assembly uses it to reject rigid-body modes, modal
 //! analysis to pair damped with undamped modes.
 
-use faer::{Mat, Side};
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{
+    evd_real, evd_scratch, self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors,
+};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
+use faer::{Mat, MatRef, Par, Side};
+
+fn default<T: Default>() -> T {
+    T::default()
+}
 
 /// Why an eigen solve failed (modal analysis reports it as `modal::ModalError`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -48,27 +60,80 @@ impl UndampedModes {
 }
 
 /// Solve `K φ = ω² M φ` for symmetric K and symmetric positive definite M via Cholesky
-/// (`M = LLᵀ`, then the symmetric eigenproblem of `L⁻¹ K L⁻ᵀ`).
+/// (`M = LLᵀ`, then the symmetric eigenproblem of `L⁻¹ K L⁻ᵀ`). A large problem (from
+/// [`crate::par::FAER_PARALLEL_MIN_DIM`]) runs on all threads, a small one on the calling
+/// thread ([`crate::par::faer_par`]).
 pub fn undamped(mass: &Mat<f64>, stiffness: &Mat<f64>) -> Result<UndampedModes, EigenError> {
+    undamped_with(mass, stiffness, crate::par::faer_par(mass.nrows()))
+}
+
+/// [`undamped`] with the parallelism given (the tests compare both).
+pub(crate) fn undamped_with(
+    mass: &Mat<f64>,
+    stiffness: &Mat<f64>,
+    par: Par,
+) -> Result<UndampedModes, EigenError> {
     let n = mass.nrows();
-    let llt = mass
-        .llt(Side::Lower)
-        .map_err(|_| EigenError::MassNotPositiveDefinite)?;
-    let l = llt.L();
-    // X = L⁻¹ K, then A = L⁻¹ Xᵀ = L⁻¹ K L⁻ᵀ (K symmetric).
-    let mut x = stiffness.clone();
-    l.solve_lower_triangular_in_place(x.as_mut());
-    let mut a = x.transpose().to_owned();
-    l.solve_lower_triangular_in_place(a.as_mut());
-    // Symmetrise against round-off.
-    let a = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    let evd = a
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| EigenError::NoConvergence)?;
-    let omega2: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
-    let mut shapes = evd.U().to_owned();
-    l.transpose()
-        .solve_upper_triangular_in_place(shapes.as_mut());
+    // A diagonal M (every model without rotations coupled by a joint or an offset CG) needs no
+    // Cholesky: L = diag(√m), and L⁻¹ K L⁻ᵀ is a scaling (the O(n³) triangular solves cost as
+    // much as the eigen-decomposition's reduction at 2,000 DOFs).
+    let diagonal = (0..n).all(|j| (0..n).all(|i| i == j || mass[(i, j)] == 0.0));
+    let lower = if diagonal {
+        if !(0..n).all(|i| mass[(i, i)] > 0.0 && mass[(i, i)].is_finite()) {
+            return Err(EigenError::MassNotPositiveDefinite);
+        }
+        None
+    } else {
+        let llt = mass
+            .llt(Side::Lower)
+            .map_err(|_| EigenError::MassNotPositiveDefinite)?;
+        Some(llt.L().to_owned())
+    };
+    let a = match &lower {
+        None => {
+            let d: Vec<f64> = (0..n).map(|i| 1.0 / mass[(i, i)].sqrt()).collect();
+            // Symmetric by construction (K symmetric, entries scaled by d_i d_j).
+            Mat::<f64>::from_fn(n, n, |i, j| {
+                0.5 * (stiffness[(i, j)] + stiffness[(j, i)]) * d[i] * d[j]
+            })
+        }
+        Some(l) => {
+            // X = L⁻¹ K, then A = L⁻¹ Xᵀ = L⁻¹ K L⁻ᵀ (K symmetric).
+            let mut x = stiffness.clone();
+            solve_lower_triangular_in_place(l.as_ref(), x.as_mut(), par);
+            let mut a = x.transpose().to_owned();
+            solve_lower_triangular_in_place(l.as_ref(), a.as_mut(), par);
+            // Symmetrise against round-off.
+            Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]))
+        }
+    };
+    let mut s = Diag::<f64>::zeros(n);
+    let mut shapes = Mat::<f64>::zeros(n, n);
+    let scratch = self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, par, default());
+    self_adjoint_evd(
+        a.as_ref(),
+        s.as_mut(),
+        Some(shapes.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        default(),
+    )
+    .map_err(|_| EigenError::NoConvergence)?;
+    drop(a);
+    let omega2: Vec<f64> = s.column_vector().iter().copied().collect();
+    // Φ = L⁻ᵀ U.
+    match &lower {
+        None => {
+            for k in 0..n {
+                for (i, x) in shapes.col_mut(k).iter_mut().enumerate() {
+                    *x /= mass[(i, i)].sqrt();
+                }
+            }
+        }
+        Some(l) => {
+            solve_upper_triangular_in_place(l.transpose(), shapes.as_mut(), par);
+        }
+    }
     // Sign convention: largest component positive.
     for k in 0..n {
         let mut big = 0.0f64;
@@ -84,4 +149,41 @@ pub fn undamped(mass: &Mat<f64>, stiffness: &Mat<f64>) -> Result<UndampedModes, 
         }
     }
     Ok(UndampedModes { omega2, shapes })
+}
+
+/// The eigen-decomposition of a real square matrix `a` with the parallelism given: eigenvalues
+/// as real and imaginary parts, and the real eigenvector matrix in LAPACK's packing (a real
+/// eigenvalue's vector is its column; a complex pair `j, j + 1` (`im[j + 1] = −im[j]`) has the
+/// vectors `U[:, j] ± i·U[:, j + 1]`). faer's `Mat::eigen` makes the same decomposition and
+/// then expands it into a complex `n × n` matrix (twice the memory, and a copy) that modal
+/// analysis does not need: it reads half of the vectors' rows.
+pub(crate) fn real_eigen(
+    a: MatRef<'_, f64>,
+    par: Par,
+) -> Result<(Vec<f64>, Vec<f64>, Mat<f64>), EigenError> {
+    let n = a.nrows();
+    let mut re = Diag::<f64>::zeros(n);
+    let mut im = Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(n, n);
+    let scratch = evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::Yes,
+        par,
+        default(),
+    );
+    evd_real(
+        a,
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut MemBuffer::new(scratch)),
+        default(),
+    )
+    .map_err(|_| EigenError::NoConvergence)?;
+    let re = re.column_vector().iter().copied().collect();
+    let im = im.column_vector().iter().copied().collect();
+    Ok((re, im, u))
 }

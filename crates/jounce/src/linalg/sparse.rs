@@ -183,6 +183,26 @@ impl Csc {
         )
     }
 
+    /// `A·X` for a dense `X` (`O(nnz · X.ncols())`; the dense product is `O(n² · X.ncols())`).
+    pub fn mul_dense(&self, x: faer::MatRef<'_, f64>) -> Mat<f64> {
+        assert_eq!(x.nrows(), self.ncols);
+        let mut y = Mat::<f64>::zeros(self.nrows, x.ncols());
+        for c in 0..x.ncols() {
+            let xc = x.col(c);
+            let mut yc = y.col_mut(c);
+            for j in 0..self.ncols {
+                let xj = xc[j];
+                if xj == 0.0 {
+                    continue;
+                }
+                for (i, v) in self.col(j) {
+                    yc[i] += v * xj;
+                }
+            }
+        }
+        y
+    }
+
     /// `y = A·x`.
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         y.fill(0.0);

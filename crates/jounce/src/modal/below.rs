@@ -161,7 +161,14 @@ fn reduced(model: &Model, below_hz: f64) -> Result<Option<ModalResult>, ModalErr
         .iter()
         .map(|r| clustered.iter().any(|c| same(*c, r.lambda)))
         .collect();
-    let Some(modes) = finish(model, &und, roots, &keep, Some(&suspect)) else {
+    let Some(modes) = finish(
+        model,
+        &und,
+        roots,
+        &keep,
+        Some(&suspect),
+        crate::par::faer_par(n),
+    ) else {
         return Ok(None);
     };
     Ok(Some(ModalResult {

@@ -7,11 +7,13 @@
 //! Corner estimates after Gillespie and the course notes (ride rate, static deflection, wheel hop)
 //! are in [`crate::ride::corners`].
 
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
-use faer::{c64, Mat, Side};
+use faer::{c64, Accum, Mat, Par, Side};
 use serde::Serialize;
 
-use crate::linalg::eigen::{undamped, EigenError, UndampedModes};
+use crate::linalg::eigen::{real_eigen, undamped_with, EigenError, UndampedModes};
+use crate::linalg::sparse::Csc;
 use crate::model::state_space::StateSpace;
 use crate::model::Model;
 
@@ -95,16 +97,34 @@ struct Projections {
     energy: Mat<f64>,
 }
 
-fn projections(mass: &Mat<f64>, m_phi: &Mat<f64>, phi: &Mat<f64>, roots: &[Root]) -> Projections {
+fn projections(
+    mass: &Csc,
+    m_phi: &Mat<f64>,
+    phi: &Mat<f64>,
+    roots: &[Root],
+    par: Par,
+) -> Projections {
     let n = mass.nrows();
     let r = roots.len();
     let re = Mat::<f64>::from_fn(n, r, |i, j| roots[j].shape[i].re);
     let im = Mat::<f64>::from_fn(n, r, |i, j| roots[j].shape[i].im);
-    let m_re = mass * &re;
-    let m_im = mass * &im;
-    // φₖᵀ M ψⱼ = (MΦ)ᵀ Ψ (M symmetric).
-    let cross_re = m_phi.transpose() * &re;
-    let cross_im = m_phi.transpose() * &im;
+    // M is sparse (diagonal without joints): O(nnz · r), not O(n² · r).
+    let m_re = mass.mul_dense(re.as_ref());
+    let m_im = mass.mul_dense(im.as_ref());
+    // φₖᵀ M ψⱼ = (MΦ)ᵀ Ψ (M symmetric): the two dense n × n × r products, on all threads for a
+    // large model.
+    let mut cross_re = Mat::<f64>::zeros(n, r);
+    let mut cross_im = Mat::<f64>::zeros(n, r);
+    for (dst, rhs) in [(&mut cross_re, &re), (&mut cross_im, &im)] {
+        matmul(
+            dst.as_mut(),
+            Accum::Replace,
+            m_phi.transpose(),
+            rhs.as_ref(),
+            1.0,
+            par,
+        );
+    }
     let phi_m_phi: Vec<f64> = (0..n)
         .map(|k| (0..n).map(|i| phi[(i, k)] * m_phi[(i, k)]).sum::<f64>())
         .collect();
@@ -268,39 +288,81 @@ fn joint_energy_fractions(model: &Model, phi: &[f64]) -> Vec<f64> {
     e
 }
 
-/// Full modal analysis of an assembled model.
+/// The damped roots (pairs counted once, by their Im > 0 member; rigid-body poles left out) of
+/// a real eigen-decomposition in LAPACK's packing ([`real_eigen`]), each with the first `n`
+/// components (the displacements) of its vector, in the order of the eigenvalues: what
+/// `Mat::eigen`'s complex `λ`, `U` gave, without expanding `U`.
+fn roots_from_real_evd(n: usize, re: &[f64], im: &[f64], u: faer::MatRef<'_, f64>) -> Vec<Root> {
+    let dim = re.len();
+    let scale = (0..dim)
+        .map(|i| c64::new(re[i], im[i]).norm())
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let mut roots: Vec<Root> = Vec::new();
+    // 2n roots, and one more per Maxwell element (its internal state; usually a real root that
+    // no undamped mode claims).
+    let mut i = 0;
+    while i < dim {
+        // A complex pair occupies i and i + 1 (faer's packing); a real root one index.
+        let width = if im[i] != 0.0 && i + 1 < dim { 2 } else { 1 };
+        for k in i..i + width {
+            // The pair's second member is the first's conjugate (as `Mat::eigen` builds it).
+            let l = match k == i {
+                true => c64::new(re[i], im[i]),
+                false => c64::new(re[i], -im[i]),
+            };
+            if l.norm() <= 1e-9 * scale {
+                continue; // rigid-body poles
+            }
+            let is_real = l.im.abs() <= 1e-9 * l.norm();
+            if !is_real && l.im < 0.0 {
+                continue; // the conjugate of a pair already counted
+            }
+            let shape: Vec<c64> = if width == 1 {
+                (0..n).map(|r| c64::new(u[(r, k)], 0.0)).collect()
+            } else {
+                // U[:, i] + i·U[:, i + 1] belongs to λᵢ, its conjugate to λᵢ₊₁.
+                let sign = if k == i { 1.0 } else { -1.0 };
+                (0..n)
+                    .map(|r| c64::new(u[(r, i)], sign * u[(r, i + 1)]))
+                    .collect()
+            };
+            roots.push(Root {
+                lambda: if is_real { c64::new(l.re, 0.0) } else { l },
+                shape,
+                pair: !is_real,
+            });
+        }
+        i += width;
+    }
+    roots
+}
+
+/// Full modal analysis of an assembled model. The dense decompositions (`K φ = ω² M φ`, the
+/// state matrix's eigenvalues) of a large model run on all threads, a small model's on the
+/// calling thread ([`crate::par::faer_par`]).
 pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
+    modes_with(model, crate::par::faer_par)
+}
+
+/// [`modes`] with the parallelism of each dense step chosen by `par` from its dimension (the
+/// tests run the parallel and the sequential decompositions of one model).
+pub(crate) fn modes_with(
+    model: &Model,
+    par: impl Fn(usize) -> Par,
+) -> Result<ModalResult, ModalError> {
     if let Some(names) = model.frequency_dependent() {
         return Err(ModalError::FrequencyDependent(names));
     }
     let n = model.n_dofs();
-    let und = undamped(&model.mass, &model.stiffness)?;
+    let und = undamped_with(&model.mass, &model.stiffness, par(n))?;
     let ss = StateSpace::from_model(model).map_err(|_| ModalError::MassNotPositiveDefinite)?;
-    let evd = ss.a.eigen().map_err(|_| ModalError::NoConvergence)?;
-    let s = evd.S().column_vector();
-    let u = evd.U();
-    let scale = s.iter().map(|l| l.norm()).fold(0.0, f64::max).max(1e-300);
-    let mut roots: Vec<Root> = Vec::new();
-    // 2n roots, and one more per Maxwell element (its internal state; usually a real root that
-    // no undamped mode claims).
-    for i in 0..s.nrows() {
-        let l = s[i];
-        if l.norm() <= 1e-9 * scale {
-            continue; // rigid-body poles
-        }
-        let is_real = l.im.abs() <= 1e-9 * l.norm();
-        if !is_real && l.im < 0.0 {
-            continue; // the conjugate of a pair already counted
-        }
-        let shape: Vec<c64> = (0..n).map(|r| u[(r, i)]).collect();
-        roots.push(Root {
-            lambda: if is_real { c64::new(l.re, 0.0) } else { l },
-            shape,
-            pair: !is_real,
-        });
-    }
-    drop(evd);
-    let modes = finish(model, &und, roots, &vec![true; n], None).expect("not strict");
+    let dim = ss.a.nrows();
+    let (re, im, u) = real_eigen(ss.a.as_ref(), par(dim))?;
+    drop(ss);
+    let roots = roots_from_real_evd(n, &re, &im, u.as_ref());
+    drop(u);
+    let modes = finish(model, &und, roots, &vec![true; n], None, par(n)).expect("not strict");
     Ok(ModalResult {
         dofs: model.dof_names(),
         modes,
@@ -319,6 +381,7 @@ fn finish(
     roots: Vec<Root>,
     keep: &[bool],
     strict: Option<&[bool]>,
+    par: Par,
 ) -> Option<Vec<Mode>> {
     let n = model.n_dofs();
     let wmax = und.omega2.iter().cloned().fold(0.0, f64::max);
@@ -328,8 +391,8 @@ fn finish(
     let rigid = |k: usize| {
         model.allow_rigid_body_modes && und.omega2[k] <= 1e-10 * wmax.max(f64::MIN_POSITIVE)
     };
-    let m_phi = model.mass() * &und.shapes;
-    let proj = projections(&model.mass, &m_phi, &und.shapes, &roots);
+    let m_phi = model.mass_sparse().mul_dense(und.shapes.as_ref());
+    let proj = projections(model.mass_sparse(), &m_phi, &und.shapes, &roots, par);
     let (owner, best_mac) = pair_roots(&proj.mac, &roots, &rigid);
     let mut owned: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (j, o) in owner.iter().enumerate() {
@@ -479,13 +542,23 @@ pub fn is_classically_damped(model: &Model) -> bool {
         return false;
     }
     let n = model.n_dofs();
-    let Ok(llt) = model.mass.llt(Side::Lower) else {
-        return false;
+    let mass = model.mass_sparse();
+    let (minv_k, minv_c) = if mass.is_diagonal() {
+        let d = mass.diagonal();
+        if !d.iter().all(|&m| m > 0.0 && m.is_finite()) {
+            return false;
+        }
+        let scaled = |a: &Mat<f64>| Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)] / d[i]);
+        (scaled(model.stiffness()), scaled(model.damping()))
+    } else {
+        let Ok(llt) = model.mass.llt(Side::Lower) else {
+            return false;
+        };
+        (llt.solve(model.stiffness()), llt.solve(model.damping()))
     };
-    let minv_k = llt.solve(model.stiffness());
-    let minv_c = llt.solve(model.damping());
-    let a = model.damping() * &minv_k;
-    let b = model.stiffness() * &minv_c;
+    // C and K are sparse (banded): O(nnz · n) products instead of two dense O(n³) ones.
+    let a = model.damping_sparse().mul_dense(minv_k.as_ref());
+    let b = model.stiffness_sparse().mul_dense(minv_c.as_ref());
     let mut diff = 0.0f64;
     let mut size = 0.0f64;
     for i in 0..n {
@@ -500,6 +573,7 @@ pub fn is_classically_damped(model: &Model) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::eigen::undamped;
 
     /// The former pairing, kept as the reference: the MAC of every couple summed directly
     /// (`O(n²)` each) and all `n·2n` candidates sorted once.
@@ -592,8 +666,8 @@ mod tests {
             let und = undamped(&model.mass, &model.stiffness).unwrap();
             let wmax = und.omega2.iter().cloned().fold(0.0, f64::max);
             let rigid = |k: usize| und.omega2[k] <= 1e-10 * wmax.max(f64::MIN_POSITIVE);
-            let m_phi = model.mass() * &und.shapes;
-            let proj = projections(&model.mass, &m_phi, &und.shapes, &roots);
+            let m_phi = model.mass_sparse().mul_dense(und.shapes.as_ref());
+            let proj = projections(model.mass_sparse(), &m_phi, &und.shapes, &roots, Par::Seq);
             let (o2, b2) = pair_roots(&proj.mac, &roots, &rigid);
             assert_eq!(o2, owner, "{}", model.name());
             for k in 0..n {
@@ -606,5 +680,159 @@ mod tests {
         // The heavy chain has overdamped modes: the real-root pass is exercised.
         let heavy = modes(&test_chain(20, 3e5)).unwrap();
         assert!(heavy.modes.iter().any(|m| m.kind == ModeKind::Overdamped));
+    }
+
+    /// A uniform chain on the ground: N bodies of mass m, N springs k (the first to the road),
+    /// every damper c = β·k, so C = βK (proportional). Its modes are known in closed form
+    /// (fixed–free chain): ωⱼ = 2√(k/m)·sin((2j − 1)π / (2(2N + 1))), ζⱼ = βωⱼ/2, damped
+    /// frequency ωⱼ√(1 − ζⱼ²).
+    fn uniform_chain(n: usize, m: f64, k: f64, beta: f64) -> Model {
+        use crate::model::builder::ModelBuilder;
+        use crate::model::Dof;
+        let mut b = ModelBuilder::new(format!("uniform-chain-{n}"));
+        for i in 0..n {
+            b = b
+                .body(format!("b{i}"), m)
+                .dofs([Dof::Z])
+                .cg([0.0, 0.0, 0.3 + 0.01 * i as f64]);
+        }
+        b = b
+            .contact("patch", 0.0)
+            .spring_damper("s0", "road.patch", "b0", k, beta * k);
+        for i in 1..n {
+            b = b.spring_damper(
+                format!("s{i}"),
+                format!("b{}", i - 1),
+                format!("b{i}"),
+                k,
+                beta * k,
+            );
+        }
+        b.build().expect("a valid chain")
+    }
+
+    /// Above the parallel threshold (state matrix 2·300 = 600 ≥ `FAER_PARALLEL_MIN_DIM`), the
+    /// modes from the parallel decompositions (and from the sequential ones) equal the closed
+    /// form of a proportionally damped uniform chain: undamped frequencies to 1e-10 relative,
+    /// each pole to 1e-10 of the largest |λ| (the accuracy of a backward-stable
+    /// eigen-solver), damping ratios to 1e-10 (relative 1e-10 for all but the lowest modes,
+    /// whose ζ is set by Re λ, small against |λ|max).
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn parallel_modes_equal_the_closed_form_of_a_uniform_chain() {
+        let (n, m, k) = (300usize, 50.0f64, 1e5f64);
+        let w_max = 2.0 * (k / m).sqrt();
+        // ζ = 0.1 at the top of the spectrum, 2.6e-4 at its bottom.
+        let beta = 0.2 / w_max;
+        let model = uniform_chain(n, m, k, beta);
+        assert!(2 * n >= crate::par::FAER_PARALLEL_MIN_DIM);
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let exact: Vec<f64> = (1..=n)
+            .map(|j| {
+                let x = (2 * j - 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64);
+                w_max * x.sin()
+            })
+            .collect();
+        // (`parallel_and_sequential_modes_agree_above_the_threshold` compares with `Par::Seq`.)
+        for par in [Par::rayon(2)] {
+            let r = modes_with(&model, |_| par).unwrap();
+            assert!(r.proportional_damping);
+            assert_eq!(r.modes.len(), n);
+            for (mode, &w) in r.modes.iter().zip(&exact) {
+                let zeta = beta * w / 2.0;
+                let (wd, sigma) = (w * (1.0 - zeta * zeta).sqrt(), -zeta * w);
+                assert!(
+                    (mode.undamped_hz * two_pi - w).abs() <= 1e-10 * w,
+                    "{par:?}: undamped {} against {}",
+                    mode.undamped_hz * two_pi,
+                    w
+                );
+                assert_eq!(mode.kind, ModeKind::Underdamped);
+                let p = mode.poles[0];
+                let err = (p[0] - sigma).hypot(p[1] - wd);
+                assert!(
+                    err <= 1e-10 * w_max,
+                    "{par:?}: pole {p:?} against {sigma} ± {wd}i"
+                );
+                let z = mode.damping_ratio.unwrap();
+                assert!(
+                    (z - zeta).abs() <= 1e-10 * zeta.max(1e-2),
+                    "{par:?}: ζ {z} against {zeta}"
+                );
+                // The shapes are real (proportional damping): the complex shape is the
+                // undamped one (MAC 1; its magnitudes to the eigenvector accuracy of the close
+                // upper modes, ε‖A‖/gap ≈ 1e-8 here).
+                assert!(
+                    mode.mac.unwrap() > 1.0 - 1e-10,
+                    "{par:?}: MAC {:?}",
+                    mode.mac
+                );
+                for (a, b) in mode.complex_shape_magnitude.iter().zip(&mode.shape) {
+                    assert!(
+                        (a - b.abs()).abs() <= 1e-6,
+                        "{par:?}: |ψ| {a} against |φ| {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The parallel and the sequential decompositions of a non-proportionally damped chain
+    /// above the threshold give the same modes: frequencies and damping ratios to 1e-10
+    /// relative (ζ: of max(ζ, 1e-2), see above), complex shapes (normalised to their largest
+    /// component) to 1e-8, the same pairing.
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn parallel_and_sequential_modes_agree_above_the_threshold() {
+        use crate::model::builder::test_chain;
+        let model = test_chain(300, 300.0);
+        let par = modes_with(&model, |_| Par::rayon(2)).unwrap();
+        let seq = modes_with(&model, |_| Par::Seq).unwrap();
+        assert!(!seq.proportional_damping);
+        assert_eq!(par.modes.len(), seq.modes.len());
+        let rel = |a: f64, b: f64, floor: f64| (a - b).abs() <= 1e-10 * b.abs().max(floor);
+        for (a, b) in par.modes.iter().zip(&seq.modes) {
+            assert!(rel(a.undamped_hz, b.undamped_hz, 0.0));
+            assert!(rel(a.damped_hz.unwrap(), b.damped_hz.unwrap(), 0.0));
+            assert!(rel(
+                a.damping_ratio.unwrap(),
+                b.damping_ratio.unwrap(),
+                1e-2
+            ));
+            assert_eq!(a.kind, b.kind);
+            assert_eq!(a.dominant_dof, b.dominant_dof);
+            for (x, y) in a.shape.iter().zip(&b.shape) {
+                assert!((x - y).abs() <= 1e-8);
+            }
+            for (x, y) in a
+                .complex_shape_magnitude
+                .iter()
+                .zip(&b.complex_shape_magnitude)
+            {
+                assert!((x - y).abs() <= 1e-8);
+            }
+        }
+    }
+
+    /// Small models never reach rayon from faer: below the threshold (and always without the
+    /// `parallel` feature) the parallelism is sequential, and faer's global default (read by
+    /// every faer call without a `Par`) is `Par::Seq` once a model is assembled.
+    #[test]
+    fn small_problems_stay_sequential() {
+        let _ = crate::model::builder::test_chain(10, 300.0);
+        assert!(matches!(faer::get_global_parallelism(), Par::Seq));
+        for dim in [1, 20, 40, crate::par::FAER_PARALLEL_MIN_DIM - 1] {
+            assert!(matches!(crate::par::faer_par(dim), Par::Seq));
+        }
+        #[cfg(feature = "parallel")]
+        if crate::par::current_num_threads() > 1 {
+            let big = crate::par::faer_par(crate::par::FAER_PARALLEL_MIN_DIM);
+            assert!(matches!(big, Par::Rayon(_)));
+        }
+        #[cfg(not(feature = "parallel"))]
+        assert!(matches!(
+            crate::par::faer_par(crate::par::FAER_PARALLEL_MIN_DIM),
+            Par::Seq
+        ));
     }
 }

@@ -1117,6 +1117,8 @@ fn joint_problem(
 }
 
 pub(super) fn assemble(spec: &VehicleSpec) -> Result<Model, ModelError> {
+    // Before the first faer call of any analysis of this model (see the function).
+    crate::par::faer_sequential_by_default();
     let gravity = match &spec.model.gravity {
         Some(g) if g.get_ref().0 <= 0.0 => {
             return Err(ModelError::at(span(g), "gravity must be positive")
