@@ -226,20 +226,6 @@ impl Table {
     }
 }
 
-/// Render rows as CSV (header first).
-pub fn csv_string(header: &[String], rows: &[Vec<String>]) -> Result<String, CliError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let err = |e: csv::Error| CliError::new(format!("error: cannot format CSV: {e}"));
-    w.write_record(header).map_err(err)?;
-    for r in rows {
-        w.write_record(r).map_err(err)?;
-    }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| CliError::new(format!("error: cannot format CSV: {e}")))?;
-    Ok(String::from_utf8_lossy(&bytes).into_owned())
-}
-
 /// The text of an input file, with the CLI's message if it cannot be read (a file that is not
 /// UTF-8 is located: line and column of the first invalid byte).
 pub fn read_text(path: &Path) -> Result<String, CliError> {

@@ -7,7 +7,7 @@ use std::path::Path;
 use jounce::study::{Table, Tabular, Values};
 use serde::Serialize;
 
-use crate::io::{csv_string, CliError};
+use crate::io::CliError;
 use crate::Format;
 
 /// The result as JSON, pretty or on one line, with a trailing newline; `sorted`: object keys in
@@ -49,12 +49,30 @@ pub fn described(t: &Table) -> String {
 }
 
 /// The table as CSV: its column names as the header, full-precision values.
+///
+/// Cell by cell through one reused buffer (the text of every cell's
+/// [`Column::csv_cell`](jounce::study::table::Column::csv_cell), quoted by the `csv` crate):
+/// `modes` of a 2,000-DOF model writes 4 million cells, and a `String` per cell plus a vector
+/// per row cost more than the formatting.
 pub fn csv(t: &Table) -> Result<String, CliError> {
-    let header: Vec<String> = t.columns.iter().map(|c| c.name.clone()).collect();
-    let rows: Vec<Vec<String>> = (0..t.n_rows())
-        .map(|i| t.columns.iter().map(|c| c.csv_cell(i)).collect())
-        .collect();
-    csv_string(&header, &rows)
+    let err = |e: csv::Error| CliError::new(format!("error: cannot format CSV: {e}"));
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(t.columns.iter().map(|c| c.name.as_str()))
+        .map_err(err)?;
+    let mut cell = String::new();
+    for i in 0..t.n_rows() {
+        for c in &t.columns {
+            cell.clear();
+            c.write_csv_cell(i, &mut cell);
+            w.write_field(&cell).map_err(err)?;
+        }
+        w.write_record(None::<&[u8]>).map_err(err)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| CliError::new(format!("error: cannot format CSV: {e}")))?;
+    // Every field was a `str`: the bytes are UTF-8.
+    String::from_utf8(bytes).map_err(|e| CliError::new(format!("error: cannot format CSV: {e}")))
 }
 
 /// The table aligned for people: labels (with units) as the header, text columns left-aligned,

@@ -363,10 +363,11 @@ pub(crate) fn modes_with(
     let roots = roots_from_real_evd(n, &re, &im, u.as_ref());
     drop(u);
     let modes = finish(model, &und, roots, &vec![true; n], None, par(n)).expect("not strict");
+    let proportional_damping = is_classically_damped(model);
     Ok(ModalResult {
         dofs: model.dof_names(),
         modes,
-        proportional_damping: is_classically_damped(model),
+        proportional_damping,
     })
 }
 
@@ -686,6 +687,7 @@ mod tests {
     /// every damper c = β·k, so C = βK (proportional). Its modes are known in closed form
     /// (fixed–free chain): ωⱼ = 2√(k/m)·sin((2j − 1)π / (2(2N + 1))), ζⱼ = βωⱼ/2, damped
     /// frequency ωⱼ√(1 − ζⱼ²).
+    #[cfg(feature = "parallel")]
     fn uniform_chain(n: usize, m: f64, k: f64, beta: f64) -> Model {
         use crate::model::builder::ModelBuilder;
         use crate::model::Dof;

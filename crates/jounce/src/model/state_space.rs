@@ -65,8 +65,21 @@ impl StateSpace {
             .mass
             .llt(Side::Lower)
             .map_err(|_| EigenError::MassNotPositiveDefinite)?;
-        let minv_k = llt.solve(stiffness);
-        let minv_c = llt.solve(damping);
+        // M⁻¹K and M⁻¹C: n × n right-hand sides, O(n³) each; a large model's on all threads
+        // (the same two triangular solves as `llt.solve`), a small model's as before.
+        let par = crate::par::faer_par(n);
+        let solve_big = |b: &Mat<f64>| {
+            if matches!(par, faer::Par::Seq) {
+                return llt.solve(b);
+            }
+            use faer::linalg::triangular_solve as tri;
+            let mut x = b.clone();
+            tri::solve_lower_triangular_in_place(llt.L(), x.as_mut(), par);
+            tri::solve_upper_triangular_in_place(llt.L().transpose(), x.as_mut(), par);
+            x
+        };
+        let minv_k = solve_big(stiffness);
+        let minv_c = solve_big(damping);
         let minv_ku = llt.solve(model.road_stiffness());
         let minv_cu = llt.solve(model.road_damping());
         let series: Vec<(usize, super::Series)> =

@@ -111,11 +111,23 @@ impl Column {
 
     /// The cell text of row `i` for CSV (full precision, empty when absent; see [`csv_real`]).
     pub fn csv_cell(&self, i: usize) -> String {
+        let mut s = String::new();
+        self.write_csv_cell(i, &mut s);
+        s
+    }
+
+    /// [`Column::csv_cell`] appended to `out` (a large table's CSV without a string per cell).
+    pub fn write_csv_cell(&self, i: usize, out: &mut String) {
+        use std::fmt::Write;
         match &self.values {
-            Values::Real(v) => csv_real(v[i]),
-            Values::Optional(v) => v[i].map_or(String::new(), csv_real),
-            Values::Integer(v) => v[i].to_string(),
-            Values::Text(v) => v[i].clone(),
+            Values::Real(v) => write_csv_real(v[i], out),
+            Values::Optional(v) => {
+                if let Some(x) = v[i] {
+                    write_csv_real(x, out)
+                }
+            }
+            Values::Integer(v) => write!(out, "{}", v[i]).expect("a String takes any text"),
+            Values::Text(v) => out.push_str(&v[i]),
         }
     }
 
@@ -273,12 +285,21 @@ pub trait Tabular {
 /// in plain decimals for magnitudes 1e-4 … 1e15 and in scientific notation outside them, so a PSD
 /// of 1.34e-8 is written `1.3416597634266836e-8`, not `0.000000013416597634266836`.
 pub fn csv_real(x: f64) -> String {
+    let mut s = String::new();
+    write_csv_real(x, &mut s);
+    s
+}
+
+/// [`csv_real`] appended to `out`.
+pub fn write_csv_real(x: f64, out: &mut String) {
+    use std::fmt::Write;
     let a = x.abs();
-    if a == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
-        format!("{x}")
+    let r = if a == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&a) {
+        write!(out, "{x}")
     } else {
-        format!("{x:e}")
-    }
+        write!(out, "{x:e}")
+    };
+    r.expect("a String takes any text");
 }
 
 #[cfg(test)]
