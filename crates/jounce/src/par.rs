@@ -67,8 +67,11 @@ pub(crate) mod prelude {
 
 /// Matrices of at least this dimension are decomposed by faer on all of rayon's threads
 /// ([`faer_par`]); below, on the calling thread. Measured on the 2-core W6 machine
-/// (BENCHMARKS.md, "`modes` on two threads"): see there for the choice.
-pub(crate) const FAER_PARALLEL_MIN_DIM: usize = 512;
+/// (BENCHMARKS.md, "`modes` on two threads"): faer's general eigen-decomposition of the
+/// state matrix on two threads was 25–30 % slower than on one at 1,000–1,200, even at 1,600,
+/// 10 % faster at 2,000 and 5 % at 4,000; the symmetric solve and the products gain from
+/// 2,000 on.
+pub(crate) const FAER_PARALLEL_MIN_DIM: usize = 1600;
 
 /// The parallelism for one of faer's dense decompositions (or products) of dimension `dim`:
 /// `Par::rayon(0)` (rayon's pool, created once for the process) from

@@ -517,15 +517,18 @@ fn complex_shape_summary(
             *x /= total;
         }
     }
+    // |ψᵢ| once each (a `hypot`; the comparisons of `max_by` took two per element).
+    let norms: Vec<f64> = psi.iter().map(|p| p.norm()).collect();
     let imax = (0..n)
-        .max_by(|a, b| psi[*a].norm().total_cmp(&psi[*b].norm()))
+        .max_by(|a, b| norms[*a].total_cmp(&norms[*b]))
         .unwrap_or(0);
-    let reference = psi[imax];
-    let mag: Vec<f64> = psi.iter().map(|p| p.norm() / reference.norm()).collect();
+    let (reference, ref_norm) = (psi[imax], norms[imax]);
+    let mag: Vec<f64> = norms.iter().map(|p| p / ref_norm).collect();
     let phase: Vec<f64> = psi
         .iter()
-        .map(|p| {
-            if p.norm() <= 1e-12 * reference.norm() {
+        .zip(&norms)
+        .map(|(p, &norm)| {
+            if norm <= 1e-12 * ref_norm {
                 0.0
             } else {
                 let r = p / reference;
@@ -713,18 +716,22 @@ mod tests {
         b.build().expect("a valid chain")
     }
 
-    /// Above the parallel threshold (state matrix 2·300 = 600 ≥ `FAER_PARALLEL_MIN_DIM`), the
-    /// modes from the parallel decompositions (and from the sequential ones) equal the closed
-    /// form of a proportionally damped uniform chain: undamped frequencies to 1e-10 relative,
-    /// each pole to 1e-10 of the largest |λ| (the accuracy of a backward-stable
-    /// eigen-solver), damping ratios to 1e-10 (relative 1e-10 for all but the lowest modes,
-    /// whose ζ is set by Re λ, small against |λ|max).
+    /// Above the parallel threshold (state matrix 2·800 = 1,600 = `FAER_PARALLEL_MIN_DIM`: the
+    /// dispatch of `modes` itself), the modes equal the closed form of a proportionally damped
+    /// uniform chain: undamped frequencies to 1e-10 relative, each pole to 1e-10 of the largest
+    /// |λ| (what a backward-stable eigen-solver guarantees), damping ratios to 1e-10 relative
+    /// where ζ ≥ 0.01 and below to what that pole accuracy allows (ζ = −Re λ/|λ|: 1e-10·|λ|max/|λ|).
+    /// (~3 s in release; ignored in unoptimised builds, where faer takes minutes for it.)
     #[cfg(feature = "parallel")]
+    #[cfg_attr(
+        debug_assertions,
+        ignore = "minutes without optimisation; run with --release"
+    )]
     #[test]
     fn parallel_modes_equal_the_closed_form_of_a_uniform_chain() {
-        let (n, m, k) = (300usize, 50.0f64, 1e5f64);
+        let (n, m, k) = (800usize, 50.0f64, 1e5f64);
         let w_max = 2.0 * (k / m).sqrt();
-        // ζ = 0.1 at the top of the spectrum, 2.6e-4 at its bottom.
+        // ζ = 0.1 at the top of the spectrum, 1e-4 at its bottom.
         let beta = 0.2 / w_max;
         let model = uniform_chain(n, m, k, beta);
         assert!(2 * n >= crate::par::FAER_PARALLEL_MIN_DIM);
@@ -735,57 +742,45 @@ mod tests {
                 w_max * x.sin()
             })
             .collect();
-        // (`parallel_and_sequential_modes_agree_above_the_threshold` compares with `Par::Seq`.)
-        for par in [Par::rayon(2)] {
-            let r = modes_with(&model, |_| par).unwrap();
-            assert!(r.proportional_damping);
-            assert_eq!(r.modes.len(), n);
-            for (mode, &w) in r.modes.iter().zip(&exact) {
-                let zeta = beta * w / 2.0;
-                let (wd, sigma) = (w * (1.0 - zeta * zeta).sqrt(), -zeta * w);
-                assert!(
-                    (mode.undamped_hz * two_pi - w).abs() <= 1e-10 * w,
-                    "{par:?}: undamped {} against {}",
-                    mode.undamped_hz * two_pi,
-                    w
-                );
-                assert_eq!(mode.kind, ModeKind::Underdamped);
-                let p = mode.poles[0];
-                let err = (p[0] - sigma).hypot(p[1] - wd);
-                assert!(
-                    err <= 1e-10 * w_max,
-                    "{par:?}: pole {p:?} against {sigma} ± {wd}i"
-                );
-                let z = mode.damping_ratio.unwrap();
-                assert!(
-                    (z - zeta).abs() <= 1e-10 * zeta.max(1e-2),
-                    "{par:?}: ζ {z} against {zeta}"
-                );
-                // The shapes are real (proportional damping): the complex shape is the
-                // undamped one (MAC 1; its magnitudes to the eigenvector accuracy of the close
-                // upper modes, ε‖A‖/gap ≈ 1e-8 here).
-                assert!(
-                    mode.mac.unwrap() > 1.0 - 1e-10,
-                    "{par:?}: MAC {:?}",
-                    mode.mac
-                );
-                for (a, b) in mode.complex_shape_magnitude.iter().zip(&mode.shape) {
-                    assert!(
-                        (a - b.abs()).abs() <= 1e-6,
-                        "{par:?}: |ψ| {a} against |φ| {b}"
-                    );
-                }
+        let r = modes(&model).unwrap();
+        assert!(r.proportional_damping);
+        assert_eq!(r.modes.len(), n);
+        for (mode, &w) in r.modes.iter().zip(&exact) {
+            let zeta = beta * w / 2.0;
+            let (wd, sigma) = (w * (1.0 - zeta * zeta).sqrt(), -zeta * w);
+            assert!(
+                (mode.undamped_hz * two_pi - w).abs() <= 1e-10 * w,
+                "undamped {} against {}",
+                mode.undamped_hz * two_pi,
+                w
+            );
+            assert_eq!(mode.kind, ModeKind::Underdamped);
+            let p = mode.poles[0];
+            let err = (p[0] - sigma).hypot(p[1] - wd);
+            assert!(err <= 1e-10 * w_max, "pole {p:?} against {sigma} ± {wd}i");
+            let z = mode.damping_ratio.unwrap();
+            let tol = match zeta >= 1e-2 {
+                true => 1e-10 * zeta,
+                false => 1e-10 * w_max / w,
+            };
+            assert!((z - zeta).abs() <= tol, "ζ {z} against {zeta}");
+            // The shapes are real (proportional damping): the complex shape is the undamped
+            // one (MAC 1; its magnitudes to the eigenvector accuracy of the close upper
+            // modes, ε‖A‖/gap ≈ 1e-8 here).
+            assert!(mode.mac.unwrap() > 1.0 - 1e-10, "MAC {:?}", mode.mac);
+            for (a, b) in mode.complex_shape_magnitude.iter().zip(&mode.shape) {
+                assert!((a - b.abs()).abs() <= 1e-6, "|ψ| {a} against |φ| {b}");
             }
         }
     }
 
-    /// The parallel and the sequential decompositions of a non-proportionally damped chain
-    /// above the threshold give the same modes: frequencies and damping ratios to 1e-10
-    /// relative (ζ: of max(ζ, 1e-2), see above), complex shapes (normalised to their largest
-    /// component) to 1e-8, the same pairing.
+    /// The parallel and the sequential decompositions (every step forced, whatever the
+    /// threshold) of a non-proportionally damped chain give the same modes: frequencies and
+    /// damping ratios to 1e-10 relative (ζ: of max(ζ, 1e-2), see above), shapes (normalised to
+    /// their largest component) to 1e-8, the same kinds and dominant DOFs.
     #[cfg(feature = "parallel")]
     #[test]
-    fn parallel_and_sequential_modes_agree_above_the_threshold() {
+    fn parallel_and_sequential_modes_agree() {
         use crate::model::builder::test_chain;
         let model = test_chain(300, 300.0);
         let par = modes_with(&model, |_| Par::rayon(2)).unwrap();
