@@ -80,13 +80,14 @@ pub(crate) const FAER_PARALLEL_MIN_DIM: usize = 1600;
 /// paths (10–100 DOFs) therefore never reach rayon from faer.
 pub(crate) fn faer_par(dim: usize) -> faer::Par {
     faer_sequential_by_default();
+    // Never true without `parallel` (one thread).
+    let large = dim >= FAER_PARALLEL_MIN_DIM && current_num_threads() > 1;
     #[cfg(feature = "parallel")]
-    {
-        if dim >= FAER_PARALLEL_MIN_DIM && current_num_threads() > 1 {
-            return faer::Par::rayon(0);
-        }
+    if large {
+        return faer::Par::rayon(0);
     }
-    let _ = dim;
+    #[cfg(not(feature = "parallel"))]
+    let _ = large;
     faer::Par::Seq
 }
 

@@ -157,10 +157,7 @@ pub(crate) fn undamped_with(
 /// vectors `U[:, j] ± i·U[:, j + 1]`). faer's `Mat::eigen` makes the same decomposition and
 /// then expands it into a complex `n × n` matrix (twice the memory, and a copy) that modal
 /// analysis does not need: it reads half of the vectors' rows.
-pub(crate) fn real_eigen(
-    a: MatRef<'_, f64>,
-    par: Par,
-) -> Result<(Vec<f64>, Vec<f64>, Mat<f64>), EigenError> {
+pub(crate) fn real_eigen(a: MatRef<'_, f64>, par: Par) -> Result<RealEigen, EigenError> {
     let n = a.nrows();
     let mut re = Diag::<f64>::zeros(n);
     let mut im = Diag::<f64>::zeros(n);
@@ -183,7 +180,16 @@ pub(crate) fn real_eigen(
         default(),
     )
     .map_err(|_| EigenError::NoConvergence)?;
-    let re = re.column_vector().iter().copied().collect();
-    let im = im.column_vector().iter().copied().collect();
-    Ok((re, im, u))
+    Ok(RealEigen {
+        re: re.column_vector().iter().copied().collect(),
+        im: im.column_vector().iter().copied().collect(),
+        u,
+    })
+}
+
+/// [`real_eigen`]'s result: eigenvalue `i` is `re[i] + i·im[i]`; `u` the vectors, packed.
+pub(crate) struct RealEigen {
+    pub(crate) re: Vec<f64>,
+    pub(crate) im: Vec<f64>,
+    pub(crate) u: Mat<f64>,
 }

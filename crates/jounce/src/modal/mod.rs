@@ -358,10 +358,10 @@ pub(crate) fn modes_with(
     let und = undamped_with(&model.mass, &model.stiffness, par(n))?;
     let ss = StateSpace::from_model(model).map_err(|_| ModalError::MassNotPositiveDefinite)?;
     let dim = ss.a.nrows();
-    let (re, im, u) = real_eigen(ss.a.as_ref(), par(dim))?;
+    let evd = real_eigen(ss.a.as_ref(), par(dim))?;
     drop(ss);
-    let roots = roots_from_real_evd(n, &re, &im, u.as_ref());
-    drop(u);
+    let roots = roots_from_real_evd(n, &evd.re, &evd.im, evd.u.as_ref());
+    drop(evd);
     let modes = finish(model, &und, roots, &vec![true; n], None, par(n)).expect("not strict");
     let proportional_damping = is_classically_damped(model);
     Ok(ModalResult {
