@@ -74,9 +74,9 @@ pub(crate) fn undamped_with(
     par: Par,
 ) -> Result<UndampedModes, EigenError> {
     let n = mass.nrows();
-    // A diagonal M (every model without rotations coupled by a joint or an offset CG) needs no
-    // Cholesky: L = diag(√m), and L⁻¹ K L⁻ᵀ is a scaling (the O(n³) triangular solves cost as
-    // much as the eigen-decomposition's reduction at 2,000 DOFs).
+    // A diagonal M (the W6 chain and ladder, for instance) needs no Cholesky: L = diag(√m), and
+    // L⁻¹ K L⁻ᵀ and the shapes' back-substitution are scalings instead of three O(n³)
+    // triangular solves.
     let diagonal = (0..n).all(|j| (0..n).all(|i| i == j || mass[(i, j)] == 0.0));
     let lower = if diagonal {
         if !(0..n).all(|i| mass[(i, i)] > 0.0 && mass[(i, i)].is_finite()) {
