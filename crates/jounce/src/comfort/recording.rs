@@ -75,8 +75,8 @@ fn join<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
 }
 
 /// The bytes the fast path reads at a time (and about the largest block of rows it returns):
-/// small enough that a block's rows, values and filter lanes stay in the caches (4 MiB cost
-/// about 10 % more CPU and 2.7 times the page faults).
+/// small enough that a block's rows, values and filter lanes stay in the caches (4 MiB took
+/// about 30 % more CPU and 2.7 times the page faults on the benchmark file).
 const CHUNK: usize = 1 << 20;
 
 /// Rows of numbers, row after row (`width` values each), and the line of each row.
