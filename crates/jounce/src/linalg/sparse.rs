@@ -190,15 +190,7 @@ impl Csc {
         for c in 0..x.ncols() {
             let xc = x.col(c);
             let mut yc = y.col_mut(c);
-            for j in 0..self.ncols {
-                let xj = xc[j];
-                if xj == 0.0 {
-                    continue;
-                }
-                for (i, v) in self.col(j) {
-                    yc[i] += v * xj;
-                }
-            }
+            self.accumulate(|j| xc[j], |i, v| yc[i] += v);
         }
         y
     }
@@ -206,13 +198,18 @@ impl Csc {
     /// `y = A·x`.
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         y.fill(0.0);
+        self.accumulate(|j| x[j], |i, v| y[i] += v);
+    }
+
+    /// `add(i, a_ij·x_j)` for every stored `a_ij` (columns with `x_j = 0` skipped).
+    fn accumulate(&self, x: impl Fn(usize) -> f64, mut add: impl FnMut(usize, f64)) {
         for j in 0..self.ncols {
-            let xj = x[j];
+            let xj = x(j);
             if xj == 0.0 {
                 continue;
             }
             for (i, v) in self.col(j) {
-                y[i] += v * xj;
+                add(i, v * xj);
             }
         }
     }

@@ -692,28 +692,13 @@ mod tests {
     /// frequency ωⱼ√(1 − ζⱼ²).
     #[cfg(feature = "parallel")]
     fn uniform_chain(n: usize, m: f64, k: f64, beta: f64) -> Model {
-        use crate::model::builder::ModelBuilder;
-        use crate::model::Dof;
-        let mut b = ModelBuilder::new(format!("uniform-chain-{n}"));
-        for i in 0..n {
-            b = b
-                .body(format!("b{i}"), m)
-                .dofs([Dof::Z])
-                .cg([0.0, 0.0, 0.3 + 0.01 * i as f64]);
-        }
-        b = b
-            .contact("patch", 0.0)
-            .spring_damper("s0", "road.patch", "b0", k, beta * k);
-        for i in 1..n {
-            b = b.spring_damper(
-                format!("s{i}"),
-                format!("b{}", i - 1),
-                format!("b{i}"),
-                k,
-                beta * k,
-            );
-        }
-        b.build().expect("a valid chain")
+        crate::model::builder::chain_of(
+            &format!("uniform-chain-{n}"),
+            n,
+            |_| m,
+            |b| b.spring_damper("s0", "road.patch", "b0", k, beta * k),
+            |_| (k, beta * k),
+        )
     }
 
     /// Above the parallel threshold (state matrix 2·800 = 1,600 = `FAER_PARALLEL_MIN_DIM`: the

@@ -477,27 +477,45 @@ fn stop(gap: f64, stiffness: f64) -> StopSpec {
 /// dampings (N·s/m). For the library's own tests of large sparse models.
 #[cfg(test)]
 pub(crate) fn test_chain(n: usize, c: f64) -> super::Model {
+    chain_of(
+        &format!("chain-{n}"),
+        n,
+        |i| 50.0 * (1.0 + 0.1 * ((i * 7) % 11) as f64 / 11.0),
+        |b| b.tire("tire", "road.patch", "b0", 2e5),
+        |i| {
+            let k = 1e5 * (1.0 + 0.1 * ((i * 5) % 13) as f64 / 13.0);
+            (k, c * (1.0 + 0.5 * ((i * 3) % 7) as f64 / 7.0))
+        },
+    )
+}
+
+/// A chain of `n` one-DOF (z) bodies `b0` … of masses `mass(i)`, `b0` joined to the contact
+/// `patch` by `ground`, body `i` to body `i − 1` by a spring–damper of `link(i)` = (k, c).
+#[cfg(test)]
+pub(crate) fn chain_of(
+    name: &str,
+    n: usize,
+    mass: impl Fn(usize) -> f64,
+    ground: impl FnOnce(ModelBuilder) -> ModelBuilder,
+    link: impl Fn(usize) -> (f64, f64),
+) -> super::Model {
     use super::Dof;
-    let mut b = ModelBuilder::new(format!("chain-{n}"));
+    let mut b = ModelBuilder::new(name);
     for i in 0..n {
-        let m = 50.0 * (1.0 + 0.1 * ((i * 7) % 11) as f64 / 11.0);
         b = b
-            .body(format!("b{i}"), m)
+            .body(format!("b{i}"), mass(i))
             .dofs([Dof::Z])
             .cg([0.0, 0.0, 0.3 + 0.01 * i as f64]);
     }
-    b = b
-        .contact("patch", 0.0)
-        .tire("tire", "road.patch", "b0", 2e5);
+    b = ground(b.contact("patch", 0.0));
     for i in 1..n {
-        let k = 1e5 * (1.0 + 0.1 * ((i * 5) % 13) as f64 / 13.0);
-        let d = c * (1.0 + 0.5 * ((i * 3) % 7) as f64 / 7.0);
+        let (k, c) = link(i);
         b = b.spring_damper(
             format!("s{i}"),
             format!("b{}", i - 1),
             format!("b{i}"),
             k,
-            d,
+            c,
         );
     }
     b.build().expect("the test chain is a valid model")
