@@ -61,8 +61,8 @@ impl UndampedModes {
 
 /// Solve `K φ = ω² M φ` for symmetric K and symmetric positive definite M via Cholesky
 /// (`M = LLᵀ`, then the symmetric eigenproblem of `L⁻¹ K L⁻ᵀ`). A large problem (from
-/// [`crate::par::FAER_PARALLEL_MIN_DIM`]) runs on all threads, a small one on the calling
-/// thread ([`crate::par::faer_par`]).
+/// dimension 1,600, `par::FAER_PARALLEL_MIN_DIM`) runs on all threads, a small one on the
+/// calling thread (`par::faer_par`).
 pub fn undamped(mass: &Mat<f64>, stiffness: &Mat<f64>) -> Result<UndampedModes, EigenError> {
     undamped_with(mass, stiffness, crate::par::faer_par(mass.nrows()))
 }

@@ -340,7 +340,7 @@ fn roots_from_real_evd(n: usize, re: &[f64], im: &[f64], u: faer::MatRef<'_, f64
 
 /// Full modal analysis of an assembled model. The dense decompositions (`K φ = ω² M φ`, the
 /// state matrix's eigenvalues) of a large model run on all threads, a small model's on the
-/// calling thread ([`crate::par::faer_par`]).
+/// calling thread (`par::faer_par`).
 pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
     modes_with(model, crate::par::faer_par)
 }
