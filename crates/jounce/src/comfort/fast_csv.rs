@@ -212,8 +212,14 @@ pub(super) fn fast_lines(text: &[u8], first_line: usize, width: usize, out: &mut
 /// The rows of `text` that the AVX2 path takes from its start (bytes and rows used).
 #[cfg(target_arch = "x86_64")]
 fn simd_rows(text: &[u8], width: usize, values: &mut Vec<f64>) -> (usize, usize) {
-    // SAFETY: called only when the CPU has AVX2 (`has_avx2_fma`).
-    unsafe { simd::rows(text, width, values) }
+    thread_local! {
+        // The index and cell buffers, allocated once per thread (not per call).
+        static SCRATCH: std::cell::RefCell<simd::Scratch> = std::cell::RefCell::new(simd::Scratch::new());
+    }
+    SCRATCH.with_borrow_mut(|scratch| {
+        // SAFETY: called only when the CPU has AVX2 (`has_avx2_fma`).
+        unsafe { simd::rows(text, width, values, scratch) }
+    })
 }
 
 #[cfg(not(target_arch = "x86_64"))]
@@ -237,12 +243,24 @@ fn fast_lines_with(
     let mut p = 0;
     let mut rows = 0;
     let mut ok = true;
+    // Where `bulk` is tried next, and how far the scalar loop reads after a row that `bulk` did
+    // not take: doubled (256 B … 64 KiB) while `bulk` takes few rows, so that a text of cells it
+    // never takes (exponents, long mantissas) costs one index of 8 KiB per 64 KiB, not per row.
+    let (mut next_bulk, mut backoff) = (0, 0);
     while p < text.len() {
-        let (used, taken) = bulk(&text[p..], width, &mut values);
-        p += used;
-        rows += taken;
-        if p == text.len() {
-            break;
+        if p >= next_bulk {
+            let (used, taken) = bulk(&text[p..], width, &mut values);
+            p += used;
+            rows += taken;
+            if p == text.len() {
+                break;
+            }
+            backoff = if taken >= 64 {
+                0
+            } else {
+                (2 * backoff).clamp(256, 1 << 16)
+            };
+            next_bulk = p + backoff;
         }
         if !fast_cells(text, &mut p, width, &mut values) {
             ok = false;
@@ -273,6 +291,23 @@ mod simd {
 
     /// Text bytes indexed at a time (a multiple of 64).
     const PIECE: usize = 8192;
+
+    /// The buffers of [`rows`]: the separators of a piece, and its cells' mantissas and scales.
+    pub(super) struct Scratch {
+        seps: Vec<u32>,
+        mantissas: Vec<u64>,
+        scales: Vec<f64>,
+    }
+
+    impl Scratch {
+        pub(super) fn new() -> Self {
+            Scratch {
+                seps: vec![0; PIECE],
+                mantissas: vec![0; PIECE],
+                scales: vec![0.0; PIECE],
+            }
+        }
+    }
 
     /// The shuffle that right-aligns a number's digits in 16 bytes, zeros before, by
     /// `[dot position, or 16 for none][length]`.
@@ -368,11 +403,18 @@ mod simd {
     /// appended to `values`: the bytes and rows taken, up to the first row with any other cell
     /// (or one that ends otherwise than `,` … `,` then `\n` or `\r\n`), or the last 80 bytes.
     #[target_feature(enable = "avx2")]
-    pub(super) fn rows(text: &[u8], width: usize, values: &mut Vec<f64>) -> (usize, usize) {
+    pub(super) fn rows(
+        text: &[u8],
+        width: usize,
+        values: &mut Vec<f64>,
+        scratch: &mut Scratch,
+    ) -> (usize, usize) {
         let shuffles = shuffles();
-        let mut seps = vec![0u32; PIECE];
-        let mut mantissas = vec![0u64; PIECE];
-        let mut scales = vec![0f64; PIECE];
+        let Scratch {
+            seps,
+            mantissas,
+            scales,
+        } = scratch;
         let (mut p, mut rows) = (0, 0);
         loop {
             // Whole 64-byte blocks from `p`, 16 bytes left after them (the last cell's read).
@@ -380,7 +422,7 @@ mod simd {
             if to == p {
                 break;
             }
-            let n = index(text, p, to, &mut seps);
+            let n = index(text, p, to, seps);
             let (mut a, mut k, mut taken, mut stopped) = (p, 0, 0, false);
             'rows: while k + width <= n {
                 let start = a;
@@ -610,5 +652,52 @@ mod tests {
                 .zip(&want.values)
                 .all(|(a, b)| a.to_bits() == b.to_bits()));
         }
+    }
+
+    /// A text of cells the AVX2 path never takes (numpy's `%.18e`) is read by the scalar loop
+    /// with a few AVX2 tries per 64 KiB (the back-off), not one per row (each try indexes up to
+    /// 8 KiB); a plain row after them brings the AVX2 path back within 64 KiB.
+    #[test]
+    fn rows_the_bulk_path_refuses_back_off() {
+        let mut text = String::new();
+        for i in 0..40_000 {
+            text += &format!("{:.18e},{:.18e}\n", i as f64 * 1.5e-3, -(i as f64) * 0.25);
+        }
+        let odd = text.len();
+        for i in 0..20_000 {
+            text += &format!("{:.6},{:.6}\n", i as f64 * 1.5e-3, -(i as f64) * 0.25);
+        }
+        let tries = std::cell::Cell::new(Vec::new());
+        let mut out = RowBlock::default();
+        let ok = fast_lines_with(text.as_bytes(), 1, 2, &mut out, |t, w, v| {
+            let mut at = tries.take();
+            at.push(text.len() - t.len());
+            tries.set(at);
+            simd_rows(t, w, v)
+        });
+        assert!(ok);
+        assert_eq!(out.len(), 60_000);
+        let at = tries.take();
+        let early = at.iter().filter(|&&p| p < odd).count();
+        assert!(early <= 5 + odd / (1 << 15), "{early} tries in {odd} bytes");
+        if has_avx2_fma() {
+            // The plain rows are read by the AVX2 path again soon after the odd ones.
+            assert!(
+                at.iter().any(|&p| p >= odd && p < odd + (1 << 16) + 100),
+                "{at:?}"
+            );
+        }
+        let (_, want) = {
+            let mut o = RowBlock::default();
+            (
+                fast_lines_with(text.as_bytes(), 1, 2, &mut o, |_, _, _| (0, 0)),
+                o,
+            )
+        };
+        assert!(out
+            .values
+            .iter()
+            .zip(&want.values)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 }
