@@ -35,10 +35,14 @@ impl<R: Read> Read for Counting<R> {
 
 /// The cells of a record: its fields split further on `;` and whitespace, empty ones dropped.
 fn cells(rec: &csv::StringRecord) -> impl Iterator<Item = &str> {
-    rec.iter().flat_map(|f| {
-        f.split(|c: char| c == ';' || c == ',' || c.is_whitespace())
-            .filter(|c| !c.is_empty())
-    })
+    rec.iter().flat_map(cells_of)
+}
+
+/// The cells of one field of a record (split on `;` and whitespace, empty ones dropped).
+fn cells_of(field: &str) -> impl Iterator<Item = &str> {
+    field
+        .split(|c: char| c == ';' || c == ',' || c.is_whitespace())
+        .filter(|c| !c.is_empty())
 }
 
 /// Whether a cell reads as a number written with a decimal comma (`0,0314`, `-1,5`).
@@ -290,7 +294,11 @@ impl<R: Read> RecordingReader<R> {
             };
             self.rec = rec;
             match cells(&self.rec).next() {
-                None => continue,
+                // A blank line; a line of commas only is a row of missing values (`parse`).
+                None if self.rec.len() <= 1 && !self.rec.iter().any(|f| f.contains(';')) => {
+                    continue
+                }
+                None => {}
                 Some(c) if c.starts_with('#') => continue,
                 Some(_) => {}
             }
@@ -328,6 +336,25 @@ impl<R: Read> RecordingReader<R> {
                 "write numbers with a decimal point ({}); separate columns with commas, semicolons or spaces",
                 c.replace(',', ".")
             )));
+        }
+        // An empty field before the last one (`0.1,,0.3`, `,0.2,0.3`, `0.1;;0.3`) is a missing
+        // value: reading on would shift every column after it. (A trailing separator shifts
+        // nothing.)
+        let fields: Vec<&str> = self.rec.iter().flat_map(|f| f.split(';')).collect();
+        if let Some(k) = (0..fields.len().saturating_sub(1)).find(|&k| fields[k].trim().is_empty())
+        {
+            let column: usize = fields[..k].iter().map(|f| cells_of(f).count()).sum();
+            return Err(DataError::at(
+                Some(line),
+                format!(
+                    "field {} is empty: no value for column `{}`",
+                    k + 1,
+                    self.columns.get(column).map_or("?", |s| s.as_str())
+                ),
+            )
+            .with_help(
+                "write every value; an empty field between separators would shift the columns after it",
+            ));
         }
         let mut bad: Option<(usize, String)> = None;
         for (i, c) in cells(&self.rec).enumerate() {
@@ -603,6 +630,30 @@ mod tests {
         }
         // Commas as separators (with spaces around them) are still columns.
         let (_, r) = rows("t, z\n0, 1\n0.5 ,2\n", &["z"]).unwrap();
+        assert_eq!(r, vec![(2, vec![0.0, 1.0]), (3, vec![0.5, 2.0])]);
+    }
+
+    /// An empty field before the last (a missing value) is refused on its line, naming the
+    /// column it leaves without a value; a trailing separator, and spaces around separators, are
+    /// not empty fields.
+    #[test]
+    fn empty_fields_are_refused() {
+        for (text, line, column) in [
+            ("t,z\n0,1\n0.001,,2\n", 3, "z"),
+            ("t,z\n,1\n", 2, "t"),
+            ("x,y,z\n0.1,0.2,0.3\n0.1, ,0.3\n", 3, "y"),
+            ("t;z\n0;1\n0.5;;1\n", 3, "z"),
+            ("t,z\n0,1\n,\n", 3, "t"),
+        ] {
+            let e = rows(text, &["z"]).unwrap_err();
+            assert_eq!(e.line, Some(line), "{text:?}: {e}");
+            assert!(
+                e.message.contains(&format!("column `{column}`")),
+                "{text:?}: {e}"
+            );
+            assert!(e.help.unwrap().contains("shift"), "{text:?}");
+        }
+        let (_, r) = rows("t,z,\n0,1,\n0.5 , 2\n", &["z"]).unwrap();
         assert_eq!(r, vec![(2, vec![0.0, 1.0]), (3, vec![0.5, 2.0])]);
     }
 

@@ -201,6 +201,16 @@ impl ProfileData {
                 DataError::at(line, format!("cannot read the row: {e}"))
             })?;
             let line = record.position().map(|p| p.line() as usize);
+            // Between commas or semicolons an empty field before the last is a missing value:
+            // reading on would shift the columns after it (runs of spaces are one separator).
+            let empty = (0..record.len().saturating_sub(1)).find(|&k| record[k].is_empty());
+            if let (Some(k), false) = (empty, sep == b' ') {
+                return Err(DataError::at(
+                    line,
+                    format!("field {} is empty: a missing value", k + 1),
+                )
+                .with_help("write every value; an empty field between separators would shift the columns after it"));
+            }
             let fields: Vec<&str> = record.iter().filter(|f| !f.is_empty()).collect();
             if fields.is_empty() || fields[0].starts_with('#') {
                 continue;
@@ -333,6 +343,27 @@ mod tests {
         (0..10)
             .map(|i| format!("{}{sep}{}\n", i as f64 * 0.5, (i * i) as f64))
             .collect()
+    }
+
+    /// An empty field between commas or semicolons is refused on its line (it would shift the
+    /// columns after it); a trailing separator and runs of spaces are not empty fields.
+    #[test]
+    fn empty_fields_are_refused() {
+        for (text, line) in [
+            ("x,z\n0,0\n1,,0.01\n", 3),
+            ("x;left;right\n0;;0.01;0.02\n", 2),
+            ("0,0\n,\n2,0\n", 2),
+        ] {
+            let e = ProfileData::parse(text).unwrap_err();
+            assert_eq!(e.line, Some(line), "{text:?}: {e}");
+            assert!(e.message.contains("empty"), "{text:?}: {e}");
+        }
+        let rows = |f: &dyn Fn(usize) -> String| (0..8).map(f).collect::<String>();
+        let p =
+            ProfileData::parse(&format!("x,z,\n{}", rows(&|i| format!("{i},0.01,\n")))).unwrap();
+        assert_eq!(p.x, (0..8).map(|i| i as f64).collect::<Vec<_>>());
+        let p = ProfileData::parse(&rows(&|i| format!("{i}    0.01\n"))).unwrap();
+        assert_eq!(p.tracks[0].1, vec![0.01; 8]);
     }
 
     #[test]
