@@ -25,6 +25,7 @@ use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 
 use super::inputs::{BoundInputs, Inputs};
+use crate::linalg::sparse::Csc;
 use crate::model::laws::ElementLaw;
 use crate::model::{element_matrices, statics, Model};
 
@@ -137,6 +138,29 @@ impl MassInverse<'_> {
     }
 }
 
+/// The linear rows `M⁻¹[−K −C Kᵤ Cᵤ]` as compressed rows (`rows[i]..rows[i + 1]` of `terms`,
+/// each `(state column, value)`): `blocks` hold the four matrices with row `i` of each as column
+/// `i` (of `X`, or of `M⁻¹X` with `div` = 1), row `i` divided by `div(i)`.
+fn linear_rows(
+    n: usize,
+    nc: usize,
+    blocks: &[Csc; 4],
+    div: impl Fn(usize) -> f64,
+) -> (Vec<usize>, Vec<(usize, f64)>) {
+    let placed = [(0, -1.0), (n, -1.0), (2 * n, 1.0), (2 * n + nc, 1.0)];
+    let mut rows = vec![0];
+    let mut terms = Vec::new();
+    for i in 0..n {
+        for (mat, &(offset, sign)) in blocks.iter().zip(&placed) {
+            for (j, v) in mat.col(i) {
+                terms.push((offset + j, sign * (v / div(i))));
+            }
+        }
+        rows.push(terms.len());
+    }
+    (rows, terms)
+}
+
 impl System {
     /// Compile a model with its inputs for a state `x = [q; q̇]`. Elements with linear laws go
     /// into matrices; the rest are evaluated by their law. A model with Maxwell elements is
@@ -195,26 +219,15 @@ impl System {
                 llt.solve(b)
             }
         };
-        let (ak, ac) = (solve(&lin.stiffness), solve(&lin.damping));
-        let (bw, bwd) = (solve(&lin.road_stiffness), solve(&lin.road_damping));
-        let mut rows = vec![0];
-        let mut terms = Vec::new();
-        for i in 0..n {
-            let blocks = [
-                (&ak, 0, -1.0),
-                (&ac, n, -1.0),
-                (&bw, 2 * n, 1.0),
-                (&bwd, 2 * n + nc, 1.0),
-            ];
-            for (mat, offset, sign) in blocks {
-                for j in 0..mat.ncols() {
-                    if mat[(i, j)] != 0.0 {
-                        terms.push((offset + j, sign * mat[(i, j)]));
-                    }
-                }
-            }
-            rows.push(terms.len());
-        }
+        // Row i of each block M⁻¹X is column i of its transpose.
+        let row_major = |x: &Mat<f64>| Csc::from_dense(&solve(x)).transpose();
+        let blocks = [
+            row_major(&lin.stiffness),
+            row_major(&lin.damping),
+            row_major(&lin.road_stiffness),
+            row_major(&lin.road_damping),
+        ];
+        let (rows, terms) = linear_rows(n, nc, &blocks, |_| 1.0);
         System::compile(model, inputs, &MassInverse::Dense(llt), rows, terms)
     }
 
@@ -238,24 +251,10 @@ impl System {
             n,
             nc,
         );
-        // Row i of each block is column i of its transpose (K and C are symmetric).
-        let (kur, cur) = (ku.transpose(), cu.transpose());
-        let mut rows = vec![0];
-        let mut terms = Vec::new();
-        for i in 0..n {
-            let blocks = [
-                (&k, 0, -1.0),
-                (&c, n, -1.0),
-                (&kur, 2 * n, 1.0),
-                (&cur, 2 * n + nc, 1.0),
-            ];
-            for (mat, offset, sign) in blocks {
-                for (j, v) in mat.col(i) {
-                    terms.push((offset + j, sign * (v / m[i])));
-                }
-            }
-            rows.push(terms.len());
-        }
+        // Row i of each block is column i of its transpose (K and C are symmetric); M⁻¹ is the
+        // division of row i by m_i.
+        let blocks = [k, c, ku.transpose(), cu.transpose()];
+        let (rows, terms) = linear_rows(n, nc, &blocks, |i| m[i]);
         System::compile(model, inputs, &MassInverse::Diagonal(&m), rows, terms)
     }
 
