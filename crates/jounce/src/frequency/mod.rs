@@ -41,6 +41,7 @@ use excitation::Term;
 pub use excitation::{Excitation, RoadSpeed, TrackCoupling};
 pub use faer::c64;
 pub use grid::FrequencyGrid;
+pub(crate) use sparse::pencil_of;
 pub use sparse::{SPARSE_DENSITY, SPARSE_MIN_DOFS};
 
 use crate::model::{Channel, Model};

@@ -159,32 +159,52 @@ pub(crate) fn undamped_with(
 /// analysis does not need: it reads half of the vectors' rows.
 pub(crate) fn real_eigen(a: MatRef<'_, f64>, par: Par) -> Result<RealEigen, EigenError> {
     let n = a.nrows();
+    let mut u = Mat::<f64>::zeros(n, n);
+    let (re, im) = real_evd(a, Some(u.as_mut()), par)?;
+    Ok(RealEigen { re, im, u })
+}
+
+/// The eigenvalues of a real square matrix `a` (real and imaginary parts, in the order
+/// [`real_eigen`] gives them), from its real Schur form computed without the Schur vectors:
+/// the QR sweeps then update only the active window, and neither the vectors' accumulation nor
+/// the back-substitution and the `n × n × n` product of the eigenvectors is done (at 4,000, the
+/// state matrix of a 2,000-DOF model, about a third of the full decomposition's time).
+pub(crate) fn real_eigenvalues(
+    a: MatRef<'_, f64>,
+    par: Par,
+) -> Result<(Vec<f64>, Vec<f64>), EigenError> {
+    real_evd(a, None, par)
+}
+
+/// `evd_real` with the right vectors into `u` when given.
+fn real_evd(
+    a: MatRef<'_, f64>,
+    u: Option<faer::MatMut<'_, f64>>,
+    par: Par,
+) -> Result<(Vec<f64>, Vec<f64>), EigenError> {
+    let n = a.nrows();
     let mut re = Diag::<f64>::zeros(n);
     let mut im = Diag::<f64>::zeros(n);
-    let mut u = Mat::<f64>::zeros(n, n);
-    let scratch = evd_scratch::<f64>(
-        n,
-        ComputeEigenvectors::No,
-        ComputeEigenvectors::Yes,
-        par,
-        default(),
-    );
+    let vectors = match u.is_some() {
+        true => ComputeEigenvectors::Yes,
+        false => ComputeEigenvectors::No,
+    };
+    let scratch = evd_scratch::<f64>(n, ComputeEigenvectors::No, vectors, par, default());
     evd_real(
         a,
         re.as_mut(),
         im.as_mut(),
         None,
-        Some(u.as_mut()),
+        u,
         par,
         MemStack::new(&mut MemBuffer::new(scratch)),
         default(),
     )
     .map_err(|_| EigenError::NoConvergence)?;
-    Ok(RealEigen {
-        re: re.column_vector().iter().copied().collect(),
-        im: im.column_vector().iter().copied().collect(),
-        u,
-    })
+    Ok((
+        re.column_vector().iter().copied().collect(),
+        im.column_vector().iter().copied().collect(),
+    ))
 }
 
 /// [`real_eigen`]'s result: eigenvalue `i` is `re[i] + i·im[i]`; `u` the vectors, packed.

@@ -224,7 +224,7 @@ fn refine(
 }
 
 /// The root of `m λ² + c λ + k = 0` nearest `near`.
-fn nearest_root([k, c, m]: [c64; 3], near: c64) -> Option<c64> {
+pub(super) fn nearest_root([k, c, m]: [c64; 3], near: c64) -> Option<c64> {
     if m.norm() == 0.0 {
         return None;
     }
@@ -241,7 +241,7 @@ fn nearest_root([k, c, m]: [c64; 3], near: c64) -> Option<c64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::modal::ModeKind;
+    use crate::modal::{modes_with, ModeKind, Shapes};
 
     /// The reduced path gives the full solution's modes under the cut-off: same frequencies,
     /// damping ratios, poles, energy fractions and complex shapes (the full solution is the
@@ -250,7 +250,7 @@ mod tests {
     fn modes_below_equal_the_full_solution() {
         for (n, c) in [(80, 300.0), (70, 3000.0)] {
             let m = crate::model::builder::test_chain(n, c);
-            let full = modes(&m).unwrap();
+            let full = modes_with(&m, crate::par::faer_par, Shapes::Full).unwrap();
             // A cut-off between the 8th and the 9th mode.
             let f = 0.5 * (full.modes[7].undamped_hz + full.modes[8].undamped_hz);
             let (below, reduced) = modes_below_path(&m, f).unwrap();
@@ -261,45 +261,11 @@ mod tests {
             assert_eq!(below.modes.len(), 8);
             assert_eq!(below.dofs, full.dofs);
             assert_eq!(below.proportional_damping, full.proportional_damping);
-            for (a, b) in below.modes.iter().zip(&full.modes) {
-                let ctx = format!("chain {n}, c {c}, mode at {} Hz", b.undamped_hz);
-                assert_eq!(a.kind, b.kind, "{ctx}");
-                assert_eq!(a.kind, ModeKind::Underdamped, "{ctx}");
-                assert!(
-                    (a.undamped_hz - b.undamped_hz).abs() <= 1e-12 * b.undamped_hz,
-                    "{ctx}"
-                );
-                let (da, db) = (a.damped_hz.unwrap(), b.damped_hz.unwrap());
-                assert!((da - db).abs() <= 1e-9 * db, "{ctx}: damped {da} vs {db}");
-                let (za, zb) = (a.damping_ratio.unwrap(), b.damping_ratio.unwrap());
-                assert!(
-                    (za - zb).abs() <= 1e-9 * zb.max(1e-3),
-                    "{ctx}: zeta {za} vs {zb}"
-                );
-                assert_eq!(a.dominant_dof, b.dominant_dof, "{ctx}");
-                assert!((a.mac.unwrap() - b.mac.unwrap()).abs() <= 1e-9, "{ctx}");
-                for i in 0..n {
-                    assert!(
-                        (a.energy_fractions[i] - b.energy_fractions[i]).abs() <= 1e-12,
-                        "{ctx}"
-                    );
-                    assert!(
-                        (a.complex_energy_fractions[i] - b.complex_energy_fractions[i]).abs()
-                            <= 1e-8,
-                        "{ctx}: complex energy of DOF {i}"
-                    );
-                    let (ma, mb) = (a.complex_shape_magnitude[i], b.complex_shape_magnitude[i]);
-                    assert!(
-                        (ma - mb).abs() <= 1e-7,
-                        "{ctx}: |ψ| of DOF {i}: {ma} vs {mb}"
-                    );
-                    if mb > 1e-3 {
-                        let (pa, pb) = (a.complex_shape_phase_deg[i], b.complex_shape_phase_deg[i]);
-                        let d = (pa - pb + 540.0).rem_euclid(360.0) - 180.0;
-                        assert!(d.abs() <= 1e-4, "{ctx}: phase of DOF {i}: {pa} vs {pb}");
-                    }
-                }
+            for m in &below.modes {
+                assert_eq!(m.kind, ModeKind::Underdamped, "chain {n}, c {c}");
             }
+            let ctx = format!("chain {n}, c {c}");
+            crate::modal::tests::assert_same_modes(&below.modes, &full.modes, 1e-9, 1e-7, &ctx);
         }
     }
 

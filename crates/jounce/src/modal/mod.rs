@@ -18,6 +18,7 @@ use crate::model::state_space::StateSpace;
 use crate::model::Model;
 
 mod below;
+mod inverse;
 pub use below::modes_below;
 
 /// Why a modal analysis failed: the eigen solve's error (the state-space form fails the same way).
@@ -288,17 +289,31 @@ fn joint_energy_fractions(model: &Model, phi: &[f64]) -> Vec<f64> {
     e
 }
 
-/// The damped roots (pairs counted once, by their Im > 0 member; rigid-body poles left out) of
-/// a real eigen-decomposition in LAPACK's packing ([`real_eigen`]), each with the first `n`
-/// components (the displacements) of its vector, in the order of the eigenvalues: what
-/// `Mat::eigen`'s complex `λ`, `U` gave, without expanding `U`.
-fn roots_from_real_evd(n: usize, re: &[f64], im: &[f64], u: faer::MatRef<'_, f64>) -> Vec<Root> {
+/// A damped root in a real eigen-decomposition's list of eigenvalues (LAPACK's packing, as
+/// [`real_eigen`] and [`crate::linalg::eigen::real_eigenvalues`] give it): a complex pair is
+/// counted once, by its Im > 0 member; rigid-body poles are left out.
+struct Pole {
+    /// The eigenvalue (its imaginary part set to 0 when it is real to 1e-9 of its modulus).
+    lambda: c64,
+    /// Whether it is one of a complex-conjugate pair.
+    pair: bool,
+    /// Its index in the list.
+    index: usize,
+    /// The first index of its block: `index` for a real eigenvalue, `index` or `index − 1`
+    /// for a member of a pair (whose vectors are columns `block`, `block + 1`).
+    block: usize,
+    /// Whether its eigenvalue is stored as a 2 × 2 block (a complex pair in the Schur form).
+    in_pair_block: bool,
+}
+
+/// The damped roots of a list of eigenvalues `re[i] + i·im[i]` (see [`Pole`]), in its order.
+fn poles(re: &[f64], im: &[f64]) -> Vec<Pole> {
     let dim = re.len();
     let scale = (0..dim)
         .map(|i| c64::new(re[i], im[i]).norm())
         .fold(0.0, f64::max)
         .max(1e-300);
-    let mut roots: Vec<Root> = Vec::new();
+    let mut out = Vec::new();
     // 2n roots, and one more per Maxwell element (its internal state; usually a real root that
     // no undamped mode claims).
     let mut i = 0;
@@ -318,38 +333,70 @@ fn roots_from_real_evd(n: usize, re: &[f64], im: &[f64], u: faer::MatRef<'_, f64
             if !is_real && l.im < 0.0 {
                 continue; // the conjugate of a pair already counted
             }
-            let shape: Vec<c64> = if width == 1 {
-                (0..n).map(|r| c64::new(u[(r, k)], 0.0)).collect()
-            } else {
-                // U[:, i] + i·U[:, i + 1] belongs to λᵢ, its conjugate to λᵢ₊₁.
-                let sign = if k == i { 1.0 } else { -1.0 };
-                (0..n)
-                    .map(|r| c64::new(u[(r, i)], sign * u[(r, i + 1)]))
-                    .collect()
-            };
-            roots.push(Root {
+            out.push(Pole {
                 lambda: if is_real { c64::new(l.re, 0.0) } else { l },
-                shape,
                 pair: !is_real,
+                index: k,
+                block: i,
+                in_pair_block: width == 2,
             });
         }
         i += width;
     }
-    roots
+    out
+}
+
+/// The damped roots of a real eigen-decomposition ([`real_eigen`]), each with the first `n`
+/// components (the displacements) of its vector, in the order of the eigenvalues: what
+/// `Mat::eigen`'s complex `λ`, `U` gave, without expanding `U`.
+fn roots_from_real_evd(n: usize, re: &[f64], im: &[f64], u: faer::MatRef<'_, f64>) -> Vec<Root> {
+    poles(re, im)
+        .into_iter()
+        .map(|p| {
+            let i = p.block;
+            let shape: Vec<c64> = if !p.in_pair_block {
+                (0..n).map(|r| c64::new(u[(r, i)], 0.0)).collect()
+            } else {
+                // U[:, i] + i·U[:, i + 1] belongs to λᵢ, its conjugate to λᵢ₊₁.
+                let sign = if p.index == i { 1.0 } else { -1.0 };
+                (0..n)
+                    .map(|r| c64::new(u[(r, i)], sign * u[(r, i + 1)]))
+                    .collect()
+            };
+            Root {
+                lambda: p.lambda,
+                shape,
+                pair: p.pair,
+            }
+        })
+        .collect()
 }
 
 /// Full modal analysis of an assembled model. The dense decompositions (`K φ = ω² M φ`, the
 /// state matrix's eigenvalues) of a large model run on all threads, a small model's on the
 /// calling thread (`par::faer_par`).
 pub fn modes(model: &Model) -> Result<ModalResult, ModalError> {
-    modes_with(model, crate::par::faer_par)
+    modes_with(model, crate::par::faer_par, Shapes::Auto)
+}
+
+/// Where the damped roots' shapes come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Shapes {
+    /// Inverse iteration on the sparse pencil where it applies (`inverse.rs`), else the full
+    /// decomposition.
+    Auto,
+    /// The eigenvectors of the full decomposition of the state matrix (the tests' reference).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Full,
 }
 
 /// [`modes`] with the parallelism of each dense step chosen by `par` from its dimension (the
-/// tests run the parallel and the sequential decompositions of one model).
+/// tests run the parallel and the sequential decompositions of one model) and the source of
+/// the shapes (the tests compare both).
 pub(crate) fn modes_with(
     model: &Model,
     par: impl Fn(usize) -> Par,
+    shapes: Shapes,
 ) -> Result<ModalResult, ModalError> {
     if let Some(names) = model.frequency_dependent() {
         return Err(ModalError::FrequencyDependent(names));
@@ -358,10 +405,21 @@ pub(crate) fn modes_with(
     let und = undamped_with(&model.mass, &model.stiffness, par(n))?;
     let ss = StateSpace::from_model(model).map_err(|_| ModalError::MassNotPositiveDefinite)?;
     let dim = ss.a.nrows();
-    let evd = real_eigen(ss.a.as_ref(), par(dim))?;
-    drop(ss);
-    let roots = roots_from_real_evd(n, &evd.re, &evd.im, evd.u.as_ref());
-    drop(evd);
+    // A large sparse model: the eigenvalues alone, the shapes from its sparse pencil
+    // (`inverse.rs`); otherwise, or when one of that method's checks fails, the full
+    // decomposition.
+    let inverse = match shapes {
+        Shapes::Auto => inverse::roots(model, ss.a.as_ref(), par(dim))?,
+        Shapes::Full => None,
+    };
+    let roots = match inverse {
+        Some(roots) => roots,
+        None => {
+            let evd = real_eigen(ss.a.as_ref(), par(dim))?;
+            drop(ss);
+            roots_from_real_evd(n, &evd.re, &evd.im, evd.u.as_ref())
+        }
+    };
     let modes = finish(model, &und, roots, &vec![true; n], None, par(n)).expect("not strict");
     let proportional_damping = is_classically_damped(model);
     Ok(ModalResult {
@@ -768,34 +826,92 @@ mod tests {
     fn parallel_and_sequential_modes_agree() {
         use crate::model::builder::test_chain;
         let model = test_chain(300, 300.0);
-        let par = modes_with(&model, |_| Par::rayon(2)).unwrap();
-        let seq = modes_with(&model, |_| Par::Seq).unwrap();
-        assert!(!seq.proportional_damping);
-        assert_eq!(par.modes.len(), seq.modes.len());
-        let rel = |a: f64, b: f64, floor: f64| (a - b).abs() <= 1e-10 * b.abs().max(floor);
-        for (a, b) in par.modes.iter().zip(&seq.modes) {
-            assert!(rel(a.undamped_hz, b.undamped_hz, 0.0));
-            assert!(rel(a.damped_hz.unwrap(), b.damped_hz.unwrap(), 0.0));
-            assert!(rel(
-                a.damping_ratio.unwrap(),
-                b.damping_ratio.unwrap(),
-                1e-2
-            ));
-            assert_eq!(a.kind, b.kind);
-            assert_eq!(a.dominant_dof, b.dominant_dof);
-            for (x, y) in a.shape.iter().zip(&b.shape) {
-                assert!((x - y).abs() <= 1e-8);
+        for shapes in [Shapes::Auto, Shapes::Full] {
+            let par = modes_with(&model, |_| Par::rayon(2), shapes).unwrap();
+            let seq = modes_with(&model, |_| Par::Seq, shapes).unwrap();
+            assert!(!seq.proportional_damping);
+            assert_eq!(par.modes.len(), seq.modes.len());
+            assert_same_modes(&par.modes, &seq.modes, 1e-10, 1e-8, &format!("{shapes:?}"));
+        }
+    }
+
+    /// `a` and `b` (zipped) are the same modes: kinds and dominant DOFs equal; undamped and
+    /// damped frequencies to `value` relative, ζ to `value` of max(ζ, 1e-2); shapes, their
+    /// magnitudes, energy fractions and MAC to `shape` absolute (all normalised to 1), and the
+    /// phase of every component of magnitude above 1e-3 to `10 · shape / magnitude` rad.
+    pub(super) fn assert_same_modes(a: &[Mode], b: &[Mode], value: f64, shape: f64, ctx: &str) {
+        let rel = |x: f64, y: f64| (x - y).abs() <= value * y.abs();
+        for (a, b) in a.iter().zip(b) {
+            let ctx = format!("{ctx}, mode at {} Hz", b.undamped_hz);
+            assert_eq!(a.kind, b.kind, "{ctx}");
+            assert_eq!(a.dominant_dof, b.dominant_dof, "{ctx}");
+            assert!(rel(a.undamped_hz, b.undamped_hz), "{ctx}");
+            assert_eq!(a.damped_hz.is_some(), b.damped_hz.is_some(), "{ctx}");
+            if let (Some(x), Some(y)) = (a.damped_hz, b.damped_hz) {
+                assert!(rel(x, y), "{ctx}: damped {x} vs {y}");
             }
-            for (x, y) in a
-                .complex_shape_magnitude
-                .iter()
-                .zip(&b.complex_shape_magnitude)
-            {
-                assert!((x - y).abs() <= 1e-8);
+            if let (Some(x), Some(y)) = (a.damping_ratio, b.damping_ratio) {
+                assert!((x - y).abs() <= value * y.max(1e-2), "{ctx}: ζ {x} vs {y}");
+            }
+            if let (Some(x), Some(y)) = (a.mac, b.mac) {
+                assert!((x - y).abs() <= shape, "{ctx}: MAC {x} vs {y}");
+            }
+            let close = |x: &[f64], y: &[f64], what: &str| {
+                assert_eq!(x.len(), y.len());
+                for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                    assert!(
+                        (p - q).abs() <= shape,
+                        "{ctx}: {what} of DOF {i}: {p} vs {q}"
+                    );
+                }
+            };
+            close(&a.shape, &b.shape, "shape");
+            close(&a.energy_fractions, &b.energy_fractions, "energy");
+            close(
+                &a.complex_energy_fractions,
+                &b.complex_energy_fractions,
+                "complex energy",
+            );
+            let (ma, mb) = (&a.complex_shape_magnitude, &b.complex_shape_magnitude);
+            close(ma, mb, "|ψ|");
+            for i in (0..mb.len()).filter(|&i| mb[i] > 1e-3) {
+                let (pa, pb) = (a.complex_shape_phase_deg[i], b.complex_shape_phase_deg[i]);
+                let d = ((pa - pb + 540.0).rem_euclid(360.0) - 180.0).to_radians();
+                assert!(
+                    d.abs() * mb[i] <= 10.0 * shape,
+                    "{ctx}: phase of DOF {i}: {pa} vs {pb}"
+                );
             }
         }
     }
 
+    /// On large sparse chains (light and heavy, non-proportional damping: every root complex
+    /// or real, and complex shapes), the roots from the eigenvalues alone and inverse iteration
+    /// on the sparse pencil give the modes of the full decomposition's eigenvectors (an
+    /// independent method): frequencies and ζ to 1e-9, shapes, energies and MAC to 1e-7.
+    #[test]
+    fn inverse_iteration_gives_the_full_decompositions_modes() {
+        use crate::model::builder::test_chain;
+        for (n, c) in [(120, 300.0), (90, 3000.0), (70, 30000.0)] {
+            let model = test_chain(n, c);
+            let ss = StateSpace::from_model(&model).unwrap();
+            let roots = inverse::roots(&model, ss.a.as_ref(), Par::Seq).unwrap();
+            assert!(
+                roots.is_some(),
+                "chain {n}, c {c}: the inverse-iteration path applies"
+            );
+            let auto = modes_with(&model, crate::par::faer_par, Shapes::Auto).unwrap();
+            let full = modes_with(&model, crate::par::faer_par, Shapes::Full).unwrap();
+            assert_eq!(auto.modes.len(), full.modes.len());
+            assert_same_modes(
+                &auto.modes,
+                &full.modes,
+                1e-9,
+                1e-7,
+                &format!("chain {n}, c {c}"),
+            );
+        }
+    }
     /// Small models never reach rayon from faer: below the threshold (and always without the
     /// `parallel` feature) the parallelism is sequential, and faer's global default (read by
     /// every faer call without a `Par`) is `Par::Seq` once a model is assembled.
