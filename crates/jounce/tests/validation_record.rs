@@ -1663,7 +1663,7 @@ const EXPLAINED: &[(&str, &[(&str, &str)])] = &[
     (
         "## Modal analysis: two methods",
         &[
-            (TOLERANCE, "1e-8, 48, 1e-9"),
+            (TOLERANCE, "1e-8, 48, 1e-9, 1e-7"),
             (INPUT, "2.5"),
             (LABEL, "0, 1, 2"),
         ],
