@@ -336,6 +336,9 @@ mod simd {
         let newline = _mm256_set1_epi8(b'\n' as i8);
         let mut n = 0;
         for q in (from..to).step_by(64) {
+            // The text may come straight from the page cache (a mapped file), not from a buffer
+            // just filled: fetch ahead of the index (a prefetch faults on no address).
+            _mm_prefetch::<_MM_HINT_T0>(text.as_ptr().wrapping_add(q + 1024).cast());
             let w = &text[q..q + 64];
             // SAFETY: `w` holds the 64 bytes read.
             let (a, b) = unsafe {

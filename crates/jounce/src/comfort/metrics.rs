@@ -206,6 +206,13 @@ pub const LANES: usize = 4;
 /// axes costs about what one axis did. Accumulators that are not in step (a different number
 /// of samples seen, settling time or window) are fed one at a time instead.
 pub fn push_lanes(accs: &mut [Accumulator], rows: &[[f64; LANES]]) {
+    push_lanes_with(accs, rows.len(), |i| rows[i]);
+}
+
+/// [`push_lanes`] of the `n` rows `row(0)`, …, `row(n − 1)`, made as the kernel takes them (a
+/// block's rows need not be gathered into lanes first): the same bits.
+#[inline]
+pub fn push_lanes_with(accs: &mut [Accumulator], n: usize, row: impl Fn(usize) -> [f64; LANES]) {
     assert!(
         accs.len() <= LANES,
         "at most {LANES} accumulators side by side"
@@ -226,27 +233,26 @@ pub fn push_lanes(accs: &mut [Accumulator], rows: &[[f64; LANES]]) {
         .unwrap_or(0);
     // Until the settling time has passed and the running window is full, one at a time.
     let prefix = if in_step && (1..=6).contains(&sections) {
-        (first.skip.saturating_sub(first.seen) + (first.window_len - first.window.len()))
-            .min(rows.len())
+        (first.skip.saturating_sub(first.seen) + (first.window_len - first.window.len())).min(n)
     } else {
-        rows.len()
+        n
     };
     for (l, acc) in accs.iter_mut().enumerate() {
-        for r in &rows[..prefix] {
-            acc.push(r[l]);
+        for i in 0..prefix {
+            acc.push(row(i)[l]);
         }
     }
-    let rows = &rows[prefix..];
-    if rows.is_empty() {
+    if prefix == n {
         return;
     }
+    let rows = prefix..n;
     match sections {
-        1 => lanes::<1>(accs, rows),
-        2 => lanes::<2>(accs, rows),
-        3 => lanes::<3>(accs, rows),
-        4 => lanes::<4>(accs, rows),
-        5 => lanes::<5>(accs, rows),
-        _ => lanes::<6>(accs, rows),
+        1 => lanes::<1>(accs, rows, row),
+        2 => lanes::<2>(accs, rows, row),
+        3 => lanes::<3>(accs, rows, row),
+        4 => lanes::<4>(accs, rows, row),
+        5 => lanes::<5>(accs, rows, row),
+        _ => lanes::<6>(accs, rows, row),
     }
 }
 
@@ -272,7 +278,11 @@ struct Lanes<const N: usize> {
 
 /// The kernel of [`push_lanes`] for cascades of at most `N` sections, on rows past the settling
 /// time with full running windows.
-fn lanes<const N: usize>(accs: &mut [Accumulator], rows: &[[f64; LANES]]) {
+fn lanes<const N: usize>(
+    accs: &mut [Accumulator],
+    rows: std::ops::Range<usize>,
+    row: impl Fn(usize) -> [f64; LANES],
+) {
     let first = &accs[0];
     let mut k = Lanes::<N> {
         coef: [[
@@ -319,12 +329,12 @@ fn lanes<const N: usize>(accs: &mut [Accumulator], rows: &[[f64; LANES]]) {
     #[cfg(target_arch = "x86_64")]
     if crate::linalg::simd::has_avx2_fma() {
         // SAFETY: the CPU has AVX2 (checked at run time).
-        unsafe { k.run_avx2(rows) };
+        unsafe { k.run_avx2(rows.clone(), row) };
     } else {
-        k.run(rows);
+        k.run(rows.clone(), row);
     }
     #[cfg(not(target_arch = "x86_64"))]
-    k.run(rows);
+    k.run(rows.clone(), row);
     for (l, a) in accs.iter_mut().enumerate() {
         for (j, st) in a.filter.state.iter_mut().enumerate() {
             *st = [k.state[j][0][l], k.state[j][1][l]];
@@ -350,13 +360,18 @@ impl<const N: usize> Lanes<N> {
     /// results stay those of the scalar code).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn run_avx2(&mut self, rows: &[[f64; LANES]]) {
-        self.run(rows)
+    unsafe fn run_avx2(
+        &mut self,
+        rows: std::ops::Range<usize>,
+        row: impl Fn(usize) -> [f64; LANES],
+    ) {
+        self.run(rows, row)
     }
 
-    /// Filter and count `rows`, the operations of [`Accumulator::push`] lane by lane.
+    /// Filter and count the rows `row(i)`, `i` in `rows`, the operations of
+    /// [`Accumulator::push`] lane by lane.
     #[inline(always)]
-    fn run(&mut self, rows: &[[f64; LANES]]) {
+    fn run(&mut self, rows: std::ops::Range<usize>, row: impl Fn(usize) -> [f64; LANES]) {
         let coef = self.coef;
         let mut st = self.state;
         let (mut n, mut head, wl) = (self.n, self.head, self.ring.len());
@@ -364,8 +379,8 @@ impl<const N: usize> Lanes<N> {
         let (mut ws, mut wmax) = (self.ws, self.wmax);
         let (mut ex, mut exmax, alpha) = (self.ex, self.exmax, self.alpha);
         let ring = &mut self.ring[..];
-        for row in rows {
-            let mut x = *row;
+        for i in rows {
+            let mut x = row(i);
             for (c, s) in coef.iter().zip(st.iter_mut()) {
                 let [b0, b1, b2, a1, a2] = c;
                 let mut out = [0.0; LANES];

@@ -117,10 +117,17 @@ impl RowBlock {
 }
 
 /// A streamed recording: its column names and its rows of numbers.
-pub struct RecordingReader<R: Read> {
+///
+/// Read from a [`Read`] ([`RecordingReader::new`]: a buffer of about 1 MiB refilled as rows are
+/// taken) or from the whole text in memory ([`RecordingReader::from_bytes`]: no copy, for a
+/// front end that maps the file; the reader never looks before [`RecordingReader::bytes_read`]
+/// again, so the front end may release those pages).
+pub struct RecordingReader<'a, R: Read> {
     src: Counting<R>,
+    /// The whole input when it was given as bytes: `buf` is then unused (empty).
+    bytes: Option<&'a [u8]>,
     /// Bytes read and not yet consumed: `buf[pos..end]` (the buffer past `end` is spare room,
-    /// zeroed once when it grows: refilling it costs no clearing).
+    /// zeroed once when it grows: refilling it costs no clearing); with `bytes`, `bytes[pos..end]`.
     buf: Vec<u8>,
     pos: usize,
     end: usize,
@@ -152,19 +159,38 @@ fn read_error(e: csv::Error, first_line: usize) -> DataError {
     }
 }
 
-impl<R: Read> RecordingReader<R> {
+/// The buffered input: `bytes` when the reader was given them, else its own buffer.
+#[inline]
+fn view<'s>(bytes: Option<&'s [u8]>, buf: &'s [u8]) -> &'s [u8] {
+    bytes.unwrap_or(buf)
+}
+
+impl<'a> RecordingReader<'a, std::io::Empty> {
+    /// [`RecordingReader::new`] of the whole text in memory, read in place (no copy into a
+    /// buffer): a front end that maps a file hands its bytes here.
+    pub fn from_bytes(text: &'a [u8], axes: &[String]) -> Result<Self, DataError> {
+        Self::start(std::io::empty(), Some(text), axes)
+    }
+}
+
+impl<'a, R: Read> RecordingReader<'a, R> {
     /// Start reading: the first line that is not blank or a comment is the header if any of its
     /// cells is not a number, else the first row (the columns are then `axes`).
     pub fn new(reader: R, axes: &[String]) -> Result<Self, DataError> {
+        Self::start(reader, None, axes)
+    }
+
+    fn start(reader: R, bytes: Option<&'a [u8]>, axes: &[String]) -> Result<Self, DataError> {
         let mut r = RecordingReader {
             src: Counting {
                 inner: reader,
                 bytes: 0,
             },
+            bytes,
             buf: Vec::new(),
             pos: 0,
-            end: 0,
-            eof: false,
+            end: bytes.map_or(0, <[u8]>::len),
+            eof: bytes.is_some(),
             line: 0,
             rec: csv::StringRecord::new(),
             recs: VecDeque::new(),
@@ -176,7 +202,7 @@ impl<R: Read> RecordingReader<R> {
         };
         // A UTF-8 byte-order mark before the first line is not part of it.
         r.fill(3)?;
-        if r.buf[..r.end].starts_with(b"\xEF\xBB\xBF") {
+        if view(r.bytes, &r.buf)[..r.end].starts_with(b"\xEF\xBB\xBF") {
             r.pos = 3;
         }
         let line = r
@@ -200,9 +226,13 @@ impl<R: Read> RecordingReader<R> {
         Ok(r)
     }
 
-    /// Bytes taken from the input so far.
+    /// Bytes taken from the input so far (of text given as bytes: the bytes consumed, before
+    /// which the reader does not look again).
     pub fn bytes_read(&self) -> u64 {
-        self.src.bytes
+        match self.bytes {
+            Some(_) => self.pos as u64,
+            None => self.src.bytes,
+        }
     }
 
     /// Read until at least `want` unconsumed bytes are buffered or the input ends.
@@ -236,7 +266,7 @@ impl<R: Read> RecordingReader<R> {
     fn line_end(&mut self, from: usize) -> Result<Option<usize>, DataError> {
         let mut searched = from;
         loop {
-            let rest = &self.buf[self.pos..self.end];
+            let rest = &view(self.bytes, &self.buf)[self.pos..self.end];
             if let Some(k) = rest[searched..].iter().position(|&c| c == b'\n') {
                 return Ok(Some(searched + k + 1));
             }
@@ -255,16 +285,16 @@ impl<R: Read> RecordingReader<R> {
             return Ok(false);
         };
         let quotes = |b: &[u8]| b.iter().filter(|&&c| c == b'"').count();
-        let mut open = quotes(&self.buf[self.pos..self.pos + end]) % 2 == 1;
+        let mut open = quotes(&view(self.bytes, &self.buf)[self.pos..self.pos + end]) % 2 == 1;
         while open {
             let Some(e) = self.line_end(end)? else {
                 break;
             };
-            open ^= quotes(&self.buf[self.pos + end..self.pos + e]) % 2 == 1;
+            open ^= quotes(&view(self.bytes, &self.buf)[self.pos + end..self.pos + e]) % 2 == 1;
             end = e;
         }
         let first_line = self.line + 1;
-        let text = &self.buf[self.pos..self.pos + end];
+        let text = &view(self.bytes, &self.buf)[self.pos..self.pos + end];
         self.line += text.iter().filter(|&&c| c == b'\n').count();
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(false)
@@ -314,7 +344,7 @@ impl<R: Read> RecordingReader<R> {
         let Some(end) = self.line_end(0)? else {
             return Ok(None);
         };
-        let l = &self.buf[self.pos..self.pos + end];
+        let l = &view(self.bytes, &self.buf)[self.pos..self.pos + end];
         let l = l.strip_suffix(b"\n").unwrap_or(l);
         self.row.clear();
         if !fast_row(l, self.columns.len(), &mut self.row) {
@@ -473,10 +503,14 @@ impl<R: Read> RecordingReader<R> {
     /// (nothing consumed) if a line does not take it.
     fn fast_chunk(&mut self, out: &mut RowBlock) -> Result<bool, DataError> {
         self.fill(CHUNK)?;
-        let rest = &self.buf[self.pos..self.end];
+        let avail = &view(self.bytes, &self.buf)[self.pos..self.end];
+        // At most one chunk (text given as bytes holds the whole rest); its last line may end
+        // without `\n` only at the end of the input.
+        let rest = &avail[..avail.len().min(CHUNK)];
+        let at_end = self.eof && rest.len() == avail.len();
         let len = match rest.iter().rposition(|&c| c == b'\n') {
-            Some(k) if !self.eof => k + 1,
-            _ if self.eof => rest.len(),
+            Some(k) if !at_end => k + 1,
+            _ if at_end => rest.len(),
             _ => return Ok(false),
         };
         if len == 0 {

@@ -109,6 +109,72 @@ mod tests {
         }
     }
 
+    /// The text read in place (`evaluate_recording_bytes`: chunks cut from the whole text, the
+    /// rows' spectra and filters taken straight from the parsed block) gives the bits of the
+    /// same columns parsed by `str::parse` and pushed through `RecordingStream::push` (the
+    /// lanes gathered first), and of the `Read` path; progress reports rising offsets at row
+    /// ends, all inside the text. Several chunks, a unit (g) that scales, a last line without
+    /// `\n`.
+    #[test]
+    fn bytes_in_place_equal_the_pushed_columns() {
+        let n = 150_000;
+        let mut text = String::from("x,y,z\n");
+        for i in 0..n {
+            let t = i as f64 / 1000.0;
+            let (x, y, z) = (
+                (7.1 * t).sin() * 0.3,
+                (3.3 * t).cos() * 0.2,
+                (25.0 * t).sin(),
+            );
+            text += &format!("{x:.9},{y:.6},{z:.9}\n");
+        }
+        text.pop();
+        let req = RecordingRequest {
+            fs: Some(1000.0),
+            unit: AccelerationUnit::G,
+            ..request(&["x", "y", "z"])
+        };
+        let mut offsets = Vec::new();
+        let bytes =
+            evaluate_recording_bytes(text.as_bytes(), &req, &mut |b| offsets.push(b)).unwrap();
+        let read = evaluate_recording(text.as_bytes(), &req, &mut |_| {}).unwrap();
+        let mut cols = vec![Vec::new(); 3];
+        for line in text.lines().skip(1) {
+            for (c, v) in cols.iter_mut().zip(line.split(',')) {
+                c.push(v.parse::<f64>().unwrap());
+            }
+        }
+        let mut stream = RecordingStream::new(&req, 1000.0).unwrap();
+        for k in (0..n).step_by(10_007) {
+            let end = (k + 10_007).min(n);
+            let block: Vec<&[f64]> = cols.iter().map(|c| &c[k..end]).collect();
+            stream.push(&block).unwrap();
+        }
+        let pushed = stream.finish().unwrap();
+        let json = |r: &RecordingComfort| serde_json::to_string(r).unwrap();
+        assert_eq!(bytes.samples, n);
+        assert!(bytes.third_octave.iter().all(|(_, b)| b.is_some()));
+        assert_eq!(json(&bytes), json(&pushed));
+        assert_eq!(json(&bytes), json(&read));
+        assert!(offsets.len() >= 2, "{offsets:?}");
+        assert!(offsets.windows(2).all(|w| w[0] < w[1]), "{offsets:?}");
+        assert!(offsets
+            .iter()
+            .all(|&b| b as usize == text.len() || text.as_bytes()[b as usize - 1] == b'\n'));
+        // One column: a chunk cut inside a line would read as two rows (`0.12`, `3456789`).
+        let one: String = (0..300_000)
+            .map(|i| format!("{:.9}\n", (i as f64 * 0.01).sin()))
+            .collect();
+        let req = RecordingRequest {
+            fs: Some(1000.0),
+            ..request(&["z"])
+        };
+        let bytes = evaluate_recording_bytes(one.as_bytes(), &req, &mut |_| {}).unwrap();
+        let read = evaluate_recording(one.as_bytes(), &req, &mut |_| {}).unwrap();
+        assert_eq!(bytes.samples, 300_000);
+        assert_eq!(json(&bytes), json(&read));
+    }
+
     #[test]
     fn a_pure_sine_gives_its_weighted_rms() {
         // A 4 Hz sine of amplitude 0.8 on z, 6.3 Hz of 0.5 on x, 1 kHz, 10 s settling skipped:

@@ -10,7 +10,9 @@ use crate::comfort::assessment::{
 };
 use crate::comfort::filter::WeightingFilter;
 use crate::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES, STATUS_1985};
-use crate::comfort::metrics::{push_lanes, vector_sum, Accumulator, AxisMetrics, LANES};
+use crate::comfort::metrics::{
+    push_lanes, push_lanes_with, vector_sum, Accumulator, AxisMetrics, LANES,
+};
 use crate::comfort::model::{psd_comfort, Band};
 use crate::comfort::recording::{RecordingReader, RowBlock};
 use crate::comfort::weighting::Weighting;
@@ -347,11 +349,9 @@ impl RecordingStream {
         // One-third-octave spectra: a streaming Welch estimate per axis (16 s segments, so the 1 Hz
         // band holds several bins), and Wf on z for the motion-sickness dose.
         let nper = (segment as usize).next_power_of_two();
-        let welches: Vec<StreamingWelch> = req
-            .axes
-            .iter()
-            .map(|_| StreamingWelch::new(fs, nper))
-            .collect();
+        // Siblings: one window and FFT plan for every axis.
+        let first = StreamingWelch::new(fs, nper);
+        let welches: Vec<StreamingWelch> = (0..req.axes.len()).map(|_| first.sibling()).collect();
         let z_axis = req.axes.iter().position(|x| is_vertical(x));
         if let Some(z) = z_axis {
             accs.push(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip));
@@ -406,13 +406,60 @@ impl RecordingStream {
     /// The columns `axis_cols` of a block of rows, scaled to m/s², through every axis (the
     /// caller counts the samples).
     fn push_rows(&mut self, block: &RowBlock, axis_cols: &[usize]) {
-        let w = block.width;
-        self.gather(
-            block.len(),
-            |axis| axis_cols[axis],
-            |i, c| block.values[i * w + c],
+        let (w, n) = (block.width, block.len());
+        assert!(block.values.len() == n * w && axis_cols.iter().all(|&c| c < w));
+        // The spectra read their columns straight from the block (and find each axis' largest
+        // |sample|), while the filters take their rows from it as they go (no lanes gathered);
+        // on two threads with `parallel`.
+        let scale = self.scale;
+        let RecordingStream {
+            welches,
+            accs,
+            sources,
+            largest,
+            ..
+        } = self;
+        let (big, ()) = join(
+            || {
+                let mut big = vec![0.0; welches.len()];
+                for_each_column(welches, &mut big, |a, wl| {
+                    wl.push_column(&block.values, w, axis_cols[a], scale)
+                });
+                big
+            },
+            || {
+                let groups: Vec<(&mut [Accumulator], [usize; LANES])> = accs
+                    .chunks_mut(LANES)
+                    .zip(sources.chunks(LANES))
+                    .map(|(group, src)| {
+                        let mut at = [axis_cols[src[0]]; LANES];
+                        for (a, &axis) in at.iter_mut().zip(src) {
+                            *a = axis_cols[axis];
+                        }
+                        (group, at)
+                    })
+                    .collect();
+                let work = |(group, at): (&mut [Accumulator], [usize; LANES])| {
+                    push_lanes_with(group, n, |i| {
+                        // SAFETY: `i < n` and every `at[l] < w` (asserted above), and the
+                        // block holds `n·w` values.
+                        std::array::from_fn(|l| unsafe {
+                            *block.values.get_unchecked(i * w + at[l]) * scale
+                        })
+                    })
+                };
+                #[cfg(feature = "parallel")]
+                {
+                    use rayon::prelude::*;
+                    groups.into_par_iter().for_each(work);
+                }
+                #[cfg(not(feature = "parallel"))]
+                groups.into_iter().for_each(work);
+            },
         );
-        self.push_scaled();
+        for (l, b) in largest.iter_mut().zip(big) {
+            *l = l.max(b);
+        }
     }
 
     /// `n` rows of samples into `self.lanes`, in m/s²: `value(row, place(axis))` in the
@@ -578,7 +625,28 @@ pub fn evaluate_recording(
     progress: &mut dyn FnMut(u64),
 ) -> Result<RecordingComfort> {
     validate(req)?;
-    let mut rd = RecordingReader::new(reader, &req.axes)?;
+    evaluate_rows(RecordingReader::new(reader, &req.axes)?, req, progress)
+}
+
+/// [`evaluate_recording`] of the whole text in memory, read in place (no copy): a front end
+/// that maps the file hands its bytes here. `progress` is called with the bytes consumed so far;
+/// the text before that offset is not looked at again, so a front end may release its pages
+/// (the CLI does, so that its memory stays flat in the recording's length).
+pub fn evaluate_recording_bytes(
+    text: &[u8],
+    req: &RecordingRequest,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RecordingComfort> {
+    validate(req)?;
+    evaluate_rows(RecordingReader::from_bytes(text, &req.axes)?, req, progress)
+}
+
+/// The rows of `rd` through a [`RecordingStream`], the next block read while one is filtered.
+fn evaluate_rows<R: Read + Send>(
+    mut rd: RecordingReader<'_, R>,
+    req: &RecordingRequest,
+    progress: &mut dyn FnMut(u64),
+) -> Result<RecordingComfort> {
     let columns = rd.columns.clone();
     let time_col = time_column(&columns);
     let axis_cols: Vec<usize> = req
@@ -638,6 +706,30 @@ pub fn evaluate_recording(
         std::mem::swap(&mut block, &mut next);
     }
     stream.finish()
+}
+
+/// `out[axis] = work(axis, spectrum)` for every axis' spectrum, the axes on threads with
+/// `parallel`.
+fn for_each_column(
+    welches: &mut [StreamingWelch],
+    out: &mut [f64],
+    work: impl Fn(usize, &mut StreamingWelch) -> f64 + Send + Sync,
+) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        welches
+            .par_iter_mut()
+            .zip(out.par_iter_mut())
+            .enumerate()
+            .for_each(|(a, (wl, o))| *o = work(a, wl));
+    }
+    #[cfg(not(feature = "parallel"))]
+    welches
+        .iter_mut()
+        .zip(out.iter_mut())
+        .enumerate()
+        .for_each(|(a, (wl, o))| *o = work(a, wl));
 }
 
 #[cfg(feature = "parallel")]
