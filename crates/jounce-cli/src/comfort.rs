@@ -9,8 +9,8 @@ use clap::Args;
 use jounce::comfort::weighting::Weighting;
 use jounce::road::shapes::Shape;
 use jounce::study::comfort::{
-    evaluate_recording, parse_speeds, ComfortRoad, ModelComfort, ModelComfortRequest,
-    RecordingComfort, RecordingRequest,
+    evaluate_recording, evaluate_recording_bytes, parse_speeds, ComfortRoad, ModelComfort,
+    ModelComfortRequest, RecordingComfort, RecordingRequest,
 };
 use jounce::study::{Table, Tabular};
 use jounce::units::Dimension;
@@ -18,6 +18,7 @@ use serde::Serialize;
 
 use crate::frf::quantity_opt;
 use crate::io::CliError;
+use crate::mapped::Mapped;
 use crate::plot::{Curve, PlotSpec};
 use crate::{write, Output};
 
@@ -123,7 +124,15 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         let template =
             "{spinner} reading [{bar:40}] {bytes}/{total_bytes} ({bytes_per_sec}, eta {eta})";
         let r = write::with_progress(size > 50_000_000, size, template, |set| {
-            evaluate_recording(f, &req, &mut |bytes| set(bytes))
+            // Mapped: the library reads the file's bytes in place (no copy through a read
+            // buffer), and the pages it has passed are given back as it goes.
+            match Mapped::of(&f) {
+                Some(m) => evaluate_recording_bytes(m.bytes(), &req, &mut |bytes| {
+                    set(bytes);
+                    m.release_before(bytes);
+                }),
+                None => evaluate_recording(f, &req, &mut |bytes| set(bytes)),
+            }
         });
         r.map_err(|e| fail(e, &name))?
     };

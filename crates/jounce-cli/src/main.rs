@@ -7,6 +7,7 @@ mod family;
 mod frf;
 mod io;
 mod laws;
+mod mapped;
 mod nonlinear;
 mod parquet_in;
 mod parquet_out;
