@@ -242,8 +242,11 @@ struct Plan {
     /// For a length that is a multiple of 4 (at least 8): the complex FFT of half the length
     /// that realfft's transform runs, and realfft's twiddles, so that its post-processing and
     /// the power sums are one pass ([`add_real_norms`]).
-    half: Option<(std::sync::Arc<dyn rustfft::Fft<f64>>, Vec<Complex<f64>>)>,
+    half: Option<HalfFft>,
 }
+
+/// The complex FFT of half a segment and realfft's twiddles (see [`Plan`]).
+type HalfFft = (std::sync::Arc<dyn rustfft::Fft<f64>>, Vec<Complex<f64>>);
 
 impl Plan {
     fn new(n: usize) -> Plan {
@@ -702,7 +705,7 @@ mod streaming_tests {
             .iter()
             .enumerate()
             .map(|(k, a)| {
-                let one = if k == 0 || (nperseg % 2 == 0 && k == nb - 1) {
+                let one = if k == 0 || (nperseg.is_multiple_of(2) && k == nb - 1) {
                     1.0
                 } else {
                     2.0
