@@ -1,8 +1,8 @@
 //! All the damped roots of a large sparse model without the eigenvectors of its state matrix:
 //!
 //! 1. the eigenvalues of the `2n × 2n` state matrix from its real Schur form computed without
-//!    the Schur vectors ([`real_eigenvalues`]: about a third of the full eigen-decomposition's
-//!    time, which is almost all of `modes` on a large model);
+//!    the Schur vectors ([`real_eigenvalues`]: 40–50 % less time than the full
+//!    eigen-decomposition, which is almost all of `modes` on a large model);
 //! 2. each root's displacement shape by inverse iteration on the sparse pencil
 //!    `T(λ) = λ²M + λC + K` at that eigenvalue (one sparse LU, O(n) on a chain, and a few
 //!    solves from a fixed start), then `λ` polished to the root of `xᵀT(λ)x = 0` nearest it

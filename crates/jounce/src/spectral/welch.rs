@@ -118,20 +118,7 @@ pub fn welch(x: &[f64], fs: f64, nperseg: usize, detrend: Detrend) -> Result<Wel
             *a += z.norm_sqr();
         }
     }
-    let scale = 1.0 / (fs * s2 * segments as f64);
-    let psd: Vec<f64> = acc
-        .iter()
-        .enumerate()
-        .map(|(k, a)| {
-            let one_sided = if k == 0 || (nperseg.is_multiple_of(2) && k == nbins - 1) {
-                1.0
-            } else {
-                2.0
-            };
-            a * scale * one_sided
-        })
-        .collect();
-    let frequency = (0..nbins).map(|k| k as f64 * fs / nperseg as f64).collect();
+    let (frequency, psd) = one_sided_density(&acc, fs, s2, segments, nperseg);
     // Welch (1967): ν = 2K / (1 + 2ρ²), ρ = 0.167 for Hann at 50 % overlap (K ≥ 2).
     let k = segments as f64;
     let dof = if segments == 1 {
@@ -470,26 +457,36 @@ impl StreamingWelch {
         let Some(plan) = self.plan.get().filter(|_| self.segments > 0) else {
             return (Vec::new(), Vec::new());
         };
-        let nb = self.acc.len();
-        let scale = 1.0 / (self.fs * plan.s2 * self.segments as f64);
-        let psd = self
-            .acc
-            .iter()
-            .enumerate()
-            .map(|(k, a)| {
-                let one = if k == 0 || (self.nperseg.is_multiple_of(2) && k == nb - 1) {
-                    1.0
-                } else {
-                    2.0
-                };
-                a * scale * one
-            })
-            .collect();
-        let f = (0..nb)
-            .map(|k| k as f64 * self.fs / self.nperseg as f64)
-            .collect();
-        (f, psd)
+        one_sided_density(&self.acc, self.fs, plan.s2, self.segments, self.nperseg)
     }
+}
+
+/// `(frequencies, one-sided PSD)` from the sums `acc` of `|X_k|²` over `segments` segments of
+/// `nperseg` samples windowed by a window of `Σw² = s2`: every bin but DC (and Nyquist for an
+/// even `nperseg`) doubled, all scaled by `1 / (fs · s2 · segments)`.
+fn one_sided_density(
+    acc: &[f64],
+    fs: f64,
+    s2: f64,
+    segments: usize,
+    nperseg: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let nb = acc.len();
+    let scale = 1.0 / (fs * s2 * segments as f64);
+    let psd = acc
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let one = if k == 0 || (nperseg.is_multiple_of(2) && k == nb - 1) {
+                1.0
+            } else {
+                2.0
+            };
+            a * scale * one
+        })
+        .collect();
+    let f = (0..nb).map(|k| k as f64 * fs / nperseg as f64).collect();
+    (f, psd)
 }
 
 /// `out = (a ++ b − mean)·window`, sample by sample (AVX where the CPU has it: the same
@@ -699,22 +696,7 @@ mod streaming_tests {
         if segments == 0 {
             return (Vec::new(), Vec::new());
         }
-        let nb = acc.len();
-        let scale = 1.0 / (fs * s2 * segments as f64);
-        let p = acc
-            .iter()
-            .enumerate()
-            .map(|(k, a)| {
-                let one = if k == 0 || (nperseg.is_multiple_of(2) && k == nb - 1) {
-                    1.0
-                } else {
-                    2.0
-                };
-                a * scale * one
-            })
-            .collect();
-        let f = (0..nb).map(|k| k as f64 * fs / nperseg as f64).collect();
-        (f, p)
+        one_sided_density(&acc, fs, s2, segments, nperseg)
     }
 
     /// The ring (segments of every parity and alignment: a multiple of 16, a half not a multiple
