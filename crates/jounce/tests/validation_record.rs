@@ -1663,7 +1663,7 @@ const EXPLAINED: &[(&str, &[(&str, &str)])] = &[
     (
         "## Modal analysis: two methods",
         &[
-            (TOLERANCE, "1e-8, 48, 1e-9, 1e-7"),
+            (TOLERANCE, "1e-8, 48, 1e-9, 1e-7, 1e-6, 1e-10, 1e-12"),
             (INPUT, "2.5"),
             (LABEL, "0, 1, 2"),
         ],

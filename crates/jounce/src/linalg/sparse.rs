@@ -376,6 +376,19 @@ impl SparsePencil {
         y
     }
 
+    /// `(s·M + C)·x + M·v`: the right-hand side of `T(s)·x' = …` in one step of inverse
+    /// iteration at `s` on the state `(x, v)` of `M ẍ + C ẋ + K x = 0` (`v' = s·x' − x` then
+    /// completes `(sI − A)⁻¹` applied to the state).
+    pub fn state_rhs(&self, s: c64, x: &[c64], v: &[c64]) -> Vec<c64> {
+        let mut y = vec![c64::new(0.0, 0.0); self.n];
+        for j in 0..self.n {
+            for e in self.col_ptr[j]..self.col_ptr[j + 1] {
+                y[self.row_idx[e]] += (s * self.m[e] + self.c[e]) * x[j] + self.m[e] * v[j];
+            }
+        }
+        y
+    }
+
     /// The largest absolute column sums of K, C and M (their 1-norms).
     pub fn norms(&self) -> [f64; 3] {
         let mut out = [0.0f64; 3];
@@ -404,10 +417,15 @@ impl SparsePencil {
 
     /// `xᵀ K x, xᵀ C x, xᵀ M x` (transposes, not adjoints: the pencil is complex symmetric).
     pub fn forms(&self, x: &[c64]) -> [c64; 3] {
+        self.forms_between(x, x)
+    }
+
+    /// `xᵀ K y, xᵀ C y, xᵀ M y` (transposes, not adjoints): the entries of a projected pencil.
+    pub fn forms_between(&self, x: &[c64], y: &[c64]) -> [c64; 3] {
         let mut f = [c64::new(0.0, 0.0); 3];
         for j in 0..self.n {
             for e in self.col_ptr[j]..self.col_ptr[j + 1] {
-                let p = x[self.row_idx[e]] * x[j];
+                let p = x[self.row_idx[e]] * y[j];
                 f[0] += p * self.k[e];
                 f[1] += p * self.c[e];
                 f[2] += p * self.m[e];
