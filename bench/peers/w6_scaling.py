@@ -157,6 +157,16 @@ def csv_column(text, name):
     return [float(r[i]) for r in rows[1:] if r and r[i] != ""]
 
 
+def csv_columns(text, names):
+    """The columns `names` of a CSV text, row-aligned, NaN where a cell is empty."""
+    import csv
+    import io
+    import numpy as np
+    rows = list(csv.reader(io.StringIO(text.decode() if isinstance(text, bytes) else text)))
+    idx = [rows[0].index(n) for n in names]
+    return [np.array([float(r[i]) if r[i] != "" else np.nan for r in rows[1:] if r]) for i in idx]
+
+
 def timed(fn):
     t = time.perf_counter()
     r = fn()
@@ -379,6 +389,14 @@ def run_size(exe, fam, n, tmp, modes_max, peer_modes_max):
             w2, lam_ref = pr
             fp = np.sort(np.sqrt(np.maximum(w2, 0)) / (2 * np.pi))
             r.update(scipy_modes_s=t_p, modes_check=float(np.max(np.abs(fj - fp) / fp.max())))
+            # every underdamped pole (from damped frequency and damping ratio) against numpy's
+            # eigenvalues of A (the nearest, relative to the pole's modulus)
+            fd_all, z_all = csv_columns(out, ["damped_hz", "damping_ratio"])
+            ok = np.isfinite(fd_all) & np.isfinite(z_all) & (z_all < 1) & (fd_all > 0)
+            wn = 2 * np.pi * fd_all[ok] / np.sqrt(1 - z_all[ok] ** 2)
+            lam = -z_all[ok] * wn + 2j * np.pi * fd_all[ok]
+            d = np.abs(lam_ref[None, :] - lam[:, None]).min(axis=1) / np.abs(lam)
+            r.update(modes_pole_check=float(d.max()) if len(d) else None, modes_poles=int(ok.sum()))
     # modes --below F: F between the 10th and 11th undamped modes (from scipy eigh).
     w2 = linalg.eigh(mt["K"], mt["M"], eigvals_only=True)
     f_und = np.sqrt(np.maximum(w2, 0)) / (2 * np.pi)
@@ -487,11 +505,11 @@ def main():
               f"{f(r.get('frf_s'))} | {f(r.get('scipy_frf_s'))} | {f(r.get('simulate_s'))} ({r.get('simulate_method')}) | "
               f"{f(r.get('scipy_newmark_s'))} | {f(r.get('matrices_s'))} | {r['matrices_rss_mb']:.0f} |")
     print()
-    print("| family | N | modes vs eigh | --below poles vs eig | --below undamped vs eigh | frf vs splu | simulate vs Newmark |")
-    print("|---|---|---|---|---|---|---|")
+    print("| family | N | modes vs eigh | modes poles vs eig | --below poles vs eig | --below undamped vs eigh | frf vs splu | simulate vs Newmark |")
+    print("|---|---|---|---|---|---|---|---|")
     g = lambda v: "—" if v is None else f"{v:.1e}"
     for r in rows:
-        print(f"| {r.get('family', 'chain')} | {r['n']} | {g(r.get('modes_check'))} | {g(r.get('below_check'))} | "
+        print(f"| {r.get('family', 'chain')} | {r['n']} | {g(r.get('modes_check'))} | {g(r.get('modes_pole_check'))} | {g(r.get('below_check'))} | "
               f"{g(r.get('below_undamped_check'))} | {g(r.get('frf_check'))} | {g(r.get('simulate_check'))} |")
     print()
     for name, k in fits.items():
