@@ -376,7 +376,25 @@ fn subspace(
             },
         ));
     }
-    Some(out)
+    // Two projected roots of a (near-)repeated eigenvalue must keep two shapes.
+    let mut shapes: Vec<Vec<c64>> = out.iter().map(|(_, r)| r.shape.clone()).collect();
+    independent(&mut shapes).then_some(out)
+}
+
+/// Whether the unit vectors `x` are independent: each keeps at least 1e-6 of its norm once its
+/// components along those before it are removed (`x` is left orthonormalised).
+fn independent(x: &mut [Vec<c64>]) -> bool {
+    (0..x.len()).all(|j| {
+        let (done, rest) = x.split_at_mut(j);
+        let v = &mut rest[0];
+        for q in done.iter() {
+            let h: c64 = q.iter().zip(v.iter()).map(|(a, b)| a.conj() * b).sum();
+            v.iter_mut().zip(q).for_each(|(b, a)| *b -= h * a);
+        }
+        let s = norm(v);
+        v.iter_mut().for_each(|b| *b /= s);
+        s >= 1e-6
+    })
 }
 
 /// Orthonormalise the vectors `x` in place (modified Gram–Schmidt, twice), `None` if one is
@@ -558,11 +576,19 @@ mod tests {
     /// Two uncoupled chains, equal but for `split` of their masses (every eigenvalue a close
     /// pair, about `split / 2` of its modulus apart), dampings scaled by `c`.
     fn twin_chains(c: f64, split: f64) -> Model {
+        chains(c, &[1.0, 1.0 + split])
+    }
+
+    /// Uncoupled chains of 40 bodies, one per mass scale in `scales`, dampings scaled by `c`.
+    fn chains(c: f64, scales: &[f64]) -> Model {
         use crate::model::builder::ModelBuilder;
         use crate::model::Dof;
         let n = 40;
-        let mut b = ModelBuilder::new("twin chains");
-        for (side, scale) in [("a", 1.0), ("b", 1.0 + split)] {
+        let sides: Vec<String> = (0..scales.len())
+            .map(|s| format!("{}", (b'a' + s as u8) as char))
+            .collect();
+        let mut b = ModelBuilder::new("uncoupled chains");
+        for (side, scale) in sides.iter().zip(scales) {
             for i in 0..n {
                 b = b
                     .body(format!("{side}{i}"), (50.0 + i as f64) * scale)
@@ -570,7 +596,7 @@ mod tests {
                     .cg([0.0, 0.0, 0.3 + 0.01 * i as f64]);
             }
         }
-        for side in ["a", "b"] {
+        for side in &sides {
             b = b.contact(format!("p{side}"), 0.0).tire(
                 format!("tire-{side}"),
                 format!("road.p{side}"),
@@ -647,6 +673,67 @@ mod tests {
                 assert!((za - zb).abs() <= 1e-9 * zb, "c {c}: ζ {za} vs {zb}");
             }
         }
+    }
+
+    /// Exactly repeated eigenvalues (two equal uncoupled chains): the subspace path answers,
+    /// each cluster with two independent shapes, each a root's vector, and `modes` gives every
+    /// mode of the single chain twice (its frequencies and damping ratios: an independent
+    /// model, small enough for the full decomposition). The full decomposition of the twin
+    /// chains itself is no reference here: its vectors of a repeated root are an arbitrary
+    /// basis, and the MAC pairing of one of its modes fails (measured: ζ 0.090 at 1.82 Hz,
+    /// the root of another mode, MAC 4e-7).
+    #[test]
+    fn repeated_eigenvalues_keep_independent_shapes() {
+        let model = twin_chains(300.0, 0.0);
+        let ss = crate::model::state_space::StateSpace::from_model(&model).unwrap();
+        let pencil = pencil_of(&model).unwrap();
+        let norms = pencil.norms();
+        let roots = roots(&model, ss.a.as_ref(), Par::Seq).unwrap();
+        let roots = roots.expect("the subspace path answers");
+        let mut shapes: Vec<Vec<c64>> = roots.iter().map(|r| r.shape.clone()).collect();
+        assert!(
+            independent(&mut shapes),
+            "{} independent shapes",
+            shapes.len()
+        );
+        for r in &roots {
+            assert!(residual(&pencil, norms, r.lambda, &r.shape) <= 1e-12);
+        }
+        let twin = super::super::modes(&model).unwrap();
+        let single = super::super::modes(&chains(300.0, &[1.0])).unwrap();
+        assert_eq!(twin.modes.len(), 2 * single.modes.len());
+        for (k, b) in single.modes.iter().enumerate() {
+            for a in &twin.modes[2 * k..2 * k + 2] {
+                let ctx = format!("mode {k} at {} Hz", b.undamped_hz);
+                assert!(
+                    (a.undamped_hz - b.undamped_hz).abs() <= 1e-12 * b.undamped_hz,
+                    "{ctx}"
+                );
+                let (za, zb) = (a.damping_ratio.unwrap(), b.damping_ratio.unwrap());
+                assert!((za - zb).abs() <= 1e-9 * zb, "{ctx}: ζ {za} vs {zb}");
+                let (fa, fb) = (a.damped_hz.unwrap(), b.damped_hz.unwrap());
+                assert!((fa - fb).abs() <= 1e-12 * fb, "{ctx}: damped {fa} vs {fb}");
+            }
+        }
+    }
+
+    /// The independence check: equal and nearly parallel vectors are refused, orthogonal and
+    /// merely oblique ones kept.
+    #[test]
+    fn independence_refuses_equal_shapes() {
+        let unit = |v: Vec<c64>| {
+            let s = norm(&v);
+            v.into_iter().map(|x| x / s).collect::<Vec<c64>>()
+        };
+        let a = unit(random_vector(50, 1));
+        let b = unit(random_vector(50, 2));
+        let near: Vec<c64> = a.iter().zip(&b).map(|(x, y)| x + y * 1e-8).collect();
+        let oblique: Vec<c64> = a.iter().zip(&b).map(|(x, y)| x + y * 1e-3).collect();
+        assert!(independent(&mut [a.clone(), b.clone()]));
+        assert!(independent(&mut [a.clone(), unit(oblique)]));
+        assert!(!independent(&mut [a.clone(), a.clone()]));
+        assert!(!independent(&mut [a.clone(), unit(near)]));
+        assert!(!independent(&mut [b.clone(), a.clone(), b]));
     }
 
     /// A cluster too close to the next eigenvalue for its subspace to converge goes to the
