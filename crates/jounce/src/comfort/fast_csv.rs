@@ -10,6 +10,13 @@
 //!   integer mantissa `m < 10¹⁵`; last, the block's values are `m / ±10^k`, four divisions at a
 //!   time (exact inputs, one correctly rounded division: the same bits as the scalar path).
 //!   A row it does not take goes to the scalar loop, which decides as before.
+//! - **Row shapes** ([`simd::shaped_rows`], tried first): a logger writes few row shapes (which
+//!   bytes of a row are signs, points and separators: 8 for three `%.9f` columns of either
+//!   sign). A row of at most 64 bytes whose non-digit bytes are those of a shape already seen
+//!   (two 32-byte compares, one hash probe, one compare with the shape's template) has its
+//!   cells' digits read where the shape says: no separator index, no per-cell checks. A row of
+//!   a new shape is checked cell by cell as above and its shape remembered; the first row of
+//!   no shape hands over to the AVX2 rows. Same mantissas and divisors, so the same bits.
 
 use super::recording::RowBlock;
 use crate::linalg::simd::has_avx2_fma;
@@ -217,8 +224,13 @@ fn simd_rows(text: &[u8], width: usize, values: &mut Vec<f64>) -> (usize, usize)
         static SCRATCH: std::cell::RefCell<simd::Scratch> = std::cell::RefCell::new(simd::Scratch::new());
     }
     SCRATCH.with_borrow_mut(|scratch| {
+        // The rows of known shapes first, then the rows cell by cell from where they stop.
         // SAFETY: called only when the CPU has AVX2 (`has_avx2_fma`).
-        unsafe { simd::rows(text, width, values, scratch) }
+        unsafe {
+            let (used, taken) = simd::shaped_rows(text, width, values, scratch);
+            let (more, also) = simd::rows(&text[used..], width, values, scratch);
+            (used + more, taken + also)
+        }
     })
 }
 
@@ -297,6 +309,8 @@ mod simd {
         seps: Vec<u32>,
         mantissas: Vec<u64>,
         scales: Vec<f64>,
+        /// The row shapes seen (see [`shaped_rows`]), by a hash of their key.
+        shapes: Vec<Shape>,
     }
 
     impl Scratch {
@@ -305,8 +319,203 @@ mod simd {
                 seps: vec![0; PIECE],
                 mantissas: vec![0; PIECE],
                 scales: vec![0.0; PIECE],
+                shapes: vec![Shape::EMPTY; SHAPES],
             }
         }
+    }
+
+    /// Row shapes remembered (a power of two).
+    const SHAPES: usize = 32;
+    /// The most cells of a row that [`shaped_rows`] reads.
+    const SHAPE_CELLS: usize = 8;
+
+    /// The shape of a row of at most 64 bytes, its `\n` included, whose cells all are
+    /// `[-]digits[.digits]` as [`cell_form`] reads them: which of its bytes are not digits
+    /// (`key`: signs, points, separators, `\r`, `\n`, bit `i` for byte `i`) and what they are
+    /// (`template`, at those bytes). Any row with the same non-digit bytes at the same places
+    /// (and digits at all others) has the same cells: their digits at the same places, the
+    /// same shuffles, the same divisors.
+    #[derive(Clone, Copy)]
+    struct Shape {
+        /// Bit `i`: byte `i` of the row is not a digit; 0 for no shape (a row's `\n` is one).
+        key: u64,
+        template: [u8; 64],
+        /// The row's cells (the reader's width when it was seen).
+        cells: usize,
+        /// Where each cell's digits start (after its sign), from the row's start.
+        start: [usize; SHAPE_CELLS],
+        /// Each cell's shuffle (a row of [`shuffles`]).
+        shuffle: [[u8; 16]; SHAPE_CELLS],
+        /// Each cell's divisor `±10^frac`.
+        scale: [f64; SHAPE_CELLS],
+    }
+
+    impl Shape {
+        const EMPTY: Shape = Shape {
+            key: 0,
+            template: [0; 64],
+            cells: 0,
+            start: [0; SHAPE_CELLS],
+            shuffle: [[0; 16]; SHAPE_CELLS],
+            scale: [0.0; SHAPE_CELLS],
+        };
+    }
+
+    /// The slot of a shape's key in [`Scratch::shapes`].
+    #[inline]
+    fn slot(key: u64) -> usize {
+        (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - SHAPES.trailing_zeros())) as usize
+    }
+
+    /// The shape of the row `text[r..=end]` (`text[end]` its `\n`, `end - r < 64`) if it holds
+    /// `width` cells that [`cell_form`] reads, separated by `,`, the last followed by `\n` or
+    /// `\r\n` (as [`rows`] takes them); `None` otherwise.
+    #[target_feature(enable = "avx2")]
+    fn learn(text: &[u8], r: usize, end: usize, width: usize, key: u64) -> Option<Shape> {
+        let mut shape = Shape {
+            key,
+            cells: width,
+            ..Shape::EMPTY
+        };
+        shape.template.copy_from_slice(text.get(r..r + 64)?);
+        let shuffles = shuffles();
+        let mut a = r;
+        for j in 0..width {
+            let last = j + 1 == width;
+            let e = a + text[a..=end]
+                .iter()
+                .position(|&c| c == b',' || c == b'\n')?;
+            if (text[e] == b'\n') != last {
+                return None;
+            }
+            let stop = if last && e > a && text[e - 1] == b'\r' {
+                e - 1
+            } else {
+                e
+            };
+            let f = cell_form(text, a, stop)?;
+            shape.start[j] = f.start - r;
+            shape.shuffle[j] = shuffles[f.dot][f.len];
+            shape.scale[j] = scale(f.frac, f.neg);
+            a = e + 1;
+        }
+        Some(shape)
+    }
+
+    /// The byte masks of 64 bytes (two halves) as 64 bits.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn mask(lo: __m256i, hi: __m256i) -> u64 {
+        u64::from(_mm256_movemask_epi8(lo) as u32)
+            | u64::from(_mm256_movemask_epi8(hi) as u32) << 32
+    }
+
+    /// The values `m / scale` of the mantissas and divisors of a block of cells, appended to
+    /// `values`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn divide(mantissas: &[u64], scales: &[f64], values: &mut Vec<f64>) {
+        // m < 10¹⁵ < 2⁵²: its double is the bits of 2⁵² + m less 2⁵² (exact), then one
+        // correctly rounded division by the exact ±10^k.
+        values.extend(mantissas.iter().zip(scales).map(|(&m, &scale)| {
+            (f64::from_bits(m | 0x4330_0000_0000_0000) - 4_503_599_627_370_496.0) / scale
+        }));
+    }
+
+    /// Whole rows of `width` cells from the start of `text` by their shapes: each row of at
+    /// most 64 bytes is checked against the shape remembered for its non-digit bytes (two
+    /// 32-byte compares for the digits, one for the template), and its cells' digits are then
+    /// read where the shape says, without finding its separators or checking cell by cell;
+    /// a row of a new shape is checked cell by cell ([`learn`]) and its shape remembered. The
+    /// bytes and rows taken, up to the first row of no such shape, longer than 63 bytes, or
+    /// within the last 80 bytes. Every row taken is a row [`rows`] takes, to the same bits.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn shaped_rows(
+        text: &[u8],
+        width: usize,
+        values: &mut Vec<f64>,
+        scratch: &mut Scratch,
+    ) -> (usize, usize) {
+        if width == 0 || width > SHAPE_CELLS {
+            return (0, 0);
+        }
+        let Scratch {
+            mantissas,
+            scales,
+            shapes,
+            ..
+        } = scratch;
+        let zero = _mm256_set1_epi8(b'0' as i8);
+        let nine = _mm256_set1_epi8(9);
+        let newline = _mm256_set1_epi8(b'\n' as i8);
+        let (mut r, mut rows, mut k) = (0, 0, 0);
+        // 64 bytes of the row and 16 after (a cell's read) within the text.
+        while r + 80 <= text.len() {
+            if k + SHAPE_CELLS > mantissas.len() {
+                divide(&mantissas[..k], &scales[..k], values);
+                k = 0;
+            }
+            let w = &text[r..r + 64];
+            // SAFETY: `w` holds the 64 bytes read.
+            let (lo, hi) = unsafe {
+                (
+                    _mm256_loadu_si256(w.as_ptr().cast()),
+                    _mm256_loadu_si256(w.as_ptr().add(32).cast()),
+                )
+            };
+            let (dl, dh) = (_mm256_sub_epi8(lo, zero), _mm256_sub_epi8(hi, zero));
+            let digits = mask(
+                _mm256_cmpeq_epi8(_mm256_min_epu8(dl, nine), dl),
+                _mm256_cmpeq_epi8(_mm256_min_epu8(dh, nine), dh),
+            );
+            let ends = mask(
+                _mm256_cmpeq_epi8(lo, newline),
+                _mm256_cmpeq_epi8(hi, newline),
+            );
+            if ends == 0 {
+                break;
+            }
+            let end = ends.trailing_zeros() as usize;
+            let key = !digits & (u64::MAX >> (63 - end));
+            let at = slot(key);
+            let shape = &shapes[at];
+            let known = shape.key == key && shape.cells == width && {
+                // SAFETY: a template is 64 bytes.
+                let (tl, th) = unsafe {
+                    (
+                        _mm256_loadu_si256(shape.template.as_ptr().cast()),
+                        _mm256_loadu_si256(shape.template.as_ptr().add(32).cast()),
+                    )
+                };
+                let same = mask(_mm256_cmpeq_epi8(lo, tl), _mm256_cmpeq_epi8(hi, th));
+                same & key == key
+            };
+            if !known {
+                match learn(text, r, r + end, width, key) {
+                    Some(s) => shapes[at] = s,
+                    None => break,
+                }
+            }
+            let shape = &shapes[at];
+            for j in 0..width {
+                // SAFETY: a cell's digits start within the row's 64 bytes, and 16 bytes from
+                // there are within the text (`r + 80 <= text.len()`); a shuffle is 16 bytes.
+                let (d, shuffle) = unsafe {
+                    let v = _mm_loadu_si128(w.as_ptr().add(shape.start[j]).cast());
+                    (
+                        _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8)),
+                        _mm_loadu_si128(shape.shuffle[j].as_ptr().cast()),
+                    )
+                };
+                mantissas[k + j] = mantissa(d, shuffle);
+                scales[k + j] = shape.scale[j];
+            }
+            k += width;
+            r += end + 1;
+            rows += 1;
+        }
+        divide(&mantissas[..k], &scales[..k], values);
+        (r, rows)
     }
 
     /// The shuffle that right-aligns a number's digits in 16 bytes, zeros before, by
@@ -360,12 +569,13 @@ mod simd {
         n
     }
 
-    /// The cell `text[a..e]` as `[-]digits[.digits]` (a digit on both sides of a point, at most
-    /// 15 bytes after the sign; 16 bytes readable after the sign): its integer mantissa and
-    /// `±10^k` (the sign of the number); `None` for any other cell.
+    /// The form of the cell `text[a..e]` if it is `[-]digits[.digits]` (a digit on both sides
+    /// of a point, at most 15 bytes after the sign; 16 bytes readable after the sign): where its
+    /// digits start (after the sign), its point (16 for none), its length after the sign, its
+    /// fraction digits and its sign; `None` for any other cell.
     #[inline]
     #[target_feature(enable = "avx2")]
-    fn cell(text: &[u8], a: usize, e: usize, shuffles: &Shuffles) -> Option<(u64, f64)> {
+    fn cell_form(text: &[u8], a: usize, e: usize) -> Option<Form> {
         let neg = text[a] == b'-';
         let s = a + usize::from(neg);
         let len = e.checked_sub(s)?;
@@ -389,17 +599,59 @@ mod simd {
             k if k + 1 == len => return None,
             k => (k, len - k - 1),
         };
-        // SAFETY: a table row is 16 bytes.
-        let shuffle = unsafe { _mm_loadu_si128(shuffles[dot][len].as_ptr().cast()) };
+        Some(Form {
+            digits: d,
+            start: s,
+            dot,
+            len,
+            frac,
+            neg,
+        })
+    }
+
+    /// A cell's form, as [`cell_form`] finds it.
+    #[derive(Clone, Copy)]
+    struct Form {
+        /// The 16 bytes from `start`, less `'0'`.
+        digits: __m128i,
+        start: usize,
+        dot: usize,
+        len: usize,
+        frac: usize,
+        neg: bool,
+    }
+
+    /// `±10^frac`, the divisor of a cell's mantissa (the sign of the number).
+    #[inline]
+    fn scale(frac: usize, neg: bool) -> f64 {
+        let p = super::POW10[frac];
+        f64::from_bits(p.to_bits() ^ (u64::from(neg) << 63))
+    }
+
+    /// The integer mantissa of a cell's digits `d` (16 bytes less `'0'` from its first digit)
+    /// by the shuffle `shuffle` (a row of [`shuffles`]): gathered right-aligned, then summed by
+    /// three multiply-adds.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn mantissa(d: __m128i, shuffle: __m128i) -> u64 {
         let digits = _mm_shuffle_epi8(d, shuffle);
         let pairs = _mm_maddubs_epi16(digits, _mm_set1_epi16(0x010A));
         let fours = _mm_madd_epi16(pairs, _mm_set1_epi32(0x0001_0064));
         let fours = _mm_packus_epi32(fours, fours);
         let eights = _mm_madd_epi16(fours, _mm_set1_epi32(0x0001_2710));
         let x = _mm_cvtsi128_si64(eights) as u64;
-        let m = (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32);
-        let p = super::POW10[frac];
-        Some((m, f64::from_bits(p.to_bits() ^ (u64::from(neg) << 63))))
+        (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32)
+    }
+
+    /// The cell `text[a..e]` as `[-]digits[.digits]` ([`cell_form`]): its integer mantissa and
+    /// `±10^k` (the sign of the number); `None` for any other cell.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn cell(text: &[u8], a: usize, e: usize, shuffles: &Shuffles) -> Option<(u64, f64)> {
+        let f = cell_form(text, a, e)?;
+        // SAFETY: a table row is 16 bytes.
+        let shuffle = unsafe { _mm_loadu_si128(shuffles[f.dot][f.len].as_ptr().cast()) };
+        Some((mantissa(f.digits, shuffle), scale(f.frac, f.neg)))
     }
 
     /// Whole rows of `width` cells from the start of `text` that [`cell`] reads, their values
@@ -417,6 +669,7 @@ mod simd {
             seps,
             mantissas,
             scales,
+            ..
         } = scratch;
         let (mut p, mut rows) = (0, 0);
         loop {
@@ -458,11 +711,7 @@ mod simd {
                 k += width;
                 taken += 1;
             }
-            // m < 10¹⁵ < 2⁵²: its double is the bits of 2⁵² + m less 2⁵² (exact), then one
-            // correctly rounded division by the exact ±10^k.
-            values.extend(mantissas[..k].iter().zip(&scales[..k]).map(|(&m, &scale)| {
-                (f64::from_bits(m | 0x4330_0000_0000_0000) - 4_503_599_627_370_496.0) / scale
-            }));
+            divide(&mantissas[..k], &scales[..k], values);
             rows += taken;
             p = a;
             if stopped || taken == 0 {
@@ -655,6 +904,133 @@ mod tests {
                 .zip(&want.values)
                 .all(|(a, b)| a.to_bits() == b.to_bits()));
         }
+    }
+
+    /// The rows of a logger's fixed format, with every kind of row that differs from the shapes
+    /// already seen mixed in (another sign, one more whole digit, fewer or more decimals, an
+    /// exponent, `+`, `.5`, a long mantissa, CRLF, a row longer than 64 bytes, a point moved
+    /// onto a comma's place, and broken rows: a field missing or one too many, `;`, a letter
+    /// in place of a digit or of a point, a blank line): the shapes path, then the AVX2 rows,
+    /// then the scalar loop read every text to the same bits, rows and verdict as the scalar
+    /// loop alone, and `str::parse`.
+    #[test]
+    fn shaped_rows_are_the_scalar_rows() {
+        let mut state = 0xD1B5_4A32_D192_ED03u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let scalar = |text: &[u8], width: usize| {
+            let mut out = RowBlock::default();
+            let ok = fast_lines_with(text, 1, width, &mut out, |_, _, _| (0, 0));
+            (ok, out)
+        };
+        let bits = |b: &RowBlock| b.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for case in 0..400 {
+            let width = [1, 2, 3, 3, 4, 5, 8, 9][case % 8];
+            let decimals = 1 + next() % 9;
+            let rate = [0, 2, 20, 200][case % 4];
+            let broken = case % 5 == 0;
+            let lines = 50 + next() % 2_000;
+            let defect = broken.then(|| next() % lines);
+            let mut text = String::new();
+            for line in 0..lines {
+                for j in 0..width {
+                    if j > 0 {
+                        text.push(',');
+                    }
+                    let x = (next() % 2_000_000) as f64 / 1e6 - 1.0;
+                    let d = decimals as usize;
+                    let odd = rate > 0 && next() % 1000 < rate;
+                    text += &match (odd, next() % 9) {
+                        (false, _) => format!("{x:.d$}"),
+                        (true, 0) => format!("{:.d$}", x * 10.0),
+                        (true, 1) => format!("{x:.0$}", d + 1),
+                        (true, 2) => format!("{:e}", x),
+                        (true, 3) => format!("+{:.d$}", x.abs()),
+                        (true, 4) => ".5".to_string(),
+                        (true, 5) => format!("{:.14}", x * 100.0),
+                        (true, 6) => format!("{:.0}", x * 1e6),
+                        (true, 7) => format!("{x:.d$}").replace('.', ","),
+                        _ => format!("{:.d$}", -x),
+                    };
+                }
+                if defect == Some(line) {
+                    text += [",1", ",,2", ";3", "x", "\n"][(next() % 5) as usize];
+                }
+                if defect == Some(line + 1) && next() % 2 == 0 {
+                    // A letter where the previous row has a digit or a point.
+                    let at = text.len() - 1 - (next() % 4) as usize;
+                    text.replace_range(at..at + 1, "a");
+                }
+                text += if case % 7 == 0 || (odd_crlf(case) && line % 3 == 0) {
+                    "\r\n"
+                } else {
+                    "\n"
+                };
+            }
+            let (ok0, want) = scalar(text.as_bytes(), width);
+            let mut got = RowBlock::default();
+            let ok1 = fast_lines(text.as_bytes(), 1, width, &mut got);
+            assert_eq!(ok1, ok0, "case {case}");
+            assert_eq!(got.lines, want.lines, "case {case}");
+            assert_eq!(bits(&got), bits(&want), "case {case}");
+            if ok0 {
+                let parsed: Vec<u64> = text
+                    .lines()
+                    .flat_map(|l| l.split(','))
+                    .map(|c| c.parse::<f64>().unwrap().to_bits())
+                    .collect();
+                assert_eq!(bits(&got), parsed, "case {case}");
+            }
+            // The same text read as one column fewer: no row of it is a row.
+            if width > 1 && ok0 {
+                let (ok0, want) = scalar(text.as_bytes(), width - 1);
+                let mut got = RowBlock::default();
+                let ok1 = fast_lines(text.as_bytes(), 1, width - 1, &mut got);
+                assert!(!ok0 && !ok1, "case {case}");
+                assert_eq!(bits(&got), bits(&want), "case {case}");
+            }
+        }
+        // A clean logger text: every row but those in the last 80 bytes by its shape; a row of
+        // another form stops the shapes path exactly there.
+        if has_avx2_fma() {
+            let mut text = String::new();
+            for i in 0..5_000u64 {
+                let v = (i * 7919 % 20_001) as f64 / 1e4 - 1.0;
+                text += &format!("{v:.9},{:.6},{}\n", -v * 3.0, i % 10);
+            }
+            let at = text.len();
+            text += "1e-3,0.5,1\n";
+            text += &text.clone()[..at];
+            let mut scratch = simd::Scratch::new();
+            let mut values = Vec::new();
+            // SAFETY: the CPU has AVX2.
+            let (used, rows) =
+                unsafe { simd::shaped_rows(text.as_bytes(), 3, &mut values, &mut scratch) };
+            assert_eq!((used, rows), (at, 5_000));
+            let (used, rows) =
+                unsafe { simd::shaped_rows(&text.as_bytes()[at..], 3, &mut values, &mut scratch) };
+            assert_eq!((used, rows), (0, 0));
+            let rest = &text.as_bytes()[at + 11..];
+            let (used, rows) = unsafe { simd::shaped_rows(rest, 3, &mut values, &mut scratch) };
+            assert!(used >= rest.len() - 80 && rows >= 4_990, "{used} {rows}");
+            let (_, want) = scalar(text.as_bytes(), 3);
+            let mut expect = want.values[..15_000].to_vec();
+            expect.extend_from_slice(&want.values[15_003..15_003 + 3 * rows]);
+            assert!(values
+                .iter()
+                .zip(&expect)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(values.len(), expect.len());
+        }
+    }
+
+    /// Whether case `case` of [`shaped_rows_are_the_scalar_rows`] ends some rows with CRLF.
+    fn odd_crlf(case: usize) -> bool {
+        case % 11 == 3
     }
 
     /// A text of cells the AVX2 path never takes (numpy's `%.18e`) is read by the scalar loop
