@@ -13,7 +13,7 @@ use crate::comfort::iso2631_1985::{boundary, Boundary, Direction, EXPOSURES, STA
 use crate::comfort::metrics::{
     push_lanes, push_lanes_with, vector_sum, Accumulator, AxisMetrics, LANES,
 };
-use crate::comfort::model::{psd_comfort, Band};
+use crate::comfort::model::{psd_bands, Band};
 use crate::comfort::recording::{RecordingReader, RowBlock};
 use crate::comfort::weighting::Weighting;
 use crate::error::{DataError, Error, Result};
@@ -787,8 +787,8 @@ fn assess(
         .zip(&axes)
         .map(|(wl, a)| {
             let (f, p) = wl.finish();
-            let bands = (!f.is_empty())
-                .then(|| psd_comfort(&f, &p, a.weighting, axis_direction(&a.axis)).bands);
+            let bands =
+                (!f.is_empty()).then(|| psd_bands(&f, &p, a.weighting, axis_direction(&a.axis)));
             (a.axis.clone(), bands)
         })
         .collect();
