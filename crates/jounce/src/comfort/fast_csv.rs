@@ -451,7 +451,7 @@ mod simd {
         let (mut r, mut rows, mut k) = (0, 0, 0);
         // 64 bytes of the row and 16 after (a cell's read) within the text.
         while r + 80 <= text.len() {
-            if k + SHAPE_CELLS > mantissas.len() {
+            if k + SHAPE_CELLS > mantissas.len().min(scales.len()) {
                 divide(&mantissas[..k], &scales[..k], values);
                 k = 0;
             }
@@ -507,8 +507,12 @@ mod simd {
                         _mm_loadu_si128(shape.shuffle[j].as_ptr().cast()),
                     )
                 };
-                mantissas[k + j] = mantissa(d, shuffle);
-                scales[k + j] = shape.scale[j];
+                // SAFETY: `k + j < k + SHAPE_CELLS <= mantissas.len() == scales.len()` (the
+                // flush above; `j < width <= SHAPE_CELLS`).
+                unsafe {
+                    *mantissas.get_unchecked_mut(k + j) = mantissa(d, shuffle);
+                    *scales.get_unchecked_mut(k + j) = shape.scale[j];
+                }
             }
             k += width;
             r += end + 1;

@@ -335,26 +335,40 @@ impl StreamingWelch {
     /// ignored, as by `f64::max`), which a caller checking its input's range would otherwise
     /// read the column again for.
     pub fn push_column(&mut self, values: &[f64], stride: usize, offset: usize, scale: f64) -> f64 {
-        let mut column = values
-            .get(offset..)
-            .unwrap_or(&[])
-            .iter()
-            .step_by(stride.max(1));
-        let mut big = 0.0f64;
+        let stride = stride.max(1);
+        // The column is `values[offset + stride·i]` for `i < left`; `at` the next one's index.
+        let mut left = values.len().saturating_sub(offset).div_ceil(stride);
+        let mut at = offset;
+        // `big.max(|v|)` (big is never NaN; a NaN |v| is not greater), without `max`'s NaN blend,
+        // in four chains (the largest of a set does not depend on the order it is found in).
+        let mut big = [0.0f64; 4];
         loop {
-            let room = self.room(column.len());
+            let room = self.room(left);
             if room.is_empty() {
-                return big;
+                return big.into_iter().fold(0.0, |m, b| if b > m { b } else { m });
             }
             let take = room.len();
-            for (d, x) in room.iter_mut().zip(&mut column) {
-                let v = x * scale;
-                // `big.max(|v|)` (big is never NaN; a NaN |v| is not greater), without `max`'s
-                // NaN blend in the loop-carried chain.
-                let a = v.abs();
-                big = if a > big { a } else { big };
-                *d = v;
+            let mut fours = room.chunks_exact_mut(4);
+            for d in &mut fours {
+                for (l, (d, b)) in d.iter_mut().zip(&mut big).enumerate() {
+                    // SAFETY: `at + stride·l` indexes one of the `left` samples still to come
+                    // (`take <= left`), all within `values`.
+                    let v = unsafe { *values.get_unchecked(at + stride * l) } * scale;
+                    let a = v.abs();
+                    *b = if a > *b { a } else { *b };
+                    *d = v;
+                }
+                at += 4 * stride;
             }
+            for d in fours.into_remainder() {
+                // SAFETY: as above.
+                let v = unsafe { *values.get_unchecked(at) } * scale;
+                let a = v.abs();
+                big[0] = if a > big[0] { a } else { big[0] };
+                *d = v;
+                at += stride;
+            }
+            left -= take;
             self.filled(take);
         }
     }
@@ -739,6 +753,21 @@ mod streaming_tests {
                 let (f, p) = s.finish();
                 assert_eq!(bits(&f), bits(&f0), "{nper} {name}");
                 assert_eq!(bits(&p), bits(&p0), "{nper} {name}");
+            }
+        }
+        // Columns of three (the last row short by one value, so that column 2 ends a sample
+        // early), in blocks of every size: the samples `step_by` reads, and their largest |x|.
+        for offset in 0..3 {
+            for n in [1usize, 2, 3, 5, 8, 13, 700] {
+                let flat = &x[..3 * n - 1];
+                let column: Vec<f64> = flat[offset..].iter().step_by(3).copied().collect();
+                let mut g = StreamingWelch::new(10.0, 4);
+                let mut h = StreamingWelch::new(10.0, 4);
+                let big = g.push_column(flat, 3, offset, -2.0);
+                h.push_block(&column.iter().map(|v| v * -2.0).collect::<Vec<_>>());
+                assert_eq!(g.finish(), h.finish(), "{offset} {n}");
+                let want = column.iter().fold(0.0f64, |m, v| m.max((v * -2.0).abs()));
+                assert_eq!(big, want, "{offset} {n}");
             }
         }
         // A scale is applied to the column: the same as pushing the scaled samples.
