@@ -497,19 +497,34 @@ mod simd {
                 }
             }
             let shape = &shapes[at];
-            for j in 0..width {
+            // Two cells at a time, one in each half of a 32-byte register (the same operations
+            // as `mantissa`, lane by lane), then the odd one out.
+            let mut j = 0;
+            while j + 2 <= width {
                 // SAFETY: a cell's digits start within the row's 64 bytes, and 16 bytes from
-                // there are within the text (`r + 80 <= text.len()`); a shuffle is 16 bytes.
-                let (d, shuffle) = unsafe {
-                    let v = _mm_loadu_si128(w.as_ptr().add(shape.start[j]).cast());
-                    (
-                        _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8)),
-                        _mm_loadu_si128(shape.shuffle[j].as_ptr().cast()),
-                    )
-                };
-                // SAFETY: `k + j < k + SHAPE_CELLS <= mantissas.len() == scales.len()` (the
-                // flush above; `j < width <= SHAPE_CELLS`).
+                // there are within the text (`r + 80 <= text.len()`); the shuffles of cells `j`
+                // and `j + 1 < SHAPE_CELLS` are 32 consecutive bytes; `k + j + 1 < k +
+                // SHAPE_CELLS <= mantissas.len(), scales.len()` (the flush above).
                 unsafe {
+                    let v = _mm256_loadu2_m128i(
+                        w.as_ptr().add(shape.start[j + 1]).cast(),
+                        w.as_ptr().add(shape.start[j]).cast(),
+                    );
+                    let shuffle = _mm256_loadu_si256(shape.shuffle[j].as_ptr().cast());
+                    let (a, b) = mantissa_pair(_mm256_sub_epi8(v, zero), shuffle);
+                    *mantissas.get_unchecked_mut(k + j) = a;
+                    *mantissas.get_unchecked_mut(k + j + 1) = b;
+                    *scales.get_unchecked_mut(k + j) = shape.scale[j];
+                    *scales.get_unchecked_mut(k + j + 1) = shape.scale[j + 1];
+                }
+                j += 2;
+            }
+            if j < width {
+                // SAFETY: as above, one cell.
+                unsafe {
+                    let v = _mm_loadu_si128(w.as_ptr().add(shape.start[j]).cast());
+                    let d = _mm_sub_epi8(v, _mm_set1_epi8(b'0' as i8));
+                    let shuffle = _mm_loadu_si128(shape.shuffle[j].as_ptr().cast());
                     *mantissas.get_unchecked_mut(k + j) = mantissa(d, shuffle);
                     *scales.get_unchecked_mut(k + j) = shape.scale[j];
                 }
@@ -645,6 +660,24 @@ mod simd {
         let eights = _mm_madd_epi16(fours, _mm_set1_epi32(0x0001_2710));
         let x = _mm_cvtsi128_si64(eights) as u64;
         (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32)
+    }
+
+    /// [`mantissa`] of two cells at once, one in each 16-byte half of `d` and `shuffle` (every
+    /// operation stays within its half: the same mantissas).
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn mantissa_pair(d: __m256i, shuffle: __m256i) -> (u64, u64) {
+        let digits = _mm256_shuffle_epi8(d, shuffle);
+        let pairs = _mm256_maddubs_epi16(digits, _mm256_set1_epi16(0x010A));
+        let fours = _mm256_madd_epi16(pairs, _mm256_set1_epi32(0x0001_0064));
+        let fours = _mm256_packus_epi32(fours, fours);
+        let eights = _mm256_madd_epi16(fours, _mm256_set1_epi32(0x0001_2710));
+        let x = _mm256_extract_epi64::<0>(eights) as u64;
+        let y = _mm256_extract_epi64::<2>(eights) as u64;
+        (
+            (x & 0xFFFF_FFFF) * 100_000_000 + (x >> 32),
+            (y & 0xFFFF_FFFF) * 100_000_000 + (y >> 32),
+        )
     }
 
     /// The cell `text[a..e]` as `[-]digits[.digits]` ([`cell_form`]): its integer mantissa and
