@@ -419,14 +419,10 @@ impl RecordingStream {
             largest,
             ..
         } = self;
-        let (big, ()) = join(
-            || {
-                let mut big = vec![0.0; welches.len()];
-                for_each_column(welches, &mut big, |a, wl| {
-                    wl.push_column(&block.values, w, axis_cols[a], scale)
-                });
-                big
-            },
+        // The filters first: their recurrences are one chain per group, the largest piece of
+        // work that cannot be split, so they start at once while the spectra (and the parse of
+        // the next block, `evaluate_rows`) are there to be taken by the other thread.
+        let ((), big) = join(
             || {
                 let groups: Vec<(&mut [Accumulator], [usize; LANES])> = accs
                     .chunks_mut(LANES)
@@ -455,6 +451,13 @@ impl RecordingStream {
                 }
                 #[cfg(not(feature = "parallel"))]
                 groups.into_iter().for_each(work);
+            },
+            || {
+                let mut big = vec![0.0; welches.len()];
+                for_each_column(welches, &mut big, |a, wl| {
+                    wl.push_column(&block.values, w, axis_cols[a], scale)
+                });
+                big
             },
         );
         for (l, b) in largest.iter_mut().zip(big) {
@@ -693,9 +696,12 @@ fn evaluate_rows<R: Read + Send>(
                     .map_err(|m| DataError::at(Some(line), m).with_help(UniformTime::HELP))?;
             }
         }
-        let (read, ()) = join(
-            || rd.next_block(&mut next),
+        // The block's filters and spectra first, on this thread, the next block's parse there to
+        // be taken by the other: the filters' chain starts at once and the parse halves and the
+        // spectra fill in around it.
+        let ((), read) = join(
             || stream.push_rows(&block, &axis_cols),
+            || rd.next_block(&mut next),
         );
         let before = stream.samples;
         stream.samples += block.len();
