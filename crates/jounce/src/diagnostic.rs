@@ -143,6 +143,27 @@ impl DataError {
         self
     }
 
+    /// A quote left open at the end of the line `line`: a numeric table has no field over
+    /// several lines, and reading on would take the lines after it into one field.
+    pub fn open_quote(line: Option<usize>) -> Self {
+        DataError::at(line, "a quote `\"` opened on this line is not closed on it").with_help(
+            "close the quote on the same line, or remove it: numbers and column names need no quotes",
+        )
+    }
+
+    /// A byte-order mark at the start of the line `line`, inside the text (the one at its
+    /// start is skipped).
+    pub fn inner_byte_order_mark(line: Option<usize>) -> Self {
+        DataError::at(
+            line,
+            "a byte-order mark (U+FEFF) starts this line, inside the file",
+        )
+        .with_help(
+            "remove it: it is written at the start of a file, so two files were probably joined \
+             here (remove the second one's header line too)",
+        )
+    }
+
     /// Render for people: `file:line: error: message` and the hint on its own line.
     pub fn render(&self, file: &str) -> String {
         let mut out = match self.line {
@@ -154,6 +175,20 @@ impl DataError {
         }
         out
     }
+}
+
+/// `text` with its invisible characters written out (`\u{0}` for a NUL, `\u{feff}` for a
+/// byte-order mark, zero-width spaces), so that an error message quoting a cell shows what is in
+/// the file without writing control bytes to the terminal.
+pub fn shown(text: &str) -> String {
+    text.chars()
+        .map(
+            |c| match c.is_control() || matches!(c, '\u{200b}'..='\u{200f}' | '\u{feff}') {
+                true => c.escape_unicode().to_string(),
+                false => c.to_string(),
+            },
+        )
+        .collect()
 }
 
 /// A bad value of a named request field, from a layer below the studies (channel and point

@@ -17,7 +17,7 @@ use std::collections::VecDeque;
 use std::io::Read;
 
 use super::fast_csv::{fast_lines, fast_row};
-use crate::diagnostic::DataError;
+use crate::diagnostic::{shown, DataError};
 
 /// A reader that counts the bytes it hands out (progress over the input).
 struct Counting<R> {
@@ -278,23 +278,21 @@ impl<'a, R: Read> RecordingReader<'a, R> {
         }
     }
 
-    /// The next records through the `csv` crate: a line, or several lines while a quote is open;
-    /// `false` at the end of the input.
+    /// The next records through the `csv` crate: a line (a byte-order mark at its start or a
+    /// quote left open on it is an error); `false` at the end of the input.
     fn next_group(&mut self) -> Result<bool, DataError> {
-        let Some(mut end) = self.line_end(0)? else {
+        let Some(end) = self.line_end(0)? else {
             return Ok(false);
         };
-        let quotes = |b: &[u8]| b.iter().filter(|&&c| c == b'"').count();
-        let mut open = quotes(&view(self.bytes, &self.buf)[self.pos..self.pos + end]) % 2 == 1;
-        while open {
-            let Some(e) = self.line_end(end)? else {
-                break;
-            };
-            open ^= quotes(&view(self.bytes, &self.buf)[self.pos + end..self.pos + e]) % 2 == 1;
-            end = e;
-        }
         let first_line = self.line + 1;
         let text = &view(self.bytes, &self.buf)[self.pos..self.pos + end];
+        // The start's mark was skipped (`start`): one here is inside the file.
+        if text.starts_with(b"\xEF\xBB\xBF") {
+            return Err(DataError::inner_byte_order_mark(Some(first_line)));
+        }
+        if text.iter().filter(|&&c| c == b'"').count() % 2 == 1 {
+            return Err(DataError::open_quote(Some(first_line)));
+        }
         self.line += text.iter().filter(|&&c| c == b'\n').count();
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(false)
@@ -432,8 +430,9 @@ impl<'a, R: Read> RecordingReader<'a, R> {
             return Err(DataError::at(
                 Some(line),
                 format!(
-                    "`{c}` in column `{}` is not a finite number",
-                    self.columns.get(i).map_or("?", |s| s.as_str())
+                    "`{}` in column `{}` is not a finite number",
+                    shown(&c),
+                    shown(self.columns.get(i).map_or("?", |s| s.as_str()))
                 ),
             ));
         }
@@ -597,6 +596,38 @@ mod tests {
             rows("# only\n\n", &["z"]).unwrap_err().to_string(),
             "the recording is empty"
         );
+    }
+
+    /// A quote left open, a byte-order mark inside the file and invisible characters in a
+    /// cell: each an error on its own line, the characters written out in the message.
+    #[test]
+    fn open_quotes_inner_marks_and_control_bytes_are_refused_on_their_line() {
+        let e = rows(
+            "x,y,z\n0.1,0.2,0.3\n0.1,\"0.2,0.3\n0.1,0.2,0.3\n0.1,0.2,0.3\n",
+            &["z"],
+        );
+        let e = e.unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("quote"), "{}", e.message);
+        // A closed quote is fine (a quoted header, a quoted value).
+        let (_, r) = rows("\"x\",y\n\"0.5\",1\n", &["z"]).unwrap();
+        assert_eq!(r, vec![(2, vec![0.5, 1.0])]);
+        let e = rows("x,y\n1,2\n\u{feff}3,4\n5,6\n", &["z"]).unwrap_err();
+        assert_eq!(e.line, Some(3));
+        assert!(e.message.contains("byte-order mark"), "{}", e.message);
+        for (cell, written) in [
+            ("0\u{0}2", "0\\u{0}2"),
+            ("1\u{7}", "1\\u{7}"),
+            ("2\u{feff}", "2\\u{feff}"),
+        ] {
+            let e = rows(&format!("x,y\n1,2\n3,{cell}\n"), &["z"]).unwrap_err();
+            assert_eq!(e.line, Some(3));
+            assert_eq!(
+                e.message,
+                format!("`{written}` in column `y` is not a finite number")
+            );
+            assert!(!e.to_string().chars().any(|c| c.is_control()));
+        }
     }
 
     /// Chunks of plain lines (fast path, in parallel halves) and the `csv` path agree row for

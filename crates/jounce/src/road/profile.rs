@@ -4,7 +4,7 @@ use std::borrow::Cow;
 
 use serde::Serialize;
 
-use crate::diagnostic::DataError;
+use crate::diagnostic::{shown, DataError};
 
 /// Why a profile cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -201,6 +201,12 @@ impl ProfileData {
                 DataError::at(line, format!("cannot read the row: {e}"))
             })?;
             let line = record.position().map(|p| p.line() as usize);
+            if record.iter().any(|f| f.contains('\n')) {
+                return Err(DataError::open_quote(line));
+            }
+            if record.get(0).is_some_and(|f| f.starts_with('\u{feff}')) {
+                return Err(DataError::inner_byte_order_mark(line));
+            }
             // Between commas or semicolons an empty field before the last is a missing value:
             // reading on would shift the columns after it (runs of spaces are one separator).
             let empty = (0..record.len().saturating_sub(1)).find(|&k| record[k].is_empty());
@@ -236,7 +242,7 @@ impl ProfileData {
                 let bad = fields.iter().find(|f| f.parse::<f64>().is_err());
                 return Err(DataError::at(
                     line,
-                    format!("`{}` is not a number", bad.unwrap_or(&"")),
+                    format!("`{}` is not a number", shown(bad.unwrap_or(&""))),
                 ));
             };
             if let Some(h) = header.as_ref().filter(|h| v.len() > h.len()) {
@@ -343,6 +349,23 @@ mod tests {
         (0..10)
             .map(|i| format!("{}{sep}{}\n", i as f64 * 0.5, (i * i) as f64))
             .collect()
+    }
+
+    /// A quote left open and a byte-order mark inside the file are refused on their line, and
+    /// a bad cell's invisible characters are written out in the message (the same rules as a
+    /// recording's, `comfort::recording`).
+    #[test]
+    fn open_quotes_inner_marks_and_control_bytes_are_refused_on_their_line() {
+        let e = ProfileData::parse("x,z\n0,0\n0.5,\"0.1\n1,0.2\n1.5,0.3\n").unwrap_err();
+        assert_eq!(e, DataError::open_quote(Some(3)));
+        let e = ProfileData::parse("x,z\n0,0\n\u{feff}0.5,0.1\n1,0.2\n").unwrap_err();
+        assert_eq!(e, DataError::inner_byte_order_mark(Some(3)));
+        let (line, message) = line_of("x,z\n0,0\n0.5,0\u{0}1\n");
+        assert_eq!(line, Some(3));
+        assert_eq!(message, "`0\\u{0}1` is not a number");
+        // Quoted cells closed on their line are fine.
+        let p = ProfileData::parse(&format!("\"x\",\"z\"\n\"0\",0\n{}", &rows(",")[4..]));
+        assert_eq!(p.unwrap().x.len(), 10);
     }
 
     /// An empty field between commas or semicolons is refused on its line (it would shift the
