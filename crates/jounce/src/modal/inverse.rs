@@ -387,14 +387,19 @@ fn independent(x: &mut [Vec<c64>]) -> bool {
     (0..x.len()).all(|j| {
         let (done, rest) = x.split_at_mut(j);
         let v = &mut rest[0];
-        for q in done.iter() {
-            let h: c64 = q.iter().zip(v.iter()).map(|(a, b)| a.conj() * b).sum();
-            v.iter_mut().zip(q).for_each(|(b, a)| *b -= h * a);
-        }
+        remove_components(v, done);
         let s = norm(v);
         v.iter_mut().for_each(|b| *b /= s);
         s >= 1e-6
     })
+}
+
+/// `v` less its components along the orthonormal vectors `done` (one Gram–Schmidt pass).
+fn remove_components(v: &mut [c64], done: &[Vec<c64>]) {
+    for q in done {
+        let h: c64 = q.iter().zip(v.iter()).map(|(a, b)| a.conj() * b).sum();
+        v.iter_mut().zip(q).for_each(|(b, a)| *b -= h * a);
+    }
 }
 
 /// Orthonormalise the vectors `x` in place (modified Gram–Schmidt, twice), `None` if one is
@@ -404,10 +409,7 @@ fn orthonormalize(x: &mut [Vec<c64>]) -> Option<()> {
         let (done, rest) = x.split_at_mut(j);
         let v = &mut rest[0];
         for _ in 0..2 {
-            for q in done.iter() {
-                let h: c64 = q.iter().zip(v.iter()).map(|(a, b)| a.conj() * b).sum();
-                v.iter_mut().zip(q).for_each(|(b, a)| *b -= h * a);
-            }
+            remove_components(v, done);
         }
         let s = norm(v);
         if !(s > 0.0 && s.is_finite()) {
