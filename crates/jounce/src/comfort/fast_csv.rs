@@ -763,17 +763,28 @@ mod simd {
 mod tests {
     use super::*;
 
-    /// The fast number parser gives the bits of `str::parse` (both are correctly rounded), and
-    /// refuses what is not a plain finite number.
-    #[test]
-    fn fast_numbers_are_the_bits_of_str_parse() {
-        let mut state = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = || {
+    /// A xorshift generator of the tests' random texts, from `state` (not zero).
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             state
-        };
+        }
+    }
+
+    /// The rows of `text` (`width` cells each) by the scalar loop alone, and its verdict.
+    fn scalar(text: &[u8], width: usize) -> (bool, RowBlock) {
+        let mut out = RowBlock::default();
+        let ok = fast_lines_with(text, 1, width, &mut out, |_, _, _| (0, 0));
+        (ok, out)
+    }
+
+    /// The fast number parser gives the bits of `str::parse` (both are correctly rounded), and
+    /// refuses what is not a plain finite number.
+    #[test]
+    fn fast_numbers_are_the_bits_of_str_parse() {
+        let mut next = xorshift(0x2545_F491_4F6C_DD1D);
         let mut texts: Vec<String> = [
             "0",
             "-0",
@@ -804,7 +815,7 @@ mod tests {
         .map(|s| s.to_string())
         .collect();
         for _ in 0..20_000 {
-            let v = f64::from_bits(next() >> 2) * if next() % 2 == 0 { 1.0 } else { -1.0 };
+            let v = f64::from_bits(next() >> 2) * if next().is_multiple_of(2) { 1.0 } else { -1.0 };
             let digits = (next() % 17) as usize;
             texts.push(format!("{v:.digits$}"));
             texts.push(format!("{:e}", v));
@@ -852,18 +863,7 @@ mod tests {
     /// path itself takes the rows.
     #[test]
     fn simd_rows_are_the_scalar_rows() {
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let scalar = |text: &[u8], width: usize| {
-            let mut out = RowBlock::default();
-            let ok = fast_lines_with(text, 1, width, &mut out, |_, _, _| (0, 0));
-            (ok, out)
-        };
+        let mut next = xorshift(0x9E37_79B9_7F4A_7C15);
         for case in 0..300 {
             let width = 1 + case % 4;
             let mut text = String::new();
@@ -886,7 +886,7 @@ mod tests {
                         3 => text += "-7.",
                         4 => text += &format!("{}.{}", digits(9, &mut next), digits(9, &mut next)),
                         _ => {
-                            if next() % 2 == 0 {
+                            if next().is_multiple_of(2) {
                                 text.push('-');
                             }
                             let whole = 1 + next() % 8;
@@ -902,7 +902,11 @@ mod tests {
                 if defect == Some(line) {
                     text += [",1", "\n", "x", ",,"][(next() % 4) as usize];
                 }
-                text += if next() % 8 == 0 { "\r\n" } else { "\n" };
+                text += if next().is_multiple_of(8) {
+                    "\r\n"
+                } else {
+                    "\n"
+                };
             }
             let (ok0, want) = scalar(text.as_bytes(), width);
             let mut got = RowBlock::default();
@@ -952,18 +956,7 @@ mod tests {
     /// loop alone, and `str::parse`.
     #[test]
     fn shaped_rows_are_the_scalar_rows() {
-        let mut state = 0xD1B5_4A32_D192_ED03u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let scalar = |text: &[u8], width: usize| {
-            let mut out = RowBlock::default();
-            let ok = fast_lines_with(text, 1, width, &mut out, |_, _, _| (0, 0));
-            (ok, out)
-        };
+        let mut next = xorshift(0xD1B5_4A32_D192_ED03);
         let bits = |b: &RowBlock| b.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         for case in 0..400 {
             let width = [1, 2, 3, 3, 4, 5, 8, 9][case % 8];
@@ -997,7 +990,7 @@ mod tests {
                 if defect == Some(line) {
                     text += [",1", ",,2", ";3", "x", "\n"][(next() % 5) as usize];
                 }
-                if defect == Some(line + 1) && next() % 2 == 0 {
+                if defect == Some(line + 1) && next().is_multiple_of(2) {
                     // A letter where the previous row has a digit or a point.
                     let at = text.len() - 1 - (next() % 4) as usize;
                     text.replace_range(at..at + 1, "a");

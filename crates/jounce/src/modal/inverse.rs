@@ -467,17 +467,24 @@ mod tests {
     use super::*;
     use crate::model::builder::test_chain;
 
-    /// The sweep's nearest distances are those of the direct `O(n²)` search, on points with
-    /// equal real parts, conjugates and duplicates among them.
-    #[test]
-    fn nearest_other_is_the_direct_search() {
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
+    /// `n` random points on a grid of real parts (many equal), then the conjugate of the 4th
+    /// and a duplicate of the 6th.
+    fn test_points(n: usize, seed: u64) -> Vec<c64> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        let mut z: Vec<c64> = (0..300)
+        let mut z: Vec<c64> = (0..n)
             .map(|_| c64::new((unit() * 20.0).round() - 10.0, unit() * 40.0 - 20.0))
             .collect();
         z.push(z[3].conj());
         z.push(z[5]);
+        z
+    }
+
+    /// The sweep's nearest distances are those of the direct `O(n²)` search, on points with
+    /// equal real parts, conjugates and duplicates among them.
+    #[test]
+    fn nearest_other_is_the_direct_search() {
+        let z = test_points(300, 7);
         let got = nearest_other(&z);
         for (i, g) in got.iter().enumerate() {
             let direct = (0..z.len())
@@ -530,13 +537,7 @@ mod tests {
     /// three-value chain whose ends are not close to each other.
     #[test]
     fn clusters_are_the_direct_grouping() {
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        let mut z: Vec<c64> = (0..400)
-            .map(|_| c64::new((unit() * 20.0).round() - 10.0, unit() * 40.0 - 20.0))
-            .collect();
-        z.push(z[3].conj());
-        z.push(z[5]);
+        let mut z = test_points(400, 11);
         z.push(z[7] * (1.0 + 0.5 * GAP));
         let a = c64::new(-3.0, 50.0);
         z.extend([a, a * (1.0 + 0.7 * GAP), a * (1.0 + 1.4 * GAP)]);
