@@ -6,11 +6,12 @@ use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{
     evd_real, evd_scratch, self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors,
+    EvdParams, SchurParams,
 };
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::{Mat, MatRef, Par, Side};
+use faer::{Auto, Mat, MatRef, Par, Side, Spec};
 
 fn default<T: Default>() -> T {
     T::default()
@@ -176,6 +177,37 @@ pub(crate) fn real_eigenvalues(
     real_evd(a, None, par)
 }
 
+/// Largest number of shifts per multishift QR sweep of the eigenvalues-only Schur form.
+const MAX_SHIFTS: usize = 64;
+/// Largest aggressive-early-deflation window of the eigenvalues-only Schur form.
+const MAX_DEFLATION_WINDOW: usize = 128;
+
+/// faer's shift count for a Hessenberg matrix of dimension `dim`, at most [`MAX_SHIFTS`].
+extern "C" fn shift_count(dim: usize, active: usize) -> usize {
+    let auto: SchurParams = Auto::<f64>::auto();
+    (auto.recommended_shift_count)(dim, active).min(MAX_SHIFTS)
+}
+
+/// faer's deflation window for dimension `dim`, at most [`MAX_DEFLATION_WINDOW`].
+extern "C" fn deflation_window(dim: usize, active: usize) -> usize {
+    let auto: SchurParams = Auto::<f64>::auto();
+    (auto.recommended_deflation_window)(dim, active).min(MAX_DEFLATION_WINDOW)
+}
+
+/// The parameters of the eigenvalues-only decomposition: faer's, with the shifts and the
+/// aggressive-early-deflation window of a large matrix capped ([`MAX_SHIFTS`],
+/// [`MAX_DEFLATION_WINDOW`]; faer's are 128 and 192 from dimension 3,000 on, LAPACK's choice).
+/// faer deflates each window with the unblocked double-shift QR, accumulating its
+/// transformations, at a cost cubic in the window, where LAPACK recurses into the multishift
+/// code; on the 4,000-dimensional state matrices of the W6 models (BENCHMARKS.md) the capped
+/// values take 15–20 % less time and change nothing below dimension 3,000.
+fn eigenvalue_params() -> Spec<EvdParams, f64> {
+    let mut p: EvdParams = Auto::<f64>::auto();
+    p.schur.recommended_shift_count = shift_count;
+    p.schur.recommended_deflation_window = deflation_window;
+    Spec::new(p)
+}
+
 /// `evd_real` with the right vectors into `u` when given.
 fn real_evd(
     a: MatRef<'_, f64>,
@@ -185,11 +217,11 @@ fn real_evd(
     let n = a.nrows();
     let mut re = Diag::<f64>::zeros(n);
     let mut im = Diag::<f64>::zeros(n);
-    let vectors = match u.is_some() {
-        true => ComputeEigenvectors::Yes,
-        false => ComputeEigenvectors::No,
+    let (vectors, params) = match u.is_some() {
+        true => (ComputeEigenvectors::Yes, default()),
+        false => (ComputeEigenvectors::No, eigenvalue_params()),
     };
-    let scratch = evd_scratch::<f64>(n, ComputeEigenvectors::No, vectors, par, default());
+    let scratch = evd_scratch::<f64>(n, ComputeEigenvectors::No, vectors, par, params);
     evd_real(
         a,
         re.as_mut(),
@@ -198,7 +230,7 @@ fn real_evd(
         u,
         par,
         MemStack::new(&mut MemBuffer::new(scratch)),
-        default(),
+        params,
     )
     .map_err(|_| EigenError::NoConvergence)?;
     Ok((
@@ -212,4 +244,70 @@ pub(crate) struct RealEigen {
     pub(crate) re: Vec<f64>,
     pub(crate) im: Vec<f64>,
     pub(crate) u: Mat<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::ChaCha8Rng;
+    use rand::{Rng, SeedableRng};
+
+    /// The eigenvalues-only decomposition with the capped shifts and window, at a dimension where
+    /// the caps are in force (3,000), gives a known spectrum: a block upper-triangular `T` whose
+    /// 2 × 2 diagonal blocks are the pairs `−ζω ± iω√(1 − ζ²)` (1,500 of them, ω from 1 to 100
+    /// rad/s, well apart) under a small random upper coupling, seen through a dense orthogonal
+    /// similarity `A = Q T Q`, `Q = I − 2vvᵀ` (the eigenvalues of `A` are those of `T`).
+    #[test]
+    fn eigenvalues_only_give_a_known_spectrum() {
+        let pairs = 1500;
+        let n = 2 * pairs;
+        assert!(shift_count(n, n) == MAX_SHIFTS && deflation_window(n, n) == MAX_DEFLATION_WINDOW);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        let zeta = 0.05;
+        let mut known = Vec::with_capacity(n);
+        let mut t = Mat::<f64>::zeros(n, n);
+        for k in 0..pairs {
+            let w = 1.0 + 99.0 * k as f64 / (pairs - 1) as f64;
+            let (re, im) = (-zeta * w, w * (1.0 - zeta * zeta).sqrt());
+            let i = 2 * k;
+            t[(i, i)] = re;
+            t[(i + 1, i + 1)] = re;
+            t[(i, i + 1)] = im;
+            t[(i + 1, i)] = -im;
+            known.push((re, im));
+            known.push((re, -im));
+            for j in i + 2..n {
+                t[(i, j)] = 0.02 * unit();
+                t[(i + 1, j)] = 0.02 * unit();
+            }
+        }
+        let mut v: Vec<f64> = (0..n).map(|_| unit()).collect();
+        let s = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|x| *x /= s);
+        // T Q = T − 2 (T v) vᵀ, then A = Q (T Q) = T Q − 2 v (vᵀ T Q).
+        let tv: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| t[(i, j)] * v[j]).sum())
+            .collect();
+        let tq = Mat::<f64>::from_fn(n, n, |i, j| t[(i, j)] - 2.0 * tv[i] * v[j]);
+        let vtq: Vec<f64> = (0..n)
+            .map(|j| (0..n).map(|i| v[i] * tq[(i, j)]).sum())
+            .collect();
+        let a = Mat::<f64>::from_fn(n, n, |i, j| tq[(i, j)] - 2.0 * v[i] * vtq[j]);
+        let (re, im) = real_eigenvalues(a.as_ref(), crate::par::faer_par(n)).unwrap();
+        let mut got: Vec<(f64, f64)> = re.into_iter().zip(im).collect();
+        // The imaginary parts are 0.066 rad/s apart or more: sorting by them pairs each
+        // computed eigenvalue with its known one.
+        got.sort_by(|a, b| a.1.total_cmp(&b.1));
+        known.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let worst = got
+            .iter()
+            .zip(&known)
+            .map(|(g, k)| (g.0 - k.0).hypot(g.1 - k.1))
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-9 * 100.0,
+            "worst eigenvalue error {worst:e} rad/s"
+        );
+    }
 }
