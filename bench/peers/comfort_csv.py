@@ -4,7 +4,8 @@
 Generates (once, not timed) a CSV of `--rows` rows (default 2.5 M, about 100 MB): header `x,y,z`,
 1 kHz, two sines plus uniform noise per axis, nine decimals. Then, in one run, times
 `jounce comfort FILE --fs 1000 --axes x,y,z --format json` (whole process: reading, Wd on x and y,
-Wk on z and Wf on z, a_w, VDV, MTVV, the one-third-octave spectra) and, in this process,
+Wk on z and Wf on z, a_w, VDV, MTVV, the one-third-octave spectra), the same with `--no-spectra`
+(the peer's work and the other metrics, without the spectra) and, in this process,
 `pandas.read_csv` followed by `scipy.signal.sosfilt` per axis with jounce's own sections
 (`jounce weighting … --fs 1000 --format json`) and a_w. Prints the times, the ratio, both
 processes' peak memory and the a_w of both sides (same file, so they must agree to 0.1 %).
@@ -73,10 +74,10 @@ def main():
         [exe, "weighting", w, "--frequencies", "1", "--fs", "1000", "--format", "json"]))["digital"]["sos"])
         for w in ("wd", "wk", "wf")}
 
-    def jounce():
+    def jounce(*extra):
         t = time.perf_counter()
         out = subprocess.check_output([exe, "comfort", str(path), "--fs", "1000", "--axes", "x,y,z",
-                                       "--format", "json"])
+                                       "--format", "json", *extra])
         return time.perf_counter() - t, json.loads(out)
 
     def peer():
@@ -113,10 +114,12 @@ def main():
         out["msdv"] = float(np.sqrt(np.sum(yf * yf) / fs))
         return time.perf_counter() - t, out
 
-    jt, pt, st = [], [], []
+    jt, pt, st, nt = [], [], [], []
     for _ in range(repeat):  # interleaved, so both see the same load
         s, j = jounce()
         jt.append(s)
+        s, jn = jounce("--no-spectra")
+        nt.append(s)
         s, p = peer()
         pt.append(s)
         s, same = peer_same_metrics()
@@ -136,6 +139,11 @@ def main():
         worst = max(worst, rel)
         print(f"  {ax}: a_w jounce {ja:.6f}  peer {p[k]:.6f}  differ {rel * 100:.4f} %")
     print(f"a_w agree within 0.1 %: {'yes' if worst < 1e-3 else 'NO'}")
+    nmin = min(nt)
+    identical = all(jn["axes"][ax][k] == j["axes"][ax][k] for ax in "xyz" for k in ("a_w", "vdv", "mtvv"))
+    print(f"jounce comfort --no-spectra (the peer's work: read, filter, a_w; also VDV, MTVV, guidance):"
+          f" {nmin:.3f} s, ratio peer/jounce {pmin / nmin:.2f}x  (runs: {', '.join(f'{x:.3f}' for x in nt)});"
+          f" metrics identical to the full run: {'yes' if identical else 'NO'}")
     smin = min(st)
     print(f"same metrics as jounce (pandas + sosfilt + VDV, MTVV, exponential RMS, crest, Welch, Wf):"
           f" {smin:.3f} s, ratio {smin / jmin:.2f}x  (runs: {', '.join(f'{x:.3f}' for x in st)})")

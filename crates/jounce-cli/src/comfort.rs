@@ -72,6 +72,11 @@ pub struct ComfortArgs {
     /// boundaries to .svg or .png (recordings only).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Leave out the one-third-octave spectra and their ISO 2631:1985 boundaries (recordings
+    /// only): the ISO 2631-1 metrics and guidance alone, the same numbers with a third less
+    /// work on a long recording.
+    #[arg(long)]
+    pub no_spectra: bool,
 }
 
 /// A library error with this command's flags (messages name fields as `fs`, `points`).
@@ -109,7 +114,13 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
         skip: a.skip,
         exposure: quantity_opt(a.exposure.as_deref(), Dimension::Time, "exposure")?,
         posture: a.posture.parse().map_err(|e| fail(e, &name))?,
+        spectra: !a.no_spectra,
     };
+    if a.no_spectra && a.plot.is_some() {
+        return Err(CliError::new(
+            "error: --plot draws the band spectrum, which --no-spectra leaves out: drop one of them",
+        ));
+    }
     let is_parquet = a
         .file
         .extension()
@@ -165,6 +176,11 @@ pub fn run(a: &ComfortArgs) -> Result<(), CliError> {
 fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
     if a.plot.is_some() {
         return Err(CliError::new("error: --plot: only a recording's band spectrum is plotted; with --channel use --format json or csv"));
+    }
+    if a.no_spectra {
+        return Err(CliError::new(
+            "error: --no-spectra applies to recordings; with --channel the result has no spectra to leave out",
+        ));
     }
     let arg = a.file.display().to_string();
     let loaded = crate::frf::linearised(&arg)?;

@@ -93,6 +93,34 @@ fn comfort_json_interface_on_a_sine() {
         v["comfort"]["reactions"],
         serde_json::json!(["fairly uncomfortable"])
     );
+    // --no-spectra: the same metrics and guidance, no bands; no plot of the bands it leaves out.
+    let mut lean = json(&[
+        "comfort",
+        p.to_str().unwrap(),
+        "--skip",
+        "10",
+        "--exposure",
+        "2h",
+        "--format",
+        "json",
+        "--no-spectra",
+    ]);
+    assert_eq!(lean["third_octave"], serde_json::json!({}));
+    let mut full = v.clone();
+    for r in [&mut lean, &mut full] {
+        let o = r.as_object_mut().unwrap();
+        o.remove("third_octave");
+        o.remove("peak_rss_kib");
+    }
+    assert_eq!(lean, full);
+    let (ok, _, err) = jounce(&[
+        "comfort",
+        p.to_str().unwrap(),
+        "--no-spectra",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("--no-spectra"), "{err}");
 }
 
 #[test]

@@ -63,7 +63,7 @@ fn dim_kw(v: Option<&Bound<'_, PyAny>>, default_m: f64, kw: &str) -> PyResult<f6
 /// axis), a 2-D array (samples × axes) or a dict `{axis: array}`.
 #[pyfunction]
 #[pyo3(signature = (signal, fs=None, *, axis=None, axes=None, time=None, weighting=None,
-    unit="m/s2", tau=1.0, skip=0.0, exposure=None, posture="seated"))]
+    unit="m/s2", tau=1.0, skip=0.0, exposure=None, posture="seated", spectra=true))]
 #[allow(clippy::too_many_arguments)]
 pub fn comfort(
     py: Python<'_>,
@@ -78,6 +78,7 @@ pub fn comfort(
     skip: f64,
     exposure: Option<&Bound<'_, PyAny>>,
     posture: &str,
+    spectra: bool,
 ) -> PyResult<Py<PyAny>> {
     let mut place = Place {
         name: "recording",
@@ -93,6 +94,7 @@ pub fn comfort(
         skip,
         exposure: quantity_opt(exposure, Dimension::Time, "exposure")?,
         posture: posture.parse().map_err(|e| place.err(&e))?,
+        spectra,
     };
     if axis.is_some() && axes.is_some() {
         return Err(value_error("axis and axes exclude each other"));

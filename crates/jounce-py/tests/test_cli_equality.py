@@ -154,6 +154,14 @@ def test_comfort_of_a_recording_array_equals_the_file(cli, tmp_path):
     e1.pop("file"), e1.pop("peak_rss_kib")
     same(one.to_dict(), e1)
     assert one["axes"]["z"]["a_w"] > 0
+    # Without the spectra: the CLI's --no-spectra, and the full result less its bands.
+    lean = cli("comfort", f, "--fs", "500", "--axes", "x,y,z", "--format", "json", "--no-spectra")
+    lean.pop("file"), lean.pop("peak_rss_kib")
+    got = jounce.comfort(acc, fs=500, axes=["x", "y", "z"], spectra=False).to_dict()
+    same(got, lean)
+    assert got["third_octave"] == {}
+    expected["third_octave"] = {}
+    same(got, expected)
 
 
 def test_comfort_with_a_time_column(cli, tmp_path):

@@ -354,10 +354,12 @@ def comfort(
     skip: float = 0.0,
     exposure: Optional[Q] = None,
     posture: str = "seated",
+    spectra: bool = True,
 ) -> Result:
     """ISO 2631-1 metrics (a_w, VDV, MTVV, crest factor, health and comfort guidance) of a
     recording: a 1-D array (``axis``, default z), samples × axes (``axes``), a dict
-    ``{axis: array}`` or a file; ``fs`` or a ``time`` array gives the sample rate."""
+    ``{axis: array}`` or a file; ``fs`` or a ``time`` array gives the sample rate.
+    ``spectra=False`` leaves out the one-third-octave bands (same metrics, less work)."""
 
 def weighting(name: str, frequencies: Optional[ArrayLike] = None, fs: Optional[Q] = None) -> Result:
     """A frequency weighting (wk, wd, wf, wc, we, wj, wb, wm): magnitude, phase, digital SOS."""

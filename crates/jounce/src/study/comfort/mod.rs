@@ -109,6 +109,67 @@ mod tests {
         }
     }
 
+    /// Without the spectra (`spectra: false`) a recording gives the same bits of every metric
+    /// and guidance as with them, through the text read in place and through `push`, and no
+    /// bands; a sample too large for the filters is still reported with its value (the largest
+    /// |sample| then comes from its own pass over the columns, not from the spectra's).
+    #[test]
+    fn no_spectra_keeps_every_metric() {
+        let n = 40_000;
+        let mut text = String::from("x,y,z\n");
+        for i in 0..n {
+            let t = i as f64 / 1000.0;
+            let (x, y, z) = (
+                (7.0 * t).sin(),
+                (3.0 * t).cos() * 0.5,
+                (11.0 * t).sin() * 2.0,
+            );
+            text += &format!("{x:.9},{y:.6},{z:.9}\n");
+        }
+        let with = RecordingRequest {
+            fs: Some(1000.0),
+            ..request(&["x", "y", "z"])
+        };
+        let without = RecordingRequest {
+            spectra: false,
+            ..with.clone()
+        };
+        let json = |r: &RecordingComfort| {
+            let mut v = serde_json::to_value(r).unwrap();
+            let bands = v.as_object_mut().unwrap().remove("third_octave").unwrap();
+            (v, bands)
+        };
+        let a = evaluate_recording_bytes(text.as_bytes(), &with, &mut |_| {}).unwrap();
+        let b = evaluate_recording_bytes(text.as_bytes(), &without, &mut |_| {}).unwrap();
+        let (ja, bands_a) = json(&a);
+        let (jb, bands_b) = json(&b);
+        assert_eq!(ja, jb);
+        assert_eq!(bands_a.as_object().unwrap().len(), 3);
+        assert!(bands_b.as_object().unwrap().is_empty());
+        assert!(b.third_octave.is_empty());
+        // The same through `push` (the lanes gathered).
+        let cols: Vec<Vec<f64>> = (0..3)
+            .map(|c| {
+                (text.lines().skip(1))
+                    .map(|l| l.split(',').nth(c).unwrap().parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        let mut stream = RecordingStream::new(&without, 1000.0).unwrap();
+        stream
+            .push(&cols.iter().map(|c| &c[..]).collect::<Vec<_>>())
+            .unwrap();
+        assert_eq!(json(&stream.finish().unwrap()).0, jb);
+        // A sample the filters cannot hold: the message gives its value.
+        let huge = text.replacen("x,y,z\n0.000000000,", "x,y,z\n-3e305,", 1);
+        assert_ne!(huge, text);
+        for req in [&with, &without] {
+            let e = evaluate_recording_bytes(huge.as_bytes(), req, &mut |_| {}).unwrap_err();
+            let help = e.help().unwrap_or_default();
+            assert!(help.contains("largest |a| = 3e305"), "{e}: {help}");
+        }
+    }
+
     /// The text read in place (`evaluate_recording_bytes`: chunks cut from the whole text, the
     /// rows' spectra and filters taken straight from the parsed block) gives the bits of the
     /// same columns parsed by `str::parse` and pushed through `RecordingStream::push` (the

@@ -97,10 +97,16 @@ pub struct RecordingRequest {
     pub exposure: Option<f64>,
     /// Posture for the vector-sum factors.
     pub posture: Posture,
+    /// The one-third-octave spectra (a streaming Welch estimate per axis, and from it the bands
+    /// and their ISO 2631:1985 boundaries). `false` leaves them out (`third_octave` empty): the
+    /// ISO 2631-1 metrics and the health, comfort and motion-sickness guidance alone, the
+    /// same numbers, with a third less work on a long recording.
+    pub spectra: bool,
 }
 
 impl Default for RecordingRequest {
-    /// The z axis, rate from the time column, m/s², τ = 1 s, nothing skipped, seated.
+    /// The z axis, rate from the time column, m/s², τ = 1 s, nothing skipped, seated, with the
+    /// spectra.
     fn default() -> Self {
         RecordingRequest {
             fs: None,
@@ -111,6 +117,7 @@ impl Default for RecordingRequest {
             skip: 0.0,
             exposure: None,
             posture: Posture::Seated,
+            spectra: true,
         }
     }
 }
@@ -254,7 +261,7 @@ pub struct RecordingComfort {
     /// Motion sickness (only with a z axis).
     pub motion_sickness: Option<MotionSickness>,
     /// One-third-octave bands (1–80 Hz) per axis; `None` when the recording is shorter than one
-    /// 16 s spectrum segment.
+    /// 16 s spectrum segment; no axes at all without the spectra ([`RecordingRequest::spectra`]).
     #[serde(serialize_with = "pairs_as_map")]
     pub third_octave: Vec<(String, Option<Vec<Band>>)>,
 }
@@ -314,13 +321,14 @@ impl RecordingStream {
         // Sizes known now: the 16 s Welch segment per axis (window, buffer, spectrum: about 40 bytes
         // a sample) and the running-RMS window (8 bytes a sample at most, grown as rows arrive).
         let segment = (16.0 * fs).max(1.0);
+        let spectral_axes = if req.spectra { req.axes.len() } else { 0 };
         limits::count(
             "fs",
             &format!(
                 "bytes for the 16 s spectral segments of {} axes at {fs} Hz",
                 req.axes.len()
             ),
-            40.0 * segment * req.axes.len() as f64,
+            40.0 * segment * spectral_axes as f64,
             limits::MAX_BYTES,
             "give the true sample rate, or resample the recording (ISO 2631 needs no more than a few kHz)",
         )?;
@@ -351,7 +359,7 @@ impl RecordingStream {
         let nper = (segment as usize).next_power_of_two();
         // Siblings: one window and FFT plan for every axis.
         let first = StreamingWelch::new(fs, nper);
-        let welches: Vec<StreamingWelch> = (0..req.axes.len()).map(|_| first.sibling()).collect();
+        let welches: Vec<StreamingWelch> = (0..spectral_axes).map(|_| first.sibling()).collect();
         let z_axis = req.axes.iter().position(|x| is_vertical(x));
         if let Some(z) = z_axis {
             accs.push(Accumulator::new(filter(Weighting::Wf)?, req.tau, req.skip));
@@ -387,12 +395,12 @@ impl RecordingStream {
     /// request's axes (all of the same length; `Err` naming `axes` otherwise).
     pub fn push(&mut self, axes: &[&[f64]]) -> Result<()> {
         let n = axes.first().map_or(0, |a| a.len());
-        if axes.len() != self.welches.len() || axes.iter().any(|a| a.len() != n) {
+        if axes.len() != self.req.axes.len() || axes.iter().any(|a| a.len() != n) {
             return Err(Error::invalid(
                 "axes",
                 format!(
                     "a block needs {} columns of one length (got {})",
-                    self.welches.len(),
+                    self.req.axes.len(),
                     axes.len()
                 ),
             ));
@@ -453,6 +461,12 @@ impl RecordingStream {
                 groups.into_iter().for_each(work);
             },
             || {
+                if welches.is_empty() {
+                    // No spectra: only each axis' largest |sample| (for the range check).
+                    return (axis_cols.iter())
+                        .map(|&c| column_largest(&block.values, w, c, scale))
+                        .collect();
+                }
                 let mut big = vec![0.0; welches.len()];
                 for_each_column(welches, &mut big, |a, wl| {
                     wl.push_column(&block.values, w, axis_cols[a], scale)
@@ -712,6 +726,18 @@ fn evaluate_rows<R: Read + Send>(
         std::mem::swap(&mut block, &mut next);
     }
     stream.finish()
+}
+
+/// The largest `|value · scale|` of column `col` of rows of `width` values (in four chains: the
+/// largest of a set does not depend on the order it is found in).
+fn column_largest(values: &[f64], width: usize, col: usize, scale: f64) -> f64 {
+    let mut m = [0.0f64; 4];
+    let rows = values.get(col..).unwrap_or(&[]).chunks(width.max(1));
+    for (k, row) in rows.enumerate() {
+        let x = (row[0] * scale).abs();
+        m[k % 4] = if x > m[k % 4] { x } else { m[k % 4] };
+    }
+    m.iter().fold(0.0, |a, &b| if b > a { b } else { a })
 }
 
 /// `out[axis] = work(axis, spectrum)` for every axis' spectrum, the axes on threads with
