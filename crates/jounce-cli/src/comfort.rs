@@ -179,7 +179,7 @@ fn run_model(a: &ComfortArgs) -> Result<(), CliError> {
     }
     if a.no_spectra {
         return Err(CliError::new(
-            "error: --no-spectra applies to recordings; with --channel the result has no spectra to leave out",
+            "error: --no-spectra applies to recordings only: model mode's bands come from the response spectrum it computes anyway, so leaving them out saves nothing",
         ));
     }
     let arg = a.file.display().to_string();

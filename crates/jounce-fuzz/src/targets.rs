@@ -259,7 +259,8 @@ fn recording_seeds() -> Vec<Vec<u8>> {
 }
 
 /// Evaluate a recording (axes z and x; rate from the time column, or 200 Hz for a file
-/// without a header): any outcome but a panic or a non-finite a_w is fine.
+/// without a header): any outcome but a panic or a non-finite a_w is fine; a recording that
+/// evaluates gives the same bits of every metric without the spectra.
 fn recording(input: &[u8]) -> Option<String> {
     use jounce::study::comfort::{evaluate_recording, RecordingRequest};
     let headerless = !input.iter().any(|b| b.is_ascii_alphabetic());
@@ -268,13 +269,28 @@ fn recording(input: &[u8]) -> Option<String> {
         fs: headerless.then_some(200.0),
         ..RecordingRequest::default()
     };
+    let lean = RecordingRequest {
+        spectra: false,
+        ..req.clone()
+    };
+    let without = evaluate_recording(input, &lean, &mut |_| {});
     match evaluate_recording(input, &req, &mut |_| {}) {
         Ok(r) => {
-            for a in &r.axes {
+            let w = without.expect("an error without the spectra only");
+            for (a, b) in r.axes.iter().zip(&w.axes) {
                 assert!(a.metrics.a_w.is_finite(), "non-finite a_w");
+                let bits = |m: &jounce::comfort::metrics::AxisMetrics| {
+                    [m.a_w, m.vdv, m.mtvv, m.peak].map(f64::to_bits)
+                };
+                assert_eq!(
+                    bits(&a.metrics),
+                    bits(&b.metrics),
+                    "other metrics without the spectra"
+                );
             }
             None
         }
+        // Without the spectra a check of theirs (the segments' memory) no longer applies.
         Err(e) => Some(e.to_string()),
     }
 }

@@ -196,11 +196,12 @@ extern "C" fn deflation_window(dim: usize, active: usize) -> usize {
 
 /// The parameters of the eigenvalues-only decomposition: faer's, with the shifts and the
 /// aggressive-early-deflation window of a large matrix capped ([`MAX_SHIFTS`],
-/// [`MAX_DEFLATION_WINDOW`]; faer's are 128 and 192 from dimension 3,000 on, LAPACK's choice).
-/// faer deflates each window with the unblocked double-shift QR, accumulating its
-/// transformations, at a cost cubic in the window, where LAPACK recurses into the multishift
-/// code; on the 4,000-dimensional state matrices of the W6 models (BENCHMARKS.md) the capped
-/// values take 15–20 % less time and change nothing below dimension 3,000.
+/// [`MAX_DEFLATION_WINDOW`]; faer's, LAPACK's choice, are 128 and 192 from dimension 3,000 on,
+/// 256 and 384 from 6,000). faer deflates each window with the unblocked double-shift QR,
+/// accumulating its transformations, at a cost cubic in the window, where LAPACK recurses into
+/// the multishift code. Measured (BENCHMARKS.md): 15–20 % less time on the 4,000-dimensional
+/// state matrix of the W6 chain and on a random dense matrix, the same on the W6 ladder's and
+/// at dimension 6,000; below dimension 3,000 faer's own values are within the caps.
 fn eigenvalue_params() -> Spec<EvdParams, f64> {
     let mut p: EvdParams = Auto::<f64>::auto();
     p.schur.recommended_shift_count = shift_count;
@@ -256,12 +257,19 @@ mod tests {
     /// the caps are in force (3,000), gives a known spectrum: a block upper-triangular `T` whose
     /// 2 × 2 diagonal blocks are the pairs `−ζω ± iω√(1 − ζ²)` (1,500 of them, ω from 1 to 100
     /// rad/s, well apart) under a small random upper coupling, seen through a dense orthogonal
-    /// similarity `A = Q T Q`, `Q = I − 2vvᵀ` (the eigenvalues of `A` are those of `T`).
+    /// similarity `A = Q₃Q₂Q₁ T Q₁Q₂Q₃` of three reflectors `Qₖ = I − 2vₖvₖᵀ` (the eigenvalues of
+    /// `A` are those of `T`).
     #[test]
     fn eigenvalues_only_give_a_known_spectrum() {
         let pairs = 1500;
         let n = 2 * pairs;
-        assert!(shift_count(n, n) == MAX_SHIFTS && deflation_window(n, n) == MAX_DEFLATION_WINDOW);
+        // The caps are in force at this dimension, in the parameters the path takes.
+        let schur = eigenvalue_params().config.schur;
+        assert_eq!((schur.recommended_shift_count)(n, n), MAX_SHIFTS);
+        assert_eq!(
+            (schur.recommended_deflation_window)(n, n),
+            MAX_DEFLATION_WINDOW
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut unit = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         let zeta = 0.05;
@@ -282,18 +290,22 @@ mod tests {
                 t[(i + 1, j)] = 0.02 * unit();
             }
         }
-        let mut v: Vec<f64> = (0..n).map(|_| unit()).collect();
-        let s = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        v.iter_mut().for_each(|x| *x /= s);
-        // T Q = T − 2 (T v) vᵀ, then A = Q (T Q) = T Q − 2 v (vᵀ T Q).
-        let tv: Vec<f64> = (0..n)
-            .map(|i| (0..n).map(|j| t[(i, j)] * v[j]).sum())
-            .collect();
-        let tq = Mat::<f64>::from_fn(n, n, |i, j| t[(i, j)] - 2.0 * tv[i] * v[j]);
-        let vtq: Vec<f64> = (0..n)
-            .map(|j| (0..n).map(|i| v[i] * tq[(i, j)]).sum())
-            .collect();
-        let a = Mat::<f64>::from_fn(n, n, |i, j| tq[(i, j)] - 2.0 * v[i] * vtq[j]);
+        // Three reflectors Q = I − 2vvᵀ in turn: A Q = A − 2 (A v) vᵀ, then Q (A Q) =
+        // A Q − 2 v (vᵀ A Q).
+        let mut a = t;
+        for _ in 0..3 {
+            let mut v: Vec<f64> = (0..n).map(|_| unit()).collect();
+            let s = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            v.iter_mut().for_each(|x| *x /= s);
+            let av: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| a[(i, j)] * v[j]).sum())
+                .collect();
+            let aq = Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)] - 2.0 * av[i] * v[j]);
+            let vaq: Vec<f64> = (0..n)
+                .map(|j| (0..n).map(|i| v[i] * aq[(i, j)]).sum())
+                .collect();
+            a = Mat::<f64>::from_fn(n, n, |i, j| aq[(i, j)] - 2.0 * v[i] * vaq[j]);
+        }
         let (re, im) = real_eigenvalues(a.as_ref(), crate::par::faer_par(n)).unwrap();
         let mut got: Vec<(f64, f64)> = re.into_iter().zip(im).collect();
         // The imaginary parts are 0.066 rad/s apart or more: sorting by them pairs each
@@ -305,9 +317,7 @@ mod tests {
             .zip(&known)
             .map(|(g, k)| (g.0 - k.0).hypot(g.1 - k.1))
             .fold(0.0, f64::max);
-        assert!(
-            worst < 1e-9 * 100.0,
-            "worst eigenvalue error {worst:e} rad/s"
-        );
+        // faer and LAPACK reach ≈ 2e-12 here (condition numbers ≈ 1): 1e-10 leaves a margin of 40.
+        assert!(worst < 1e-10, "worst eigenvalue error {worst:e} rad/s");
     }
 }

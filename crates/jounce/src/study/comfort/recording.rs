@@ -98,7 +98,8 @@ pub struct RecordingRequest {
     /// Posture for the vector-sum factors.
     pub posture: Posture,
     /// The one-third-octave spectra (a streaming Welch estimate per axis, and from it the bands
-    /// and their ISO 2631:1985 boundaries). `false` leaves them out (`third_octave` empty): the
+    /// held against the ISO 2631:1985 boundaries). `false` leaves them out (`third_octave`
+    /// empty; the table of the boundaries themselves stays): the
     /// ISO 2631-1 metrics and the health, comfort and motion-sickness guidance alone, the
     /// same numbers, with a third less work on a long recording.
     pub spectra: bool,
@@ -332,15 +333,21 @@ impl RecordingStream {
             limits::MAX_BYTES,
             "give the true sample rate, or resample the recording (ISO 2631 needs no more than a few kHz)",
         )?;
+        // The window holds τ·fs samples: at the standard τ (or a shorter one) a window too
+        // large means a sample rate far beyond any recording's.
+        let (field, help) = match req.tau <= 1.0 {
+            true => ("fs", "give the true sample rate, or resample the recording (ISO 2631 needs no more than a few kHz)"),
+            false => ("tau", "use the standard 1 s (ISO 2631-1) or a time constant shorter than the recording"),
+        };
         limits::count(
-            "tau",
+            field,
             &format!(
                 "bytes for the running-RMS window of {} s at {fs} Hz",
                 req.tau
             ),
             8.0 * (req.tau * fs) * (req.axes.len() + 1) as f64,
             limits::MAX_BYTES,
-            "use the standard 1 s (ISO 2631-1) or a time constant shorter than the recording",
+            help,
         )?;
         let filter =
             |w: Weighting| WeightingFilter::new(w, fs).map_err(|e| DataError::at(None, e.0));
