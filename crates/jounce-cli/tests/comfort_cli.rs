@@ -55,7 +55,7 @@ fn comfort_json_interface_on_a_sine() {
     let m = z["mtvv"].as_f64().unwrap();
     assert!(m >= a_w && m < 1.01 * a_w);
     // Health: A(8) = a_w·√(T/8 h) for the given exposure; 0.68 m/s² over 2 h → 0.34, below action.
-    let v = json(&[
+    let args = [
         "comfort",
         p.to_str().unwrap(),
         "--skip",
@@ -64,7 +64,8 @@ fn comfort_json_interface_on_a_sine() {
         "2h",
         "--format",
         "json",
-    ]);
+    ];
+    let v = json(&args);
     let h = &v["health"];
     assert!((h["a8_m_per_s2"].as_f64().unwrap() - a_w * 0.5).abs() < 1e-12);
     assert_eq!(h["directive_2002_44_a8"], "below-action");
@@ -94,17 +95,7 @@ fn comfort_json_interface_on_a_sine() {
         serde_json::json!(["fairly uncomfortable"])
     );
     // --no-spectra: the same metrics and guidance, no bands; no plot of the bands it leaves out.
-    let mut lean = json(&[
-        "comfort",
-        p.to_str().unwrap(),
-        "--skip",
-        "10",
-        "--exposure",
-        "2h",
-        "--format",
-        "json",
-        "--no-spectra",
-    ]);
+    let mut lean = json(&[&args[..], &["--no-spectra"]].concat());
     assert_eq!(lean["third_octave"], serde_json::json!({}));
     let mut full = v.clone();
     for r in [&mut lean, &mut full] {

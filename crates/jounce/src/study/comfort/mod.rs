@@ -109,23 +109,41 @@ mod tests {
         }
     }
 
+    /// `n` rows of a recording `x,y,z` at 1 kHz (three sines; x starts at `0.000000000`).
+    fn three_axes(n: usize) -> String {
+        let mut text = String::from("x,y,z\n");
+        for i in 0..n {
+            let t = i as f64 / 1000.0;
+            let (x, y, z) = (
+                (7.1 * t).sin() * 0.3,
+                (3.3 * t).cos() * 0.2,
+                (25.0 * t).sin(),
+            );
+            text += &format!("{x:.9},{y:.6},{z:.9}\n");
+        }
+        text
+    }
+
+    /// The columns of a comma-separated `text` with a header, by `str::parse`.
+    fn columns(text: &str) -> Vec<Vec<f64>> {
+        let mut cols = Vec::new();
+        for line in text.lines().skip(1) {
+            let cells = line.split(',');
+            cols.resize(cols.len().max(cells.clone().count()), Vec::new());
+            for (c, v) in cols.iter_mut().zip(cells) {
+                c.push(v.parse::<f64>().unwrap());
+            }
+        }
+        cols
+    }
+
     /// Without the spectra (`spectra: false`) a recording gives the same bits of every metric
     /// and guidance as with them, through the text read in place and through `push`, and no
     /// bands; a sample too large for the filters is still reported with its value (the largest
     /// |sample| then comes from its own pass over the columns, not from the spectra's).
     #[test]
     fn no_spectra_keeps_every_metric() {
-        let n = 40_000;
-        let mut text = String::from("x,y,z\n");
-        for i in 0..n {
-            let t = i as f64 / 1000.0;
-            let (x, y, z) = (
-                (7.0 * t).sin(),
-                (3.0 * t).cos() * 0.5,
-                (11.0 * t).sin() * 2.0,
-            );
-            text += &format!("{x:.9},{y:.6},{z:.9}\n");
-        }
+        let text = three_axes(40_000);
         let with = RecordingRequest {
             fs: Some(1000.0),
             ..request(&["x", "y", "z"])
@@ -148,13 +166,7 @@ mod tests {
         assert!(bands_b.as_object().unwrap().is_empty());
         assert!(b.third_octave.is_empty());
         // The same through `push` (the lanes gathered).
-        let cols: Vec<Vec<f64>> = (0..3)
-            .map(|c| {
-                (text.lines().skip(1))
-                    .map(|l| l.split(',').nth(c).unwrap().parse().unwrap())
-                    .collect()
-            })
-            .collect();
+        let cols = columns(&text);
         let mut stream = RecordingStream::new(&without, 1000.0).unwrap();
         stream
             .push(&cols.iter().map(|c| &c[..]).collect::<Vec<_>>())
@@ -179,16 +191,7 @@ mod tests {
     #[test]
     fn bytes_in_place_equal_the_pushed_columns() {
         let n = 150_000;
-        let mut text = String::from("x,y,z\n");
-        for i in 0..n {
-            let t = i as f64 / 1000.0;
-            let (x, y, z) = (
-                (7.1 * t).sin() * 0.3,
-                (3.3 * t).cos() * 0.2,
-                (25.0 * t).sin(),
-            );
-            text += &format!("{x:.9},{y:.6},{z:.9}\n");
-        }
+        let mut text = three_axes(n);
         text.pop();
         let req = RecordingRequest {
             fs: Some(1000.0),
@@ -199,12 +202,7 @@ mod tests {
         let bytes =
             evaluate_recording_bytes(text.as_bytes(), &req, &mut |b| offsets.push(b)).unwrap();
         let read = evaluate_recording(text.as_bytes(), &req, &mut |_| {}).unwrap();
-        let mut cols = vec![Vec::new(); 3];
-        for line in text.lines().skip(1) {
-            for (c, v) in cols.iter_mut().zip(line.split(',')) {
-                c.push(v.parse::<f64>().unwrap());
-            }
-        }
+        let cols = columns(&text);
         let mut stream = RecordingStream::new(&req, 1000.0).unwrap();
         for k in (0..n).step_by(10_007) {
             let end = (k + 10_007).min(n);
